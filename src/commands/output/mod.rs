@@ -1,0 +1,6 @@
+//! Commands of the output layer. OWNER: output helper.
+
+use crate::commands::CommandFn;
+
+/// Commands registered by this module.
+pub const COMMANDS: &[(&str, CommandFn)] = &[];

@@ -1,0 +1,4 @@
+//! The engine: forces container, neighbour lists, the run loop. OWNER: engine helper.
+
+pub mod force;
+pub mod neighbor;

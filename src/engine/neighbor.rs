@@ -1,0 +1,4 @@
+//! Neighbour lists and the rebuild decision. OWNER: engine helper.
+
+#[derive(Default)]
+pub struct Neighbor {}

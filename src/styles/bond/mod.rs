@@ -1,0 +1,5 @@
+//! Bond styles. OWNER: engine helper.
+
+pub fn names() -> Vec<&'static str> {
+    vec![]
+}

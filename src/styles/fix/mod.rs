@@ -1,0 +1,144 @@
+//! Fix styles. One style, one file, registered by name in [`REGISTRY`].
+//! OWNER: fixes helper (the trait is shared: extend it, don't break it).
+
+use crate::bail;
+use crate::error::Result;
+use crate::sim::Sim;
+
+/// Hook bits (LAMMPS's FixConst masks).
+pub mod mask {
+    pub const INITIAL_INTEGRATE: u32 = 1 << 0;
+    pub const POST_INTEGRATE: u32 = 1 << 1;
+    pub const PRE_EXCHANGE: u32 = 1 << 2;
+    pub const PRE_NEIGHBOR: u32 = 1 << 3;
+    pub const POST_NEIGHBOR: u32 = 1 << 4;
+    pub const PRE_FORCE: u32 = 1 << 5;
+    pub const PRE_REVERSE: u32 = 1 << 6;
+    pub const POST_FORCE: u32 = 1 << 7;
+    pub const FINAL_INTEGRATE: u32 = 1 << 8;
+    pub const END_OF_STEP: u32 = 1 << 9;
+    pub const POST_RUN: u32 = 1 << 10;
+}
+
+/// What a fix is told about itself when it is created.
+#[derive(Debug, Clone)]
+pub struct FixInfo {
+    pub id: String,
+    pub style: String,
+    pub group: usize,
+    pub groupbit: u32,
+}
+
+/// A fix. Hooks run in fix-definition order; each gets the whole simulation (the fix
+/// itself is taken out of its slot while it runs).
+#[allow(unused_variables)]
+pub trait Fix: Send {
+    /// Which hooks this fix uses (bits of [`mask`]).
+    fn mask(&self) -> u32;
+    /// Called at every run's init (before setup).
+    fn init(&mut self, sim: &mut Sim) -> Result<()> {
+        Ok(())
+    }
+    fn setup_pre_neighbor(&mut self, sim: &mut Sim) -> Result<()> {
+        Ok(())
+    }
+    fn setup_pre_force(&mut self, sim: &mut Sim) -> Result<()> {
+        Ok(())
+    }
+    /// Called at the end of run setup (most force fixes call their post_force here).
+    fn setup(&mut self, sim: &mut Sim) -> Result<()> {
+        Ok(())
+    }
+    fn initial_integrate(&mut self, sim: &mut Sim) -> Result<()> {
+        Ok(())
+    }
+    fn post_integrate(&mut self, sim: &mut Sim) -> Result<()> {
+        Ok(())
+    }
+    fn pre_exchange(&mut self, sim: &mut Sim) -> Result<()> {
+        Ok(())
+    }
+    fn pre_neighbor(&mut self, sim: &mut Sim) -> Result<()> {
+        Ok(())
+    }
+    fn pre_force(&mut self, sim: &mut Sim) -> Result<()> {
+        Ok(())
+    }
+    fn post_force(&mut self, sim: &mut Sim) -> Result<()> {
+        Ok(())
+    }
+    fn final_integrate(&mut self, sim: &mut Sim) -> Result<()> {
+        Ok(())
+    }
+    fn end_of_step(&mut self, sim: &mut Sim) -> Result<()> {
+        Ok(())
+    }
+    fn post_run(&mut self, sim: &mut Sim) -> Result<()> {
+        Ok(())
+    }
+    /// Global scalar (`f_ID`), if the fix has one.
+    fn has_scalar(&self) -> bool {
+        false
+    }
+    fn compute_scalar(&mut self, sim: &mut Sim) -> Result<f64> {
+        bail!("Fix does not compute a scalar")
+    }
+    /// Length of the global vector (`f_ID[i]`, i = 1..=n); 0 if none.
+    fn size_vector(&self) -> usize {
+        0
+    }
+    /// Element `i` (0-based) of the global vector.
+    fn compute_vector(&mut self, sim: &mut Sim, i: usize) -> Result<f64> {
+        bail!("Fix does not compute a vector")
+    }
+    /// Whether the global scalar/vector is extensive (divided by N under thermo norm).
+    fn extensive(&self) -> bool {
+        true
+    }
+    /// Number of per-atom columns (0: none, 1: a vector).
+    fn peratom_cols(&self) -> usize {
+        0
+    }
+    /// Per-atom value column `col` (0-based) for every local atom.
+    fn peratom(&mut self, sim: &mut Sim, col: usize) -> Result<Vec<f64>> {
+        bail!("Fix does not compute per-atom values")
+    }
+    /// Energy this fix adds to `pe` when `fix_modify energy yes` is set.
+    fn energy(&mut self, sim: &mut Sim) -> Result<f64> {
+        Ok(0.0)
+    }
+    /// Fix-specific `fix_modify` keywords; return how many words were consumed (0 =
+    /// unknown keyword).
+    fn modify_param(&mut self, args: &[String]) -> Result<usize> {
+        Ok(0)
+    }
+    /// Atoms were reordered or deleted: new index `k` was old index `order[k]`. Fixes
+    /// with per-atom state permute it here.
+    fn reorder(&mut self, order: &[usize]) {}
+    /// Called when atoms are appended (create_atoms/read_data after the fix exists).
+    fn grow(&mut self, sim: &Sim) {}
+    /// Degrees of freedom this fix removes from a group (fix rigid, enforce2d...).
+    fn dof(&self, sim: &Sim, groupbit: u32) -> f64 {
+        0.0
+    }
+    /// Timestep changed between runs.
+    fn reset_dt(&mut self, sim: &mut Sim) -> Result<()> {
+        Ok(())
+    }
+}
+
+/// Creates a fix from its arguments after `fix ID group style`.
+pub type FixFactory = fn(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn Fix>>;
+
+/// Fix styles by LAMMPS name.
+pub const REGISTRY: &[(&str, FixFactory)] = &[];
+
+/// Look up a fix style.
+pub fn factory(style: &str) -> Option<FixFactory> {
+    REGISTRY.iter().find(|(n, _)| *n == style).map(|(_, f)| *f)
+}
+
+/// Names of all fix styles, for `-help`.
+pub fn names() -> Vec<&'static str> {
+    REGISTRY.iter().map(|(n, _)| *n).collect()
+}

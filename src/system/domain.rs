@@ -1,0 +1,179 @@
+//! The simulation box: bounds, boundary conditions, periodic wrapping and images
+//! (LAMMPS's `Domain`). Orthogonal boxes only.
+
+use super::Vec3;
+
+/// Boundary condition of one face: p (periodic), f (fixed), s (shrink-wrap), m (shrink
+/// with minimum).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Bound {
+    Periodic,
+    Fixed,
+    Shrink,
+    ShrinkMin,
+}
+
+impl Bound {
+    pub fn letter(self) -> char {
+        match self {
+            Bound::Periodic => 'p',
+            Bound::Fixed => 'f',
+            Bound::Shrink => 's',
+            Bound::ShrinkMin => 'm',
+        }
+    }
+}
+
+/// The box.
+#[derive(Debug, Clone)]
+pub struct Domain {
+    pub dimension: usize,
+    pub box_exist: bool,
+    pub boxlo: Vec3,
+    pub boxhi: Vec3,
+    /// `boundary[dim][0]` lower face, `[1]` upper face.
+    pub boundary: [[Bound; 2]; 3],
+    /// Lower bounds at box creation, used by `m` boundaries as the minimum extent.
+    pub minlo: Vec3,
+    pub minhi: Vec3,
+}
+
+impl Default for Domain {
+    fn default() -> Self {
+        Domain {
+            dimension: 3,
+            box_exist: false,
+            boxlo: Vec3::new(-0.5, -0.5, -0.5),
+            boxhi: Vec3::new(0.5, 0.5, 0.5),
+            boundary: [[Bound::Periodic; 2]; 3],
+            minlo: Vec3::zeros(),
+            minhi: Vec3::zeros(),
+        }
+    }
+}
+
+impl Domain {
+    /// Box lengths.
+    pub fn prd(&self) -> Vec3 {
+        self.boxhi - self.boxlo
+    }
+
+    /// True when dimension `d` is periodic.
+    pub fn periodic(&self, d: usize) -> bool {
+        self.boundary[d][0] == Bound::Periodic
+    }
+
+    /// True when any face shrink-wraps.
+    pub fn nonperiodic_shrink(&self) -> bool {
+        self.boundary
+            .iter()
+            .flatten()
+            .any(|b| matches!(b, Bound::Shrink | Bound::ShrinkMin))
+    }
+
+    /// Box volume (area in 2D).
+    pub fn volume(&self) -> f64 {
+        let p = self.prd();
+        if self.dimension == 2 {
+            p.x * p.y
+        } else {
+            p.x * p.y * p.z
+        }
+    }
+
+    /// The `pp pp ff` string used by dump headers.
+    pub fn boundary_string(&self) -> String {
+        (0..3)
+            .map(|d| {
+                format!(
+                    "{}{}",
+                    self.boundary[d][0].letter(),
+                    self.boundary[d][1].letter()
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+
+    /// Wrap one position into the periodic box and update its image flags, exactly as
+    /// LAMMPS's `Domain::pbc` does for an orthogonal box.
+    pub fn pbc_one(&self, x: &mut Vec3, image: &mut [i32; 3]) {
+        for d in 0..3 {
+            if !self.periodic(d) {
+                continue;
+            }
+            let lo = self.boxlo[d];
+            let hi = self.boxhi[d];
+            let prd = hi - lo;
+            if x[d] < lo {
+                x[d] += prd;
+                image[d] -= 1;
+            }
+            if x[d] >= hi {
+                x[d] -= prd;
+                image[d] += 1;
+                x[d] = x[d].max(lo);
+            }
+        }
+    }
+
+    /// Remap a point into the periodic box (no image bookkeeping beyond the return value).
+    pub fn remap(&self, x: &mut Vec3, image: &mut [i32; 3]) {
+        for d in 0..3 {
+            if !self.periodic(d) {
+                continue;
+            }
+            let lo = self.boxlo[d];
+            let hi = self.boxhi[d];
+            let prd = hi - lo;
+            while x[d] < lo {
+                x[d] += prd;
+                image[d] -= 1;
+            }
+            while x[d] >= hi {
+                x[d] -= prd;
+                image[d] += 1;
+            }
+            x[d] = x[d].max(lo);
+        }
+    }
+
+    /// Unwrapped coordinate `x + image*L`.
+    pub fn unmap(&self, x: &Vec3, image: &[i32; 3]) -> Vec3 {
+        let p = self.prd();
+        Vec3::new(
+            x.x + image[0] as f64 * p.x,
+            x.y + image[1] as f64 * p.y,
+            x.z + image[2] as f64 * p.z,
+        )
+    }
+
+    /// Minimum-image convention applied to a separation vector (LAMMPS `minimum_image`).
+    pub fn minimum_image(&self, dx: &mut Vec3) {
+        let p = self.prd();
+        for d in 0..3 {
+            if self.periodic(d) && dx[d].abs() > 0.5 * p[d] {
+                if dx[d] < 0.0 {
+                    while dx[d] < 0.0 {
+                        dx[d] += p[d];
+                    }
+                    if dx[d] > 0.5 * p[d] {
+                        dx[d] -= p[d];
+                    }
+                } else {
+                    while dx[d] > 0.0 {
+                        dx[d] -= p[d];
+                    }
+                    if dx[d] < -0.5 * p[d] {
+                        dx[d] += p[d];
+                    }
+                }
+            }
+        }
+    }
+
+    /// True when `x` lies inside the box, half-open `[lo, hi)`.
+    pub fn inside(&self, x: &Vec3) -> bool {
+        (0..self.dimension.max(3)).all(|d| x[d] >= self.boxlo[d] && x[d] < self.boxhi[d])
+    }
+}
