@@ -10,6 +10,7 @@
 //! * [`engine`]: neighbour lists and the run loop in LAMMPS's order;
 //! * [`output`]: screen/log, thermo, dumps, data files.
 
+pub mod cli;
 pub mod commands;
 pub mod engine;
 pub mod error;

@@ -1,5 +1,111 @@
-//! `rlmp`: run a LAMMPS input deck. OWNER: input helper (command line).
+//! `rlmp`: run a LAMMPS input deck (`rlmp -in deck.in` like `lmp -in deck.in`).
+//!
+//! Exit status: 0 on success, 1 after an `ERROR:` line, N after `quit N`.
+
+use rlmp::output::console::Console;
+use rlmp::output::Output;
+use rlmp::{cli, input, Sim};
+use std::io::{Read, Write};
+use std::time::Instant;
 
 fn main() {
-    std::process::exit(0);
+    let start = Instant::now();
+    let opts = match cli::parse(std::env::args().skip(1)) {
+        Ok(o) => o,
+        Err(e) => {
+            println!("ERROR: {e}");
+            std::process::exit(1);
+        }
+    };
+    if opts.help {
+        print!("{}", cli::help_text());
+        let _ = std::io::stdout().flush();
+        std::process::exit(0);
+    }
+    let code = run(&opts, start);
+    std::process::exit(code);
+}
+
+/// Build the console from `-screen` and `-log`.
+fn console(opts: &cli::Options) -> Result<Console, String> {
+    let mut c = Console::default();
+    match opts.screen.as_deref() {
+        None => {}
+        Some("none") => c.screen = None,
+        Some(path) => match std::fs::File::create(path) {
+            Ok(f) => c.screen = Some(Box::new(std::io::BufWriter::new(f))),
+            Err(e) => {
+                return Err(format!(
+                    "Cannot open screen file {path}: {}",
+                    input::io_reason(&e)
+                ))
+            }
+        },
+    }
+    if opts.log != "none" {
+        if let Err(e) = c.open_log(&opts.log, false) {
+            return Err(format!(
+                "Cannot open logfile {}: {}",
+                opts.log,
+                input::io_reason(&e)
+            ));
+        }
+    }
+    Ok(c)
+}
+
+fn run(opts: &cli::Options, start: Instant) -> i32 {
+    let console = match console(opts) {
+        Ok(c) => c,
+        Err(msg) => {
+            println!("ERROR: {msg}");
+            return 1;
+        }
+    };
+    let mut sim = Sim::new(Output::new(console));
+    sim.message(&format!("rlmp (LAMMPS {} compatible)", rlmp::VERSION));
+    let result = setup_and_run(&mut sim, opts);
+    let code = match result {
+        Ok(()) => {
+            let secs = start.elapsed().as_secs();
+            sim.message(&format!(
+                "Total wall time: {}:{:02}:{:02}",
+                secs / 3600,
+                (secs / 60) % 60,
+                secs % 60
+            ));
+            0
+        }
+        Err(e) if e.quit.is_some() => e.quit.unwrap_or(0),
+        Err(e) => {
+            for line in input::error_lines(&sim, &e) {
+                sim.message(&line);
+            }
+            1
+        }
+    };
+    sim.output.console.flush_all();
+    drop(sim);
+    code
+}
+
+fn setup_and_run(sim: &mut Sim, opts: &cli::Options) -> rlmp::Result<()> {
+    if let Some(mode) = &opts.echo {
+        sim.input.set_echo(mode)?;
+    }
+    for (name, values) in &opts.vars {
+        sim.vars.set_index(name, values)?;
+    }
+    let src = match &opts.input {
+        Some(path) => input::Source::open(path)?,
+        None => {
+            let mut text = String::new();
+            std::io::stdin().read_to_string(&mut text)?;
+            if text.ends_with('\n') {
+                text.pop();
+            }
+            input::Source::from_text("stdin", &text)
+        }
+    };
+    input::run_source(sim, src)
 }

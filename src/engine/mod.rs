@@ -1,4 +1,21 @@
 //! The engine: forces container, neighbour lists, the run loop. OWNER: engine helper.
+//!
+//! * [`force`]: the force field (pair, bond, special_bonds, newton) and tallies;
+//! * [`neighbor`]: settings, rebuild decision, the lists;
+//! * [`nlist`]: building the half pair list with periodic images;
+//! * [`special`]: 1-2/1-3/1-4 lists from the bond topology;
+//! * [`sort`]: spatial sort of atom storage (LAMMPS's `Atom::sort`);
+//! * [`build`]: wrap, box reset, lost atoms, sort, pair and bond lists (one rebuild);
+//! * [`forces`]: one force evaluation (pair, then bonds);
+//! * [`run`]: `run` setup and the Verlet loop.
 
+pub mod build;
 pub mod force;
+pub mod forces;
 pub mod neighbor;
+pub mod nlist;
+pub mod run;
+pub mod sort;
+pub mod special;
+#[cfg(test)]
+mod tests;

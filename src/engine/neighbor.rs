@@ -1,4 +1,311 @@
-//! Neighbour lists and the rebuild decision. OWNER: engine helper.
+//! Neighbour lists and the rebuild decision (LAMMPS's `Neighbor`). OWNER: engine helper.
+//!
+//! The pair list is a half list over local atoms and their periodic images ("ghosts"):
+//! see [`NeighList`]. It is rebuilt when [`Neighbor::decide`] says so, with LAMMPS's
+//! every/delay/check rule; [`crate::engine::build`] does the rebuild work (wrap, lost
+//! atoms, sort, lists).
 
-#[derive(Default)]
-pub struct Neighbor {}
+use crate::system::Vec3;
+
+/// What to do when atoms or bond partners are lost (`thermo_modify lost/lostbond`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LostPolicy {
+    /// Stop with an ERROR (LAMMPS's default).
+    #[default]
+    Error,
+    /// Print a WARNING once and go on.
+    Warn,
+    /// Go on silently.
+    Ignore,
+}
+
+/// One neighbour of atom i in the half list.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct NeighEntry {
+    /// Storage index of the (local) atom whose image is the neighbour.
+    pub j: u32,
+    /// Index into [`NeighList::shifts`]: the neighbour sits at `x[j] + shifts[shift]`.
+    pub shift: u16,
+    /// Special level (0 = ordinary pair; 1, 2, 3 = 1-2, 1-3, 1-4 pair kept with
+    /// fractional special_bonds weights, use `sim.force.special_lj[level]`).
+    pub special: u8,
+}
+
+/// A half neighbour list: each interacting pair (including pairs with periodic images
+/// and an atom with its own images) appears exactly once.
+#[derive(Debug, Clone, Default)]
+pub struct NeighList {
+    /// `offsets[i]..offsets[i+1]` are atom i's entries in `entries`.
+    pub offsets: Vec<usize>,
+    pub entries: Vec<NeighEntry>,
+    /// Periodic shift vectors (box lengths times image offsets); index 0 is zero.
+    pub shifts: Vec<Vec3>,
+}
+
+impl NeighList {
+    /// Neighbours of local atom `i`.
+    #[inline]
+    pub fn neighbors(&self, i: usize) -> &[NeighEntry] {
+        if i + 1 >= self.offsets.len() {
+            return &[];
+        }
+        &self.entries[self.offsets[i]..self.offsets[i + 1]]
+    }
+
+    /// Number of local atoms the list covers.
+    pub fn inum(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+
+    /// Total number of pairs in the list.
+    pub fn total(&self) -> usize {
+        self.entries.len()
+    }
+}
+
+/// One active bond of the bond list: storage indices and the (positive) bond type.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BondEntry {
+    pub i: usize,
+    pub j: usize,
+    pub btype: usize,
+}
+
+/// Neighbour settings (`neighbor`, `neigh_modify`, `comm_modify`) and the state of the
+/// lists.
+#[derive(Debug, Clone)]
+pub struct Neighbor {
+    /// `neighbor SKIN style`; `None` → the unit style's default (`sim.units.skin`).
+    pub skin: Option<f64>,
+    /// `bin` or `nsq` (both build the same list here).
+    pub style: String,
+    /// `neigh_modify every/delay/check/once`.
+    pub every: i64,
+    pub delay: i64,
+    pub check: bool,
+    pub once: bool,
+    /// `neigh_modify one/page` (accepted, printed).
+    pub one: i64,
+    pub page: i64,
+    /// `comm_modify cutoff` (ghost cutoff lower bound) and `vel`.
+    pub comm_cutoff: f64,
+    pub comm_vel: bool,
+
+    /// Largest neighbour cutoff (largest pair cutoff + skin; 0 without a pair style).
+    pub cutneighmax: f64,
+    /// Smallest neighbour cutoff over type pairs.
+    pub cutneighmin: f64,
+    /// Ghost cutoff: max(cutneighmax, comm_modify cutoff).
+    pub cutghost: f64,
+    /// Per type pair (cut + skin)^2, or 0 when the types do not interact.
+    pub cutneighsq: Vec<Vec<f64>>,
+    /// Skin used by the current run (resolved from `skin` at init).
+    pub skin_used: f64,
+
+    /// Steps since the last build.
+    pub ago: i64,
+    /// Builds in the current run (thermo `nbuild`); the setup build is not counted.
+    pub nbuild: i64,
+    /// Dangerous builds in the current run (thermo `ndanger`).
+    pub ndanger: i64,
+    /// Step of the last build.
+    pub lastcall: i64,
+    /// Positions at the last build, for the distance check.
+    pub xhold: Vec<Vec3>,
+    pub boxlo_hold: Vec3,
+    pub boxhi_hold: Vec3,
+    /// The box can change (shrink-wrapped faces): the trigger distance shrinks with it.
+    pub boxcheck: bool,
+
+    /// The pair list (empty without a pair style).
+    pub list: NeighList,
+    /// The active bonds, rebuilt at every build.
+    pub bondlist: Vec<BondEntry>,
+    /// Number of ghost (periodic image) atoms of the last build.
+    pub nghost: usize,
+
+    /// `thermo_modify lost` policy (set by the output layer).
+    pub lost_policy: LostPolicy,
+    /// `thermo_modify lostbond` policy.
+    pub lostbond_policy: LostPolicy,
+    /// Atoms dropped (outside fixed boundaries) since the last [`check_lost`].
+    pub nlost_pending: usize,
+    /// Atoms dropped in total.
+    pub nlost_total: usize,
+    /// A lost-atom warning was printed already (warn policy prints it once).
+    pub lost_warned: bool,
+
+    /// The box before the first shrink-wrap reset (used when `Domain::minlo/minhi` are
+    /// not set), for the `s`/`m` margins and minimum extents.
+    pub box0: Option<(Vec3, Vec3)>,
+    /// Next step at which atoms are sorted (LAMMPS's `atom->nextsort`).
+    pub nextsort: i64,
+    /// Signature of the last printed "Neighbor list info" block (printed again only
+    /// when it changes).
+    pub info_printed: Option<String>,
+}
+
+impl Default for Neighbor {
+    fn default() -> Self {
+        Neighbor {
+            skin: None,
+            style: "bin".into(),
+            every: 1,
+            delay: 0,
+            check: true,
+            once: false,
+            one: 2000,
+            page: 100000,
+            comm_cutoff: 0.0,
+            comm_vel: false,
+            cutneighmax: 0.0,
+            cutneighmin: 0.0,
+            cutghost: 0.0,
+            cutneighsq: Vec::new(),
+            skin_used: 0.0,
+            ago: -1,
+            nbuild: 0,
+            ndanger: 0,
+            lastcall: -1,
+            xhold: Vec::new(),
+            boxlo_hold: Vec3::zeros(),
+            boxhi_hold: Vec3::zeros(),
+            boxcheck: false,
+            list: NeighList::default(),
+            bondlist: Vec::new(),
+            nghost: 0,
+            lost_policy: LostPolicy::Error,
+            lostbond_policy: LostPolicy::Error,
+            nlost_pending: 0,
+            nlost_total: 0,
+            lost_warned: false,
+            box0: None,
+            nextsort: 0,
+            info_printed: None,
+        }
+    }
+}
+
+impl Neighbor {
+    /// LAMMPS's `Neighbor::decide()`: called once per step after initial_integrate;
+    /// true when the lists must be rebuilt this step. `x` are the current positions,
+    /// `boxlo/boxhi` the current box.
+    pub fn decide(&mut self, x: &[Vec3], boxlo: &Vec3, boxhi: &Vec3) -> bool {
+        self.ago += 1;
+        if self.ago >= self.delay && self.ago % self.every.max(1) == 0 {
+            if self.once {
+                return false;
+            }
+            if !self.check {
+                return true;
+            }
+            self.check_distance(x, boxlo, boxhi)
+        } else {
+            false
+        }
+    }
+
+    /// The skin/2 displacement test, with dangerous-build counting.
+    fn check_distance(&mut self, x: &[Vec3], boxlo: &Vec3, boxhi: &Vec3) -> bool {
+        let deltasq = if self.boxcheck {
+            let d1 = (boxlo - self.boxlo_hold).norm();
+            let d2 = (boxhi - self.boxhi_hold).norm();
+            let delta = (0.5 * (self.skin_used - (d1 + d2))).max(0.0);
+            delta * delta
+        } else {
+            0.25 * self.skin_used * self.skin_used
+        };
+        let mut flag = false;
+        for (xi, xh) in x.iter().zip(self.xhold.iter()) {
+            if (xi - xh).norm_squared() > deltasq {
+                flag = true;
+                break;
+            }
+        }
+        // atoms added since the last build (no hold position) force a rebuild
+        if x.len() != self.xhold.len() {
+            flag = true;
+        }
+        if flag && self.ago == self.every.max(self.delay) {
+            self.ndanger += 1;
+        }
+        flag
+    }
+
+    /// Record a build: reset `ago`, remember positions and box for the next check.
+    pub fn mark_built(&mut self, step: i64, x: &[Vec3], boxlo: &Vec3, boxhi: &Vec3) {
+        self.ago = 0;
+        self.lastcall = step;
+        self.xhold.clear();
+        self.xhold.extend_from_slice(x);
+        self.boxlo_hold = *boxlo;
+        self.boxhi_hold = *boxhi;
+    }
+}
+
+/// Called by thermo output (LAMMPS's `Thermo::lost_check`): reports atoms lost since
+/// the last call according to `lost_policy`: an ERROR `Lost atoms: original N current
+/// M`, a WARNING (printed once), or nothing.
+pub fn check_lost(sim: &mut crate::sim::Sim) -> crate::error::Result<()> {
+    let n = sim.neighbor.nlost_pending;
+    if n == 0 {
+        return Ok(());
+    }
+    let cur = sim.atoms.len();
+    let orig = cur + n;
+    sim.neighbor.nlost_pending = 0;
+    match sim.neighbor.lost_policy {
+        LostPolicy::Error => crate::bail!("Lost atoms: original {orig} current {cur}"),
+        LostPolicy::Warn => {
+            if !sim.neighbor.lost_warned {
+                sim.neighbor.lost_warned = true;
+                sim.warning(&format!("Lost atoms: original {orig} current {cur}"));
+            }
+            Ok(())
+        }
+        LostPolicy::Ignore => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decide_every_delay_check() {
+        let mut n = Neighbor {
+            skin_used: 0.2,
+            ..Default::default()
+        };
+        let lo = Vec3::zeros();
+        let hi = Vec3::new(1.0, 1.0, 1.0);
+        let x0 = vec![Vec3::zeros()];
+        n.mark_built(0, &x0, &lo, &hi);
+        // not moved: no rebuild
+        assert!(!n.decide(&x0, &lo, &hi));
+        // moved more than skin/2 at ago == 2 (not dangerous with every 1 delay 0)
+        let x1 = vec![Vec3::new(0.11, 0.0, 0.0)];
+        assert!(n.decide(&x1, &lo, &hi));
+        assert_eq!(n.ndanger, 0);
+        n.mark_built(2, &x1, &lo, &hi);
+        // first check after a build is the dangerous one
+        let x2 = vec![Vec3::new(0.3, 0.0, 0.0)];
+        assert!(n.decide(&x2, &lo, &hi));
+        assert_eq!(n.ndanger, 1);
+        // delay and every
+        n.mark_built(3, &x2, &lo, &hi);
+        n.every = 2;
+        n.delay = 4;
+        let x3 = vec![Vec3::new(1.0, 0.0, 0.0)];
+        assert!(!n.decide(&x3, &lo, &hi)); // ago 1
+        assert!(!n.decide(&x3, &lo, &hi)); // ago 2 < delay
+        assert!(!n.decide(&x3, &lo, &hi)); // ago 3
+        assert!(n.decide(&x3, &lo, &hi)); // ago 4
+        assert_eq!(n.ndanger, 2);
+        n.check = false;
+        n.mark_built(7, &x3, &lo, &hi);
+        n.delay = 0;
+        assert!(!n.decide(&x3, &lo, &hi)); // ago 1, odd
+        assert!(n.decide(&x3, &lo, &hi)); // ago 2
+    }
+}

@@ -1,13 +1,106 @@
-//! Variables. OWNER: input helper. The three functions below are shared API used by fixes
-//! and other commands; keep their signatures.
+//! Variables (LAMMPS's `Variable` class): the `variable` command's styles, `next`,
+//! `retrieve` (the text substituted for `${name}`), and equal/atom-style evaluation.
+//!
+//! The three functions [`kind`], [`evaluate_equal`] and [`evaluate_atom`] are shared API
+//! used by fixes and other commands; keep their signatures.
 
+use super::eval::{finish_error, Ctx, Val};
+use super::formula;
+use super::ranmars::Marsaglia;
 use crate::bail;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::sim::Sim;
 
-/// The variable table.
+/// Variable styles (data lives in [`Var`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Style {
+    Index,
+    Loop,
+    World,
+    Universe,
+    ULoop,
+    String,
+    Getenv,
+    File,
+    Format,
+    Equal,
+    Atom,
+    Internal,
+}
+
+/// One variable.
+#[derive(Debug, Clone)]
+pub struct Var {
+    pub name: String,
+    pub style: Style,
+    /// Strings: index/world/universe values, the string, the formula, the getenv name,
+    /// the file's values, or (format) the variable name and the format.
+    pub data: Vec<String>,
+    /// Current value index (0-based) for index/loop/universe/uloop/file.
+    pub which: usize,
+    /// Number of values (for loop: the last value N).
+    pub num: usize,
+    /// Zero-padding width for loop/uloop with `pad`.
+    pub pad: usize,
+    /// Value of an internal-style variable.
+    pub dvalue: f64,
+    in_progress: bool,
+}
+
+impl Var {
+    fn new(name: &str, style: Style, data: Vec<String>) -> Var {
+        let num = data.len();
+        Var {
+            name: name.to_string(),
+            style,
+            data,
+            which: 0,
+            num,
+            pad: 0,
+            dvalue: 0.0,
+            in_progress: false,
+        }
+    }
+}
+
+/// The variable table, in definition order.
 #[derive(Default)]
-pub struct Variables {}
+pub struct Variables {
+    pub list: Vec<Var>,
+    /// RNG of `random()`/`normal()` in equal-style formulas (seeded on first use).
+    pub random_equal: Option<Marsaglia>,
+    /// RNG of `random()`/`normal()` in atom-style formulas.
+    pub random_atom: Option<Marsaglia>,
+}
+
+impl Variables {
+    /// Index of variable `name`.
+    pub fn find(&self, name: &str) -> Option<usize> {
+        self.list.iter().position(|v| v.name == name)
+    }
+
+    /// The variable called `name`.
+    pub fn get(&self, name: &str) -> Option<&Var> {
+        self.list.iter().find(|v| v.name == name)
+    }
+
+    fn remove(&mut self, k: usize) {
+        self.list.remove(k);
+    }
+
+    /// Define an index variable from the command line (`-var name v1 v2 ...`).
+    pub fn set_index(&mut self, name: &str, values: &[String]) -> Result<()> {
+        if values.is_empty() {
+            bail!("Illegal variable index command: missing argument(s)");
+        }
+        check_name(name)?;
+        if self.find(name).is_none() {
+            self.list
+                .push(Var::new(name, Style::Index, values.to_vec()));
+        }
+        Ok(())
+    }
+}
 
 /// Style of a variable as other commands need to know it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -21,16 +114,443 @@ pub enum VarKind {
 }
 
 /// Kind of variable `name`, or None when undefined.
-pub fn kind(_sim: &Sim, _name: &str) -> Option<VarKind> {
-    None
+pub fn kind(sim: &Sim, name: &str) -> Option<VarKind> {
+    sim.vars.get(name).map(|v| match v.style {
+        Style::Equal | Style::Internal => VarKind::Equal,
+        Style::Atom => VarKind::Atom,
+        _ => VarKind::Text,
+    })
+}
+
+fn check_name(name: &str) -> Result<()> {
+    if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+        bail!("Variable name '{name}' must have only letters, numbers, or underscores");
+    }
+    Ok(())
+}
+
+fn expect_args(args: &[String], n: usize) -> Result<()> {
+    if args.len() != n {
+        bail!(
+            "Illegal variable command: expected {n} arguments but found {}",
+            args.len()
+        );
+    }
+    Ok(())
+}
+
+/// The `variable` command.
+pub fn set(sim: &mut Sim, args: &[String]) -> Result<()> {
+    if args.len() < 2 {
+        bail!("Illegal variable command: missing argument(s)");
+    }
+    let name = args[0].as_str();
+    let style = args[1].as_str();
+    let existing = sim.vars.find(name);
+    let styles: Vec<Style> = sim.vars.list.iter().map(|v| v.style).collect();
+    let redefine = |want: Style| -> Result<Option<usize>> {
+        match existing {
+            Some(k) if styles[k] != want => {
+                bail!("Cannot redefine variable {name} with a different style")
+            }
+            other => Ok(other),
+        }
+    };
+    match style {
+        "delete" => {
+            if args.len() != 2 {
+                bail!(
+                    "Illegal variable delete command: expected 2 arguments but found {}",
+                    args.len()
+                );
+            }
+            if let Some(k) = existing {
+                sim.vars.remove(k);
+            }
+            return Ok(());
+        }
+        "index" | "world" | "universe" => {
+            if args.len() < 3 {
+                bail!("Illegal variable {style} command: missing argument(s)");
+            }
+            if existing.is_some() {
+                return Ok(());
+            }
+            check_name(name)?;
+            if style == "world" && args.len() != 3 {
+                bail!("World variable count doesn't match # of partitions");
+            }
+            let st = match style {
+                "index" => Style::Index,
+                "world" => Style::World,
+                _ => Style::Universe,
+            };
+            sim.vars.list.push(Var::new(name, st, args[2..].to_vec()));
+        }
+        "loop" | "uloop" => {
+            if args.len() < 3 {
+                bail!("Illegal variable {style} command: missing argument(s)");
+            }
+            if existing.is_some() {
+                return Ok(());
+            }
+            check_name(name)?;
+            let n = args.len();
+            let has_pad = args[n - 1] == "pad";
+            let nnum = if has_pad { n - 3 } else { n - 2 };
+            let (first, last) = match (style, nnum) {
+                (_, 1) => {
+                    let last = crate::util::inumeric(&args[2])?;
+                    if last <= 0 {
+                        bail!("Invalid variable {style} argument: {last}");
+                    }
+                    (1, last)
+                }
+                ("loop", 2) => {
+                    let first = crate::util::inumeric(&args[2])?;
+                    let last = crate::util::inumeric(&args[3])?;
+                    if first > last || last < 0 {
+                        bail!("Illegal variable loop command: {first} > {last}");
+                    }
+                    (first, last)
+                }
+                _ => bail!("Illegal variable {style} command: too many arguments"),
+            };
+            let mut v = Var::new(
+                name,
+                if style == "loop" {
+                    Style::Loop
+                } else {
+                    Style::ULoop
+                },
+                vec![],
+            );
+            v.num = last as usize;
+            v.which = (first - 1).max(0) as usize;
+            v.pad = if has_pad { last.to_string().len() } else { 0 };
+            sim.vars.list.push(v);
+        }
+        "string" => {
+            expect_args(args, 3)?;
+            let value = super::lexer::substitute(sim, &args[2], true)?;
+            match redefine(Style::String)? {
+                Some(k) => sim.vars.list[k].data = vec![value],
+                None => {
+                    check_name(name)?;
+                    sim.vars
+                        .list
+                        .push(Var::new(name, Style::String, vec![value]));
+                }
+            }
+        }
+        "getenv" => {
+            expect_args(args, 3)?;
+            match redefine(Style::Getenv)? {
+                Some(k) => sim.vars.list[k].data = vec![args[2].clone()],
+                None => {
+                    check_name(name)?;
+                    sim.vars
+                        .list
+                        .push(Var::new(name, Style::Getenv, vec![args[2].clone()]));
+                }
+            }
+        }
+        "file" => {
+            expect_args(args, 3)?;
+            if existing.is_some() {
+                return Ok(());
+            }
+            check_name(name)?;
+            let text = std::fs::read(&args[2]).map_err(|e| {
+                Error::new(format!(
+                    "Cannot open file variable file {}: {}",
+                    args[2],
+                    super::io_reason(&e)
+                ))
+            })?;
+            let values: Vec<String> = String::from_utf8_lossy(&text)
+                .lines()
+                .filter_map(|l| {
+                    let l = l.split('#').next().unwrap_or("");
+                    l.split_whitespace().next().map(|w| w.to_string())
+                })
+                .collect();
+            if values.is_empty() {
+                bail!("File variable could not read value");
+            }
+            sim.vars.list.push(Var::new(name, Style::File, values));
+        }
+        "format" => {
+            expect_args(args, 4)?;
+            let target = match sim.vars.get(&args[2]) {
+                Some(v) => v.style,
+                None => bail!(
+                    "Variable {name}: format variable {} does not exist",
+                    args[2]
+                ),
+            };
+            if !matches!(target, Style::Equal | Style::Internal) {
+                bail!(
+                    "Variable {name}: format variable {} has incompatible style",
+                    args[2]
+                );
+            }
+            let re = regex::Regex::new(r"^% ?-?[0-9]*\.?[0-9]*[efgEFG]$").expect("valid regex");
+            let k = redefine(Style::Format)?;
+            if !re.is_match(&args[3]) {
+                bail!("Incorrect conversion in format string");
+            }
+            let data = vec![args[2].clone(), args[3].clone()];
+            match k {
+                Some(k) => sim.vars.list[k].data = data,
+                None => {
+                    check_name(name)?;
+                    sim.vars.list.push(Var::new(name, Style::Format, data));
+                }
+            }
+        }
+        "equal" | "atom" => {
+            expect_args(args, 3)?;
+            let st = if style == "equal" {
+                Style::Equal
+            } else {
+                Style::Atom
+            };
+            match redefine(st)? {
+                Some(k) => sim.vars.list[k].data = vec![args[2].clone()],
+                None => {
+                    check_name(name)?;
+                    sim.vars
+                        .list
+                        .push(Var::new(name, st, vec![args[2].clone()]));
+                }
+            }
+        }
+        "internal" => {
+            expect_args(args, 3)?;
+            let k = redefine(Style::Internal)?;
+            let value = crate::util::numeric(&args[2])?;
+            match k {
+                Some(k) => sim.vars.list[k].dvalue = value,
+                None => {
+                    check_name(name)?;
+                    let mut v = Var::new(name, Style::Internal, vec![]);
+                    v.dvalue = value;
+                    sim.vars.list.push(v);
+                }
+            }
+        }
+        "atomfile" | "python" | "timer" | "vector" => {
+            bail!("Variable style {style} is not supported by rlmp")
+        }
+        _ => bail!("Unknown variable keyword: {style}"),
+    }
+    Ok(())
+}
+
+/// The `next` command: advance the listed variables. Returns true when any of them was
+/// exhausted (it is then deleted, and the next `jump` is skipped).
+pub fn next(sim: &mut Sim, args: &[String]) -> Result<bool> {
+    if args.is_empty() {
+        bail!("Illegal next command");
+    }
+    let mut first_style = None;
+    for a in args {
+        let st = match sim.vars.get(a) {
+            Some(v) => v.style,
+            None => bail!("Invalid variable '{a}' in next command"),
+        };
+        let f = *first_style.get_or_insert(st);
+        let uni = |s: Style| matches!(s, Style::Universe | Style::ULoop);
+        if st != f && !(uni(st) && uni(f)) {
+            bail!("All variables in next command must have same style");
+        }
+    }
+    let st = first_style.unwrap_or(Style::Index);
+    if !matches!(
+        st,
+        Style::Index | Style::Loop | Style::File | Style::Universe | Style::ULoop
+    ) {
+        bail!("Invalid variable style with next command");
+    }
+    let mut flag = false;
+    for a in args {
+        if let Some(k) = sim.vars.find(a) {
+            let v = &mut sim.vars.list[k];
+            v.which += 1;
+            if v.which >= v.num {
+                flag = true;
+                sim.vars.remove(k);
+            }
+        }
+    }
+    Ok(flag)
+}
+
+/// The text of variable `name` as `${name}` substitutes it (LAMMPS `retrieve`): stored
+/// strings, the loop counter, equal-style values printed with `%.15g`, ... `Ok(None)`
+/// when there is no such variable, or it cannot be retrieved (atom style, exhausted).
+pub fn retrieve(sim: &mut Sim, name: &str) -> Result<Option<String>> {
+    let k = match sim.vars.find(name) {
+        Some(k) => k,
+        None => return Ok(None),
+    };
+    let v = &sim.vars.list[k];
+    if matches!(
+        v.style,
+        Style::Index | Style::Loop | Style::File | Style::ULoop | Style::Universe
+    ) && v.which >= v.num
+    {
+        return Ok(None);
+    }
+    if v.in_progress {
+        bail!("Variable {name}: has a circular dependency");
+    }
+    let out = match v.style {
+        Style::Index | Style::World | Style::Universe | Style::String | Style::File => {
+            let idx = if v.style == Style::World || v.style == Style::String {
+                0
+            } else {
+                v.which
+            };
+            v.data.get(idx).cloned()
+        }
+        Style::Loop | Style::ULoop => {
+            let n = v.which + 1;
+            Some(if v.pad > 0 {
+                format!("{:0width$}", n, width = v.pad)
+            } else {
+                n.to_string()
+            })
+        }
+        Style::Getenv => Some(std::env::var(&v.data[0]).unwrap_or_default()),
+        Style::Internal => Some(crate::util::fmt_g15(v.dvalue)),
+        Style::Atom => None,
+        Style::Equal => {
+            let value = compute_equal(sim, k)?;
+            Some(crate::util::fmt_g15(value))
+        }
+        Style::Format => {
+            let target = v.data[0].clone();
+            let fmt = v.data[1].clone();
+            let j = match sim.vars.find(&target) {
+                Some(j) => j,
+                None => bail!("Variable {name}: format variable {target} does not exist"),
+            };
+            if !matches!(sim.vars.list[j].style, Style::Equal | Style::Internal) {
+                bail!("Variable {name}: format variable {target} has incompatible style");
+            }
+            let value = compute_equal(sim, j)?;
+            Some(super::printf::cformat(&fmt, value)?)
+        }
+    };
+    Ok(out)
+}
+
+/// Evaluate the equal-style (or internal) variable at index `k` at full precision.
+fn compute_equal(sim: &mut Sim, k: usize) -> Result<f64> {
+    let v = &sim.vars.list[k];
+    let name = v.name.clone();
+    if v.in_progress {
+        bail!("Variable {name}: has a circular dependency");
+    }
+    match v.style {
+        Style::Internal => return Ok(v.dvalue),
+        Style::Equal => {}
+        _ => bail!("Variable {name} is not an equal-style variable"),
+    }
+    let text = v.data[0].clone();
+    sim.vars.list[k].in_progress = true;
+    let r = eval_formula(sim, &text, false, Some(&name));
+    if let Some(k) = sim.vars.find(&name) {
+        sim.vars.list[k].in_progress = false;
+    }
+    match r? {
+        Val::S(x) => Ok(x),
+        Val::V(_) => Err(Error::new(format!(
+            "Variable {name}: Atom-style value in equal-style variable formula"
+        ))),
+    }
+}
+
+/// Parse and evaluate a formula; errors are prefixed with the variable's name.
+fn eval_formula(sim: &mut Sim, text: &str, atom: bool, name: Option<&str>) -> Result<Val> {
+    let node = formula::parse(text).map_err(|e| finish_error(super::eval::ferr(e.0), name))?;
+    let mut ctx = Ctx { sim, atom };
+    ctx.eval(&node).map_err(|e| finish_error(e, name))
+}
+
+/// Evaluate an immediate `$(expr)` formula.
+pub fn compute_equal_str(sim: &mut Sim, expr: &str) -> Result<f64> {
+    match eval_formula(sim, expr, false, None)? {
+        Val::S(x) => Ok(x),
+        Val::V(_) => bail!("Atom-style value in equal-style variable formula"),
+    }
 }
 
 /// Evaluate an equal-style (or numeric) variable at full precision.
-pub fn evaluate_equal(_sim: &mut Sim, name: &str) -> Result<f64> {
-    bail!("Variable {name} not found")
+pub fn evaluate_equal(sim: &mut Sim, name: &str) -> Result<f64> {
+    let k = match sim.vars.find(name) {
+        Some(k) => k,
+        None => bail!("Variable {name} not found"),
+    };
+    match sim.vars.list[k].style {
+        Style::Equal | Style::Internal => compute_equal(sim, k),
+        Style::Atom => bail!("Variable {name} is atom-style, not equal-style"),
+        _ => match retrieve(sim, name)? {
+            Some(s) if super::eval::is_double(&s) => Ok(formula::atof(&s)),
+            _ => bail!("Variable {name} is not an equal-style variable"),
+        },
+    }
 }
 
 /// Evaluate an atom-style variable for every local atom; atoms outside `groupbit` get 0.
-pub fn evaluate_atom(_sim: &mut Sim, name: &str, _groupbit: u32) -> Result<Vec<f64>> {
-    bail!("Variable {name} not found")
+pub fn evaluate_atom(sim: &mut Sim, name: &str, groupbit: u32) -> Result<Vec<f64>> {
+    let k = match sim.vars.find(name) {
+        Some(k) => k,
+        None => bail!("Variable {name} not found"),
+    };
+    let v = &sim.vars.list[k];
+    if v.style != Style::Atom {
+        bail!("Variable {name} is not atom-style");
+    }
+    if v.in_progress {
+        bail!("Variable {name}: has a circular dependency");
+    }
+    let text = v.data[0].clone();
+    sim.vars.list[k].in_progress = true;
+    let r = eval_formula(sim, &text, true, Some(name));
+    if let Some(k) = sim.vars.find(name) {
+        sim.vars.list[k].in_progress = false;
+    }
+    let val = r?;
+    let n = sim.atoms.len();
+    let mask = &sim.atoms.mask;
+    Ok((0..n)
+        .map(|i| {
+            if mask[i] & groupbit != 0 {
+                val.at(i)
+            } else {
+                0.0
+            }
+        })
+        .collect())
+}
+
+/// Set the value of an internal-style variable (commands that publish a number).
+pub fn set_internal(sim: &mut Sim, name: &str, value: f64) -> Result<()> {
+    match sim.vars.find(name) {
+        Some(k) if sim.vars.list[k].style == Style::Internal => {
+            sim.vars.list[k].dvalue = value;
+            Ok(())
+        }
+        Some(_) => bail!("Variable {name} is not internal-style"),
+        None => bail!("Variable {name} not found"),
+    }
+}
+
+/// Evaluate the condition of an `if` command (LAMMPS `evaluate_boolean`): numbers and
+/// strings (letters, digits, underscores) with `== != < <= > >= && || |^ !` and parens.
+pub fn evaluate_boolean(s: &str) -> Result<f64> {
+    super::boolean::evaluate(s)
 }

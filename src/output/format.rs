@@ -1,6 +1,9 @@
 //! C `printf` number formatting (`%g`, `%e`, `%f`, `%d` with flags and widths), so that
 //! rlmp prints numbers exactly as LAMMPS does. OWNER: output helper.
 
+use crate::bail;
+use crate::error::Result;
+
 /// C's `%.{prec}g` (with `alt` = the `#` flag keeping trailing zeros).
 pub fn format_g(v: f64, prec: usize, alt: bool) -> String {
     if v.is_nan() {
@@ -58,6 +61,296 @@ fn strip_zeros(s: &mut String) {
     }
 }
 
+/// One argument of [`printf`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Arg<'a> {
+    Int(i64),
+    Float(f64),
+    Str(&'a str),
+}
+
+/// One `%...` conversion of a C format string.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spec {
+    pub left: bool,
+    pub plus: bool,
+    pub space: bool,
+    pub alt: bool,
+    pub zero: bool,
+    pub width: usize,
+    pub prec: Option<usize>,
+    /// Conversion character (`d i u o x X f F e E g G s c`).
+    pub conv: char,
+}
+
+/// A piece of a parsed format: literal text or a conversion.
+#[derive(Debug, Clone, PartialEq)]
+enum Piece {
+    Text(String),
+    Conv(Spec),
+}
+
+/// A parsed C `printf` format string; parse once, apply many times.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Format {
+    pieces: Vec<Piece>,
+}
+
+impl Format {
+    /// Parse a C format string (`%d`, `%10d `, `% -14.8g`, `%15.10f`, `%.17g`, `%e`, `%s`,
+    /// `%%` ...). Length modifiers (`l`, `ll`, `h`, `z`, `j`, `L`) are accepted and ignored.
+    pub fn parse(fmt: &str) -> Result<Format> {
+        let mut pieces = Vec::new();
+        let mut text = String::new();
+        let chars: Vec<char> = fmt.chars().collect();
+        let mut i = 0;
+        while i < chars.len() {
+            let c = chars[i];
+            if c != '%' {
+                text.push(c);
+                i += 1;
+                continue;
+            }
+            i += 1;
+            if i < chars.len() && chars[i] == '%' {
+                text.push('%');
+                i += 1;
+                continue;
+            }
+            let mut spec = Spec {
+                left: false,
+                plus: false,
+                space: false,
+                alt: false,
+                zero: false,
+                width: 0,
+                prec: None,
+                conv: ' ',
+            };
+            while i < chars.len() {
+                match chars[i] {
+                    '-' => spec.left = true,
+                    '+' => spec.plus = true,
+                    ' ' => spec.space = true,
+                    '#' => spec.alt = true,
+                    '0' => spec.zero = true,
+                    _ => break,
+                }
+                i += 1;
+            }
+            while i < chars.len() && chars[i].is_ascii_digit() {
+                spec.width = spec.width * 10 + chars[i].to_digit(10).unwrap_or(0) as usize;
+                i += 1;
+            }
+            if i < chars.len() && chars[i] == '*' {
+                bail!("Unsupported '*' width in format string '{fmt}'");
+            }
+            if i < chars.len() && chars[i] == '.' {
+                i += 1;
+                let mut p = 0usize;
+                if i < chars.len() && chars[i] == '*' {
+                    bail!("Unsupported '*' precision in format string '{fmt}'");
+                }
+                while i < chars.len() && chars[i].is_ascii_digit() {
+                    p = p * 10 + chars[i].to_digit(10).unwrap_or(0) as usize;
+                    i += 1;
+                }
+                spec.prec = Some(p);
+            }
+            while i < chars.len() && matches!(chars[i], 'l' | 'h' | 'L' | 'q' | 'j' | 'z' | 't') {
+                i += 1;
+            }
+            if i >= chars.len() {
+                bail!("Incomplete conversion in format string '{fmt}'");
+            }
+            spec.conv = chars[i];
+            if !matches!(
+                spec.conv,
+                'd' | 'i' | 'u' | 'o' | 'x' | 'X' | 'f' | 'F' | 'e' | 'E' | 'g' | 'G' | 's' | 'c'
+            ) {
+                bail!(
+                    "Unsupported conversion '%{}' in format string '{fmt}'",
+                    spec.conv
+                );
+            }
+            i += 1;
+            if !text.is_empty() {
+                pieces.push(Piece::Text(std::mem::take(&mut text)));
+            }
+            pieces.push(Piece::Conv(spec));
+        }
+        if !text.is_empty() {
+            pieces.push(Piece::Text(text));
+        }
+        Ok(Format { pieces })
+    }
+
+    /// Number of conversions (arguments consumed).
+    pub fn nconv(&self) -> usize {
+        self.pieces
+            .iter()
+            .filter(|p| matches!(p, Piece::Conv(_)))
+            .count()
+    }
+
+    /// The conversions, in order.
+    pub fn specs(&self) -> Vec<&Spec> {
+        self.pieces
+            .iter()
+            .filter_map(|p| match p {
+                Piece::Conv(s) => Some(s),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// Format `args` (extra arguments are ignored, as in C; missing ones are an error).
+    pub fn apply(&self, args: &[Arg]) -> Result<String> {
+        let mut out = String::new();
+        let mut k = 0;
+        for p in &self.pieces {
+            match p {
+                Piece::Text(t) => out.push_str(t),
+                Piece::Conv(s) => {
+                    let Some(a) = args.get(k) else {
+                        bail!("Not enough arguments for format string");
+                    };
+                    k += 1;
+                    out.push_str(&format_spec(s, *a));
+                }
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// C `snprintf(fmt, args...)`: e.g. `printf("%10d ", &[Arg::Int(5)])`.
+pub fn printf(fmt: &str, args: &[Arg]) -> Result<String> {
+    Format::parse(fmt)?.apply(args)
+}
+
+/// Format one value with one conversion spec, as C does.
+pub fn format_spec(s: &Spec, a: Arg) -> String {
+    let (sign_neg, body, numeric, is_float) = match s.conv {
+        'd' | 'i' | 'u' | 'o' | 'x' | 'X' | 'c' => {
+            let v: i64 = match a {
+                Arg::Int(i) => i,
+                Arg::Float(f) => f as i64,
+                Arg::Str(t) => t.trim().parse().unwrap_or(0),
+            };
+            if s.conv == 'c' {
+                let ch = char::from_u32(v as u32).unwrap_or('?');
+                return pad(s, "", &ch.to_string(), false);
+            }
+            let neg = v < 0 && matches!(s.conv, 'd' | 'i');
+            let mag = v.unsigned_abs();
+            let mag = if matches!(s.conv, 'd' | 'i') {
+                mag
+            } else {
+                v as u64
+            };
+            let mut digits = match s.conv {
+                'o' => format!("{mag:o}"),
+                'x' => format!("{mag:x}"),
+                'X' => format!("{mag:X}"),
+                _ => format!("{mag}"),
+            };
+            if let Some(p) = s.prec {
+                if p == 0 && mag == 0 {
+                    digits.clear();
+                }
+                while digits.len() < p {
+                    digits.insert(0, '0');
+                }
+            }
+            if s.alt && mag != 0 {
+                match s.conv {
+                    'x' => digits.insert_str(0, "0x"),
+                    'X' => digits.insert_str(0, "0X"),
+                    'o' if !digits.starts_with('0') => digits.insert(0, '0'),
+                    _ => {}
+                }
+            }
+            (neg, digits, true, false)
+        }
+        's' => {
+            let t: String = match a {
+                Arg::Str(t) => t.to_string(),
+                Arg::Int(i) => i.to_string(),
+                Arg::Float(f) => format_g(f, 6, false),
+            };
+            let t = match s.prec {
+                Some(p) => t.chars().take(p).collect(),
+                None => t,
+            };
+            return pad(s, "", &t, false);
+        }
+        _ => {
+            let v: f64 = match a {
+                Arg::Float(f) => f,
+                Arg::Int(i) => i as f64,
+                Arg::Str(t) => t.trim().parse().unwrap_or(0.0),
+            };
+            let neg = v.is_sign_negative() && !v.is_nan();
+            let m = v.abs();
+            let p = s.prec.unwrap_or(6);
+            let mut body = if !m.is_finite() {
+                if m.is_nan() {
+                    "nan".to_string()
+                } else {
+                    "inf".to_string()
+                }
+            } else {
+                match s.conv {
+                    'f' | 'F' => {
+                        let mut b = format!("{:.*}", p, m);
+                        if s.alt && p == 0 {
+                            b.push('.');
+                        }
+                        b
+                    }
+                    'e' | 'E' => format_e(m, p),
+                    _ => format_g(m, p, s.alt),
+                }
+            };
+            if s.conv.is_ascii_uppercase() {
+                body = body.to_uppercase();
+            }
+            let finite = v.is_finite();
+            (neg, body, finite, true)
+        }
+    };
+    let _ = is_float;
+    let sign = if sign_neg {
+        "-"
+    } else if s.plus && matches!(s.conv, 'd' | 'i' | 'f' | 'F' | 'e' | 'E' | 'g' | 'G') {
+        "+"
+    } else if s.space && matches!(s.conv, 'd' | 'i' | 'f' | 'F' | 'e' | 'E' | 'g' | 'G') {
+        " "
+    } else {
+        ""
+    };
+    let int_conv = matches!(s.conv, 'd' | 'i' | 'u' | 'o' | 'x' | 'X');
+    let zero_ok = numeric && !(int_conv && s.prec.is_some());
+    pad(s, sign, &body, zero_ok)
+}
+
+/// Apply width, `-` and `0` flags around `sign` + `body`.
+fn pad(s: &Spec, sign: &str, body: &str, zero_ok: bool) -> String {
+    let len = sign.chars().count() + body.chars().count();
+    if len >= s.width {
+        return format!("{sign}{body}");
+    }
+    let fill = s.width - len;
+    if s.left {
+        format!("{sign}{body}{}", " ".repeat(fill))
+    } else if s.zero && zero_ok {
+        format!("{sign}{}{body}", "0".repeat(fill))
+    } else {
+        format!("{}{sign}{body}", " ".repeat(fill))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -72,5 +365,43 @@ mod tests {
         assert_eq!(format_g(1000000.0, 6, false), "1e+06");
         assert_eq!(format_g(0.0001, 6, false), "0.0001");
         assert_eq!(format_e(3.0, 16), "3.0000000000000000e+00");
+    }
+    #[test]
+    fn printf_matches_c() {
+        let f = |s: &str, a: Arg| printf(s, &[a]).unwrap();
+        assert_eq!(f("%10d ", Arg::Int(0)), "         0 ");
+        assert_eq!(f("% -14.8g", Arg::Float(1.0)), " 1            ");
+        assert_eq!(f("% -14.8g", Arg::Float(-1.4444444444)), "-1.4444444    ");
+        assert_eq!(f("% -14.8g", Arg::Float(6.6064122e-24)), " 6.6064122e-24");
+        assert_eq!(
+            f("%15.10f", Arg::Float(275922406.53563052)),
+            "275922406.5356305242"
+        );
+        assert_eq!(f("%15.10f", Arg::Float(3.3333e-6)), "   0.0000033333");
+        assert_eq!(f("%-1.16e", Arg::Float(0.006)), "6.0000000000000001e-03");
+        assert_eq!(f("%.17g", Arg::Float(0.1)), "0.10000000000000001");
+        assert_eq!(f("%5d", Arg::Int(-3)), "   -3");
+        assert_eq!(f("%05d", Arg::Int(-3)), "-0003");
+        assert_eq!(f("%-5d|", Arg::Int(3)), "3    |");
+        assert_eq!(f("%+.3e", Arg::Float(12345.678)), "+1.235e+04");
+        assert_eq!(f("%E", Arg::Float(1.5)), "1.500000E+00");
+        assert_eq!(f("%g", Arg::Float(-0.0)), "-0");
+        assert_eq!(f("%s!", Arg::Str("ab")), "ab!");
+        assert_eq!(f("%5s", Arg::Str("ab")), "   ab");
+        assert_eq!(f("%x", Arg::Int(255)), "ff");
+        assert_eq!(f("%.2f%%", Arg::Float(2.345)), "2.35%");
+        assert_eq!(f("%ld", Arg::Int(7)), "7");
+        assert_eq!(f("%08.3f", Arg::Float(-3.14159)), "-003.142");
+        assert_eq!(f("%g", Arg::Float(f64::INFINITY)), "inf");
+        assert_eq!(
+            printf(
+                "%d %10.4f %e",
+                &[Arg::Int(1), Arg::Float(0.001), Arg::Float(1e-4)]
+            )
+            .unwrap(),
+            "1     0.0010 1.000000e-04"
+        );
+        assert!(printf("%d %d", &[Arg::Int(1)]).is_err());
+        assert!(printf("%k", &[Arg::Int(1)]).is_err());
     }
 }

@@ -1,39 +1,265 @@
-//! Output: screen/log ([`console`]), thermo, dumps, data files, number formatting.
-//! OWNER: output helper (console and the three run hooks below are shared API).
+//! Output: screen/log ([`console`]), thermo ([`thermo`]), dumps ([`dump`]), data files,
+//! number formatting ([`format`]). OWNER: output helper (console and the three run hooks
+//! below are shared API).
 
 pub mod console;
+pub mod dump;
 pub mod format;
+pub mod peratom;
 pub mod thermo;
 pub mod write_data;
 
+use crate::bail;
 use crate::error::Result;
 use crate::sim::Sim;
 use console::Console;
+use std::time::Instant;
 
 /// Everything that writes: the console, thermo settings, dumps.
 pub struct Output {
     pub console: Console,
+    pub thermo: thermo::Thermo,
+    /// Dumps in definition order.
+    pub dumps: Vec<dump::Dump>,
+    /// Wall-clock start of the current run's loop (after setup), for `cpu` keywords.
+    pub run_start: Option<Instant>,
 }
 
 impl Output {
     pub fn new(console: Console) -> Output {
-        Output { console }
+        Output {
+            console,
+            thermo: thermo::Thermo::default(),
+            dumps: Vec::new(),
+            run_start: None,
+        }
+    }
+
+    /// Index of dump `id`.
+    pub fn find_dump(&self, id: &str) -> Option<usize> {
+        self.dumps.iter().position(|d| d.id == id)
     }
 }
 
-/// Run setup: thermo header and first line, dumps due at this step (LAMMPS
-/// `Output::setup`). Called by the run loop after the setup force evaluation.
-pub fn setup(_sim: &mut Sim) -> Result<()> {
+/// Run `f` on dump `k` taken out of the list (so it can use the whole `Sim`).
+fn with_dump<R>(
+    sim: &mut Sim,
+    k: usize,
+    f: impl FnOnce(&mut dump::Dump, &mut Sim) -> Result<R>,
+) -> Result<R> {
+    let mut d = sim.output.dumps.remove(k);
+    let r = f(&mut d, sim);
+    sim.output.dumps.insert(k, d);
+    r
+}
+
+/// Next thermo step after `step` (LAMMPS's next_thermo rule, capped at the last step).
+fn next_thermo(sim: &mut Sim, step: i64, at_setup: bool) -> Result<i64> {
+    let th = &sim.output.thermo;
+    let last = sim.update.laststep;
+    if let Some(v) = th.every_var.clone() {
+        let n = crate::input::variable::evaluate_equal(sim, &v)? as i64;
+        if n <= step {
+            bail!("Thermo every variable returned a bad timestep");
+        }
+        return Ok(n);
+    }
+    let every = th.every;
+    Ok(if every > 0 {
+        let n = if at_setup {
+            (step / every) * every + every
+        } else {
+            th.next_thermo + every
+        };
+        n.min(last)
+    } else {
+        last
+    })
+}
+
+/// Run setup: dumps due at this step, the memory line, the thermo header and first line
+/// (LAMMPS `Output::setup`). Called by the run loop after the setup force evaluation.
+pub fn setup(sim: &mut Sim) -> Result<()> {
+    crate::styles::compute::ensure_defaults(sim)?;
+    let kw = sim.output.thermo.keywords.clone();
+    thermo::check_keywords(sim, &kw)?;
+    let step = sim.update.ntimestep;
+    for k in 0..sim.output.dumps.len() {
+        with_dump(sim, k, |d, s| {
+            d.init(s)?;
+            d.open_single(step)?;
+            let mut write = step % d.every == 0 && d.last_dump != Some(step);
+            if d.last_dump.is_none() && d.first {
+                write = true;
+            }
+            if write {
+                d.write(s)?;
+                d.last_dump = Some(step);
+            }
+            d.next_dump = (step / d.every) * d.every + d.every;
+            Ok(())
+        })?;
+    }
+    let mb = 2.3 + sim.atoms.len() as f64 * 400.0 / 1048576.0;
+    let m = format::format_g(mb, 4, false);
+    sim.message(&format!(
+        "Per MPI rank memory allocation (min/avg/max) = {m} | {m} | {m} Mbytes"
+    ));
+    sim.output.thermo.initialized = true;
+    let hdr = thermo::header(sim);
+    sim.message(&hdr);
+    thermo::compute_line(sim, false)?;
+    let n = next_thermo(sim, step, true)?;
+    sim.output.thermo.next_thermo = n;
+    sim.output.run_start = Some(Instant::now());
     Ok(())
 }
 
 /// Called by the run loop at the end of every step (after end_of_step fixes); writes the
-/// thermo line and dumps due at `sim.update.ntimestep` (thermo also at the run's last step).
-pub fn write_step(_sim: &mut Sim) -> Result<()> {
+/// dumps and the thermo line due at `sim.update.ntimestep` (thermo also at the run's last
+/// step).
+pub fn write_step(sim: &mut Sim) -> Result<()> {
+    let step = sim.update.ntimestep;
+    for k in 0..sim.output.dumps.len() {
+        if sim.output.dumps[k].next_dump != step {
+            continue;
+        }
+        with_dump(sim, k, |d, s| {
+            if d.last_dump != Some(step) {
+                d.write(s)?;
+                d.last_dump = Some(step);
+            }
+            d.next_dump += d.every;
+            Ok(())
+        })?;
+    }
+    if sim.output.thermo.next_thermo == step {
+        if sim.output.thermo.last_thermo != Some(step) {
+            thermo::compute_line(sim, true)?;
+        }
+        let n = next_thermo(sim, step, false)?;
+        sim.output.thermo.next_thermo = n.min(sim.update.laststep);
+    }
     Ok(())
 }
 
-/// Called once after a run's last step: the "Loop time of ..." summary.
-pub fn finish_run(_sim: &mut Sim, _loop_seconds: f64, _nsteps: i64) -> Result<()> {
+/// Called once after a run's last step: the "Loop time of ..." summary (LAMMPS's
+/// `Finish`; the timing numbers are rlmp's own).
+pub fn finish_run(sim: &mut Sim, loop_seconds: f64, nsteps: i64) -> Result<()> {
+    let natoms = sim.atoms.len();
+    let mut text = format!(
+        "Loop time of {} on 1 procs for {nsteps} steps with {natoms} atoms\n",
+        format::format_g(loop_seconds, 6, false)
+    );
+    if nsteps > 0 && loop_seconds > 0.0 {
+        let t_step = loop_seconds / nsteps as f64;
+        let step_t = 1.0 / t_step;
+        let atom_step_s = natoms as f64 * step_t;
+        let dt = sim.update.dt;
+        match sim.units.style.as_str() {
+            "lj" => {
+                let tau_day = 24.0 * 3600.0 / t_step * dt;
+                text.push_str(&format!(
+                    "\nPerformance: {tau_day:.3} tau/day, {step_t:.3} timesteps/s, {}\n",
+                    atom_steps(atom_step_s)
+                ));
+            }
+            "real" | "metal" => {
+                let fs = if sim.units.style == "real" {
+                    1.0
+                } else {
+                    1000.0
+                };
+                let one_fs = fs * dt;
+                let hrs_ns = t_step / one_fs * 1.0e6 / 3600.0;
+                let ns_day = 24.0 * 3600.0 / t_step * one_fs / 1.0e6;
+                text.push_str(&format!(
+                    "\nPerformance: {ns_day:.3} ns/day, {hrs_ns:.3} hours/ns, {step_t:.3} timesteps/s, {}\n",
+                    atom_steps(atom_step_s)
+                ));
+            }
+            _ => text.push('\n'),
+        }
+    } else {
+        text.push('\n');
+    }
+    text.push_str("100.0% CPU use with 1 MPI tasks x 1 OpenMP threads\n");
+    text.push_str(&timing_table(loop_seconds));
+    text.push_str(&neighbor_stats(sim));
+    sim.message(&text);
+    for d in sim.output.dumps.iter_mut() {
+        d.flush_file();
+    }
+    sim.output.console.flush_all();
     Ok(())
+}
+
+/// The atom-steps rate with LAMMPS's unit prefix.
+fn atom_steps(rate: f64) -> String {
+    if rate > 1.0e6 {
+        format!("{:.3} Matom-step/s", rate / 1.0e6)
+    } else if rate > 1.0e3 {
+        format!("{:.3} katom-step/s", rate / 1.0e3)
+    } else {
+        format!("{rate:.3} atom-step/s")
+    }
+}
+
+/// LAMMPS's "MPI task timing breakdown" table; rlmp does not time sections, so the whole
+/// loop time is reported as "Other".
+fn timing_table(total: f64) -> String {
+    let g = |v: f64| format::format_g(v, 5, false);
+    let mut t = String::from(
+        "\nMPI task timing breakdown:\nSection |  min time  |  avg time  |  max time  |%varavg| %total\n---------------------------------------------------------------\n",
+    );
+    for sec in ["Pair", "Neigh", "Comm", "Output", "Modify"] {
+        t.push_str(&format!(
+            "{sec:<8}| {:<10} | {:<10} | {:<10} |   0.0 |  0.00\n",
+            "0", "0", "0"
+        ));
+    }
+    let pct = if total > 0.0 { 100.0 } else { 0.0 };
+    t.push_str(&format!(
+        "Other   |            | {:<10} |            |       |{pct:6.2}\n",
+        g(total)
+    ));
+    t
+}
+
+/// The per-processor statistics and neighbour counts printed after the timing table.
+fn neighbor_stats(sim: &Sim) -> String {
+    let g = |v: f64| format::format_g(v, 6, false);
+    let nlocal = sim.atoms.len() as f64;
+    let nghost = sim.neighbor.nghost as f64;
+    let nall = sim.neighbor.list.total();
+    let mut t = String::from("\n");
+    for (label, v) in [
+        ("Nlocal", nlocal),
+        ("Nghost", nghost),
+        ("Neighs", nall as f64),
+    ] {
+        t.push_str(&format!(
+            "{label}:    {:>11} ave {:>11} max {:>11} min\nHistogram: 1 0 0 0 0 0 0 0 0 0\n",
+            g(v),
+            g(v),
+            g(v)
+        ));
+    }
+    t.push_str(&format!("\nTotal # of neighbors = {nall}\n"));
+    let ave = if nlocal > 0.0 {
+        nall as f64 / nlocal
+    } else {
+        0.0
+    };
+    t.push_str(&format!(
+        "Ave neighs/atom = {}\n",
+        format::format_g(ave, 8, false)
+    ));
+    t.push_str(&format!("Neighbor list builds = {}\n", sim.neighbor.nbuild));
+    if sim.neighbor.check {
+        t.push_str(&format!("Dangerous builds = {}\n", sim.neighbor.ndanger));
+    } else {
+        t.push_str("Dangerous builds not checked\n");
+    }
+    t
 }

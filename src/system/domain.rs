@@ -36,6 +36,9 @@ pub struct Domain {
     /// Lower bounds at box creation, used by `m` boundaries as the minimum extent.
     pub minlo: Vec3,
     pub minhi: Vec3,
+    /// `small` = 1e-4 * box length at box creation: the margin shrink-wrapped faces keep
+    /// beyond the atoms (LAMMPS's `Domain::small`).
+    pub small: Vec3,
 }
 
 impl Default for Domain {
@@ -48,6 +51,7 @@ impl Default for Domain {
             boundary: [[Bound::Periodic; 2]; 3],
             minlo: Vec3::zeros(),
             minhi: Vec3::zeros(),
+            small: Vec3::zeros(),
         }
     }
 }
@@ -175,5 +179,65 @@ impl Domain {
     /// True when `x` lies inside the box, half-open `[lo, hi)`.
     pub fn inside(&self, x: &Vec3) -> bool {
         (0..self.dimension.max(3)).all(|d| x[d] >= self.boxlo[d] && x[d] < self.boxhi[d])
+    }
+
+    /// LAMMPS's `Domain::set_initial_box(expandflag)`: set `small` from the box size and,
+    /// when `expand`, widen `s` faces by `small` and record `m` faces' minimum extent.
+    pub fn set_initial_box(&mut self, expand: bool) -> crate::error::Result<()> {
+        if (0..3).any(|d| self.boxlo[d] >= self.boxhi[d]) {
+            crate::bail!("Box bounds are invalid or missing");
+        }
+        self.small = (self.boxhi - self.boxlo) * 1.0e-4;
+        if !expand {
+            return Ok(());
+        }
+        for d in 0..3 {
+            match self.boundary[d][0] {
+                Bound::Shrink => self.boxlo[d] -= self.small[d],
+                Bound::ShrinkMin => self.minlo[d] = self.boxlo[d],
+                _ => {}
+            }
+            match self.boundary[d][1] {
+                Bound::Shrink => self.boxhi[d] += self.small[d],
+                Bound::ShrinkMin => self.minhi[d] = self.boxhi[d],
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// LAMMPS's `Domain::reset_box`: shrink-wrap `s`/`m` faces around the atom
+    /// positions `x` (margin `small`; `m` faces never move inside their minimum).
+    pub fn reset_box(&mut self, x: &[Vec3]) -> crate::error::Result<()> {
+        if x.is_empty() || !self.nonperiodic_shrink() {
+            return Ok(());
+        }
+        let mut lo = Vec3::new(1.0e20, 1.0e20, 1.0e20);
+        let mut hi = Vec3::new(-1.0e20, -1.0e20, -1.0e20);
+        for p in x {
+            for d in 0..3 {
+                lo[d] = lo[d].min(p[d]);
+                hi[d] = hi[d].max(p[d]);
+            }
+        }
+        for d in 0..3 {
+            if self.periodic(d) {
+                continue;
+            }
+            match self.boundary[d][0] {
+                Bound::Shrink => self.boxlo[d] = lo[d] - self.small[d],
+                Bound::ShrinkMin => self.boxlo[d] = (lo[d] - self.small[d]).min(self.minlo[d]),
+                _ => {}
+            }
+            match self.boundary[d][1] {
+                Bound::Shrink => self.boxhi[d] = hi[d] + self.small[d],
+                Bound::ShrinkMin => self.boxhi[d] = (hi[d] + self.small[d]).max(self.minhi[d]),
+                _ => {}
+            }
+            if self.boxlo[d] > self.boxhi[d] {
+                crate::bail!("Illegal simulation box");
+            }
+        }
+        Ok(())
     }
 }

@@ -1,3 +1,262 @@
 //! LAMMPS's random number generators. OWNER: setup helper.
-//! `RanPark`: Park–Miller minimal standard (IA=16807, IM=2^31-1, Schrage IQ=127773,
-//! IR=2836), with Marsaglia polar gaussians, as used by `velocity create`.
+//!
+//! [`RanPark`]: Park–Miller minimal standard (IA=16807, IM=2^31-1, Schrage IQ=127773,
+//! IR=2836), with Marsaglia polar gaussians, as used by `velocity create`,
+//! `create_atoms random` and `set type/fraction`. [`RanMars`]: Marsaglia's RNG used by
+//! thermostats and other fixes.
+
+use crate::bail;
+use crate::error::Result;
+
+const IA: i32 = 16807;
+const IM: i32 = 2147483647;
+const AM: f64 = 1.0 / IM as f64;
+const IQ: i32 = 127773;
+const IR: i32 = 2836;
+
+/// Park–Miller generator with LAMMPS's exact arithmetic (`RanPark`).
+#[derive(Debug, Clone)]
+pub struct RanPark {
+    seed: i32,
+    save: bool,
+    second: f64,
+}
+
+impl RanPark {
+    /// A generator seeded with `seed` (must be positive, as in LAMMPS).
+    pub fn new(seed: i64) -> Result<RanPark> {
+        if seed <= 0 || seed > i32::MAX as i64 {
+            bail!("Invalid seed for Park random # generator");
+        }
+        Ok(RanPark {
+            seed: seed as i32,
+            save: false,
+            second: 0.0,
+        })
+    }
+
+    /// Uniform deviate in (0, 1).
+    pub fn uniform(&mut self) -> f64 {
+        let k = self.seed / IQ;
+        self.seed = IA.wrapping_mul(self.seed - k * IQ) - IR * k;
+        if self.seed < 0 {
+            self.seed += IM;
+        }
+        AM * self.seed as f64
+    }
+
+    /// Gaussian deviate with zero mean and unit variance (Marsaglia polar method, the
+    /// second value of each pair is saved for the next call).
+    pub fn gaussian(&mut self) -> f64 {
+        if !self.save {
+            let (mut v1, mut v2, mut rsq);
+            loop {
+                v1 = 2.0 * self.uniform() - 1.0;
+                v2 = 2.0 * self.uniform() - 1.0;
+                rsq = v1 * v1 + v2 * v2;
+                if rsq < 1.0 && rsq != 0.0 {
+                    break;
+                }
+            }
+            let fac = (-2.0 * rsq.ln() / rsq).sqrt();
+            self.second = v1 * fac;
+            self.save = true;
+            v2 * fac
+        } else {
+            self.save = false;
+            self.second
+        }
+    }
+
+    /// Reseed with a plain seed.
+    pub fn reset_seed(&mut self, seed: i64) -> Result<()> {
+        if seed <= 0 || seed > i32::MAX as i64 {
+            bail!("Invalid seed for Park random # generator");
+        }
+        self.seed = seed as i32;
+        self.save = false;
+        Ok(())
+    }
+
+    /// Reseed from a base seed and a coordinate triple (Jenkins one-at-a-time hash over
+    /// the bytes of the int seed and the three doubles, as LAMMPS's
+    /// `RanPark::reset(int, double*)`), then warm up with 5 draws.
+    pub fn reset(&mut self, ibase: i32, coord: &[f64; 3]) {
+        let mut hash: u32 = 0;
+        let mut mix = |b: u8| {
+            // `char` is signed on the reference platform: sign-extend each byte.
+            hash = hash.wrapping_add(b as i8 as i32 as u32);
+            hash = hash.wrapping_add(hash << 10);
+            hash ^= hash >> 6;
+        };
+        for b in ibase.to_ne_bytes() {
+            mix(b);
+        }
+        for c in coord {
+            for b in c.to_ne_bytes() {
+                mix(b);
+            }
+        }
+        hash = hash.wrapping_add(hash << 3);
+        hash ^= hash >> 11;
+        hash = hash.wrapping_add(hash << 15);
+        // LAMMPS keeps 27 bits (its mask is 0x7ffffff).
+        self.seed = (hash & 0x7ffffff) as i32;
+        if self.seed == 0 {
+            self.seed = 1;
+        }
+        for _ in 0..5 {
+            self.uniform();
+        }
+        self.save = false;
+    }
+
+    /// Current internal state.
+    pub fn state(&self) -> i32 {
+        self.seed
+    }
+}
+
+/// Marsaglia random number generator (LAMMPS's `RanMars`).
+#[derive(Debug, Clone)]
+pub struct RanMars {
+    u: [f64; 98],
+    i97: usize,
+    j97: usize,
+    c: f64,
+    cd: f64,
+    cm: f64,
+    save: bool,
+    second: f64,
+}
+
+impl RanMars {
+    /// Seed must lie in 1..=900000000.
+    pub fn new(seed: i64) -> Result<RanMars> {
+        if seed <= 0 || seed > 900000000 {
+            bail!("Invalid seed for Marsaglia random # generator");
+        }
+        let mut u = [0.0; 98];
+        let ij = (seed - 1) / 30082;
+        let kl = (seed - 1) - 30082 * ij;
+        let mut i = (ij / 177) % 177 + 2;
+        let mut j = ij % 177 + 2;
+        let mut k = (kl / 169) % 178 + 1;
+        let mut l = kl % 169;
+        for slot in u.iter_mut().skip(1) {
+            let mut s = 0.0;
+            let mut t = 0.5;
+            for _ in 1..=24 {
+                let m = ((i * j) % 179) * k % 179;
+                i = j;
+                j = k;
+                k = m;
+                l = (53 * l + 1) % 169;
+                if (l * m) % 64 >= 32 {
+                    s += t;
+                }
+                t *= 0.5;
+            }
+            *slot = s;
+        }
+        let mut r = RanMars {
+            u,
+            i97: 97,
+            j97: 33,
+            c: 362436.0 / 16777216.0,
+            cd: 7654321.0 / 16777216.0,
+            cm: 16777213.0 / 16777216.0,
+            save: false,
+            second: 0.0,
+        };
+        for _ in 0..97 {
+            r.uniform();
+        }
+        Ok(r)
+    }
+
+    /// Uniform deviate in (0, 1).
+    pub fn uniform(&mut self) -> f64 {
+        let mut uni = self.u[self.i97] - self.u[self.j97];
+        if uni < 0.0 {
+            uni += 1.0;
+        }
+        self.u[self.i97] = uni;
+        self.i97 -= 1;
+        if self.i97 == 0 {
+            self.i97 = 97;
+        }
+        self.j97 -= 1;
+        if self.j97 == 0 {
+            self.j97 = 97;
+        }
+        self.c -= self.cd;
+        if self.c < 0.0 {
+            self.c += self.cm;
+        }
+        uni -= self.c;
+        if uni < 0.0 {
+            uni += 1.0;
+        }
+        uni
+    }
+
+    /// Gaussian deviate (polar method, pairs as in LAMMPS).
+    pub fn gaussian(&mut self) -> f64 {
+        if !self.save {
+            let (mut v1, mut v2, mut rsq);
+            loop {
+                v1 = 2.0 * self.uniform() - 1.0;
+                v2 = 2.0 * self.uniform() - 1.0;
+                rsq = v1 * v1 + v2 * v2;
+                if rsq < 1.0 && rsq != 0.0 {
+                    break;
+                }
+            }
+            let fac = (-2.0 * rsq.ln() / rsq).sqrt();
+            self.second = v1 * fac;
+            self.save = true;
+            v2 * fac
+        } else {
+            self.save = false;
+            self.second
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn park_miller_known_sequence() {
+        // Minimal standard: from seed 1, the 10000th state is 1043618065.
+        let mut r = RanPark::new(1).unwrap();
+        for _ in 0..10000 {
+            r.uniform();
+        }
+        assert_eq!(r.state(), 1043618065);
+    }
+
+    #[test]
+    fn gaussian_pairs_and_bad_seed() {
+        let mut r = RanPark::new(12345).unwrap();
+        let a = r.gaussian();
+        let b = r.gaussian();
+        assert!(a.is_finite() && b.is_finite() && a != b);
+        assert!(RanPark::new(0).is_err());
+        assert!(RanMars::new(0).is_err());
+        let mut m = RanMars::new(5).unwrap();
+        let u = m.uniform();
+        assert!(u > 0.0 && u < 1.0);
+    }
+
+    #[test]
+    fn reset_is_deterministic() {
+        let mut a = RanPark::new(1).unwrap();
+        let mut b = RanPark::new(7).unwrap();
+        a.reset(42, &[0.5, 1.0, 2.0]);
+        b.reset(42, &[0.5, 1.0, 2.0]);
+        assert_eq!(a.uniform(), b.uniform());
+    }
+}

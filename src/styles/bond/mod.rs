@@ -1,5 +1,62 @@
 //! Bond styles. OWNER: engine helper.
+//!
+//! A bond style gives, for one bond type and squared length, the energy and the force
+//! factor; the engine loops over the bond list (built at every reneighbour, closest
+//! periodic image) and applies `f_i += del * fbond`, `f_j -= del * fbond`,
+//! `del = x_i - x_j`, tallying energy into `sim.force.eng_bond` and the virial.
 
+pub mod harmonic;
+pub mod zero;
+
+use crate::bail;
+use crate::error::Result;
+
+/// A bond style.
+pub trait Bond: Send {
+    /// The style name as given to `bond_style`.
+    fn style(&self) -> &str;
+    /// The arguments of `bond_style` after the style name.
+    fn settings(&mut self, args: &[String]) -> Result<()>;
+    /// One `bond_coeff` line (all its arguments, starting with the type range).
+    fn coeff(&mut self, nbondtypes: usize, args: &[String]) -> Result<()>;
+    /// Check that every bond type has coefficients (every run setup).
+    fn init(&mut self, nbondtypes: usize) -> Result<()>;
+    /// `(energy, fbond)` of one bond of type `btype` (>= 1) with squared length `rsq`;
+    /// the force on the first atom is `del * fbond`.
+    fn single(&self, btype: usize, rsq: f64) -> (f64, f64);
+    /// Equilibrium length of a bond type.
+    fn equilibrium_distance(&self, btype: usize) -> f64;
+    /// Lines of the data file's `Bond Coeffs` section (`None`: left out).
+    fn write_data(&self, _nbondtypes: usize) -> Option<Vec<String>> {
+        None
+    }
+}
+
+/// Creates a bond style (before `settings` is called).
+pub type BondFactory = fn() -> Box<dyn Bond>;
+
+/// Bond styles by LAMMPS name (`none` is handled by the `bond_style` command).
+pub const REGISTRY: &[(&str, BondFactory)] =
+    &[("harmonic", harmonic::create), ("zero", zero::create)];
+
+/// Look up a bond style.
+pub fn factory(style: &str) -> Option<BondFactory> {
+    REGISTRY.iter().find(|(n, _)| *n == style).map(|(_, f)| *f)
+}
+
+/// Names of all bond styles, for `-help`.
 pub fn names() -> Vec<&'static str> {
-    vec![]
+    let mut v: Vec<&'static str> = REGISTRY.iter().map(|(n, _)| *n).collect();
+    v.push("none");
+    v.sort();
+    v
+}
+
+/// The bond types addressed by the first `bond_coeff` argument (wildcards allowed).
+pub fn type_list(nbondtypes: usize, s: &str) -> Result<std::ops::RangeInclusive<usize>> {
+    if nbondtypes == 0 {
+        bail!("Bond_coeff command before simulation box is defined");
+    }
+    let (lo, hi) = crate::util::bounds(s, 1, nbondtypes as i64)?;
+    Ok(lo as usize..=hi as usize)
 }

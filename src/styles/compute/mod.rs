@@ -1,9 +1,22 @@
 //! Compute styles. One style, one file, registered by name in [`REGISTRY`].
 //! OWNER: output helper (the trait is shared: extend it, don't break it).
+//!
+//! Computes are evaluated on demand (when thermo, a dump, a variable or another compute
+//! asks), through [`crate::styles::modify::with_compute`].
+
+pub mod ke;
+pub mod ke_atom;
+pub mod pe;
+pub mod pressure;
+pub mod property_atom;
+pub mod reduce;
+pub mod refs;
+pub mod temp;
 
 use crate::bail;
 use crate::error::Result;
 use crate::sim::Sim;
+use crate::styles::modify::ComputeSlot;
 
 /// What a compute is told about itself when it is created.
 #[derive(Debug, Clone)]
@@ -49,6 +62,24 @@ pub trait Compute: Send {
     fn dof(&self) -> f64 {
         0.0
     }
+    /// True for temperature computes (usable by `thermo_modify temp`, `compute pressure`).
+    fn is_temperature(&self) -> bool {
+        false
+    }
+    /// True for pressure computes (usable by `thermo_modify press`).
+    fn is_pressure(&self) -> bool {
+        false
+    }
+    /// `compute_modify` keywords specific to the style; return the words consumed
+    /// (0 = unknown keyword).
+    fn modify_param(&mut self, args: &[String]) -> Result<usize> {
+        Ok(0)
+    }
+    /// Replace the ID of a compute this one uses (pressure's temperature), as
+    /// LAMMPS's `reset_extra_compute_fix`.
+    fn reset_extra_compute(&mut self, id: &str) -> Result<()> {
+        bail!("Compute does not allow an extra compute or fix to be reset")
+    }
 }
 
 /// Creates a compute from the arguments after `compute ID group style`.
@@ -56,12 +87,101 @@ pub type ComputeFactory =
     fn(sim: &mut Sim, info: &ComputeInfo, args: &[String]) -> Result<Box<dyn Compute>>;
 
 /// Compute styles by LAMMPS name.
-pub const REGISTRY: &[(&str, ComputeFactory)] = &[];
+pub const REGISTRY: &[(&str, ComputeFactory)] = &[
+    ("ke", ke::create),
+    ("ke/atom", ke_atom::create),
+    ("pe", pe::create),
+    ("pressure", pressure::create),
+    ("property/atom", property_atom::create),
+    ("reduce", reduce::create),
+    ("temp", temp::create),
+];
 
+/// Look up a compute style.
 pub fn factory(style: &str) -> Option<ComputeFactory> {
     REGISTRY.iter().find(|(n, _)| *n == style).map(|(_, f)| *f)
 }
 
+/// Names of all compute styles, for `-help`.
 pub fn names() -> Vec<&'static str> {
     REGISTRY.iter().map(|(n, _)| *n).collect()
+}
+
+/// Define a compute from `ID group style args...` (the `compute` command).
+pub fn add_compute(sim: &mut Sim, args: &[String]) -> Result<()> {
+    if args.len() < 3 {
+        bail!("Illegal compute command: missing argument(s)");
+    }
+    let id = &args[0];
+    if !id.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+        bail!("Compute ID {id} must only have alphanumeric or underscore characters");
+    }
+    if sim.modify.find_compute(id).is_some() {
+        bail!("Reuse of compute ID '{id}'");
+    }
+    let group = match sim.groups.find(&args[1]) {
+        Some(g) => g,
+        None => bail!(
+            "Group ID {} requested by compute {} does not exist",
+            args[1],
+            args[2]
+        ),
+    };
+    let style = &args[2];
+    let Some(f) = factory(style) else {
+        bail!("Unrecognized compute style '{style}'");
+    };
+    let info = ComputeInfo {
+        id: id.clone(),
+        style: style.clone(),
+        group,
+        groupbit: crate::system::Groups::bit(group),
+    };
+    let c = f(sim, &info, &args[3..])?;
+    sim.modify.computes.push(ComputeSlot {
+        info,
+        compute: Some(c),
+    });
+    Ok(())
+}
+
+/// Make sure LAMMPS's default computes `thermo_temp`, `thermo_press` and `thermo_pe`
+/// exist (LAMMPS creates them with the Output class). Cheap when they already do.
+pub fn ensure_defaults(sim: &mut Sim) -> Result<()> {
+    let defaults: [(&str, &[&str]); 3] = [
+        ("thermo_temp", &["all", "temp"]),
+        ("thermo_press", &["all", "pressure", "thermo_temp"]),
+        ("thermo_pe", &["all", "pe"]),
+    ];
+    for (pos, (id, rest)) in defaults.iter().enumerate() {
+        if sim.modify.find_compute(id).is_some() {
+            continue;
+        }
+        let mut args = vec![id.to_string()];
+        args.extend(rest.iter().map(|s| s.to_string()));
+        add_compute(sim, &args)?;
+        let slot = sim.modify.computes.pop();
+        if let Some(slot) = slot {
+            let at = pos.min(sim.modify.computes.len());
+            sim.modify.computes.insert(at, slot);
+        }
+    }
+    Ok(())
+}
+
+/// Count of atoms in a group bit.
+pub fn group_count(sim: &Sim, groupbit: u32) -> usize {
+    sim.atoms
+        .mask
+        .iter()
+        .filter(|&&m| m & groupbit != 0)
+        .count()
+}
+
+/// Check that `args` has no leftover words.
+pub(crate) fn no_more(args: &[String], style: &str) -> Result<()> {
+    if let Some(w) = args.first() {
+        bail!("Illegal compute {style} command: unknown keyword {w}");
+    }
+    Ok(())
 }

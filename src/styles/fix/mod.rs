@@ -5,6 +5,16 @@ use crate::bail;
 use crate::error::Result;
 use crate::sim::Sim;
 
+pub mod addforce;
+pub mod common;
+pub mod enforce2d;
+pub mod gravity;
+pub mod move_;
+pub mod nve;
+pub mod setforce;
+pub mod spring_self;
+pub mod viscous;
+
 /// Hook bits (LAMMPS's FixConst masks).
 pub mod mask {
     pub const INITIAL_INTEGRATE: u32 = 1 << 0;
@@ -125,13 +135,39 @@ pub trait Fix: Send {
     fn reset_dt(&mut self, sim: &mut Sim) -> Result<()> {
         Ok(())
     }
+    /// True for fixes that integrate positions (LAMMPS `time_integrate`): the run loop
+    /// warns "No fixes with time integration, atoms won't move" when none has it.
+    fn time_integrate(&self) -> bool {
+        false
+    }
+    /// True when `fix_modify energy yes` is allowed (LAMMPS `energy_global_flag`).
+    fn energy_global(&self) -> bool {
+        false
+    }
+    /// True when `fix_modify virial yes` is allowed (LAMMPS `virial_global_flag`).
+    fn virial_global(&self) -> bool {
+        false
+    }
+    /// True when `fix_modify respa N` is allowed (LAMMPS `respa_level_support`).
+    fn respa_support(&self) -> bool {
+        false
+    }
 }
 
 /// Creates a fix from its arguments after `fix ID group style`.
 pub type FixFactory = fn(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn Fix>>;
 
 /// Fix styles by LAMMPS name.
-pub const REGISTRY: &[(&str, FixFactory)] = &[];
+pub const REGISTRY: &[(&str, FixFactory)] = &[
+    ("addforce", addforce::create),
+    ("enforce2d", enforce2d::create),
+    ("gravity", gravity::create),
+    ("move", move_::create),
+    ("nve", nve::create),
+    ("setforce", setforce::create),
+    ("spring/self", spring_self::create),
+    ("viscous", viscous::create),
+];
 
 /// Look up a fix style.
 pub fn factory(style: &str) -> Option<FixFactory> {
@@ -141,4 +177,30 @@ pub fn factory(style: &str) -> Option<FixFactory> {
 /// Names of all fix styles, for `-help`.
 pub fn names() -> Vec<&'static str> {
     REGISTRY.iter().map(|(n, _)| *n).collect()
+}
+
+/// The run-init warnings about time integration, in LAMMPS's words: "No fixes with
+/// time integration, atoms won't move" (Verlet::init) when no fix integrates, and "One
+/// or more atoms are time integrated more than once" (Modify::init) when two
+/// integrating fixes share an atom. The run loop calls this once per run init.
+pub fn integrate_warnings(sim: &mut Sim) {
+    let bits: Vec<u32> = sim
+        .modify
+        .fixes
+        .iter()
+        .filter(|s| s.fix.as_ref().is_some_and(|f| f.time_integrate()))
+        .map(|s| s.info.groupbit)
+        .collect();
+    if bits.is_empty() {
+        sim.warning("No fixes with time integration, atoms won't move");
+        return;
+    }
+    let twice = sim
+        .atoms
+        .mask
+        .iter()
+        .any(|m| bits.iter().filter(|&&b| m & b != 0).count() > 1);
+    if twice {
+        sim.warning("One or more atoms are time integrated more than once");
+    }
 }

@@ -1,5 +1,111 @@
 //! Pair styles. OWNER: engine helper.
+//!
+//! A pair style is created by `pair_style NAME args...` through [`REGISTRY`]; the engine
+//! stores it in `sim.force.pair`. Its life cycle, in LAMMPS's order:
+//! 1. [`Pair::settings`] with the `pair_style` arguments (again when the same style is
+//!    re-issued: coefficients are kept then);
+//! 2. [`Pair::coeff`] for every `pair_coeff` line (type wildcards via
+//!    [`type_range`]);
+//! 3. [`Pair::init`] at every run setup (and before `create_bonds many`): it checks the
+//!    coefficients and returns the per-type-pair cutoffs, from which the neighbour list
+//!    cutoffs (pair cutoff + skin) are derived;
+//! 4. [`Pair::compute`] at every force evaluation, over the half neighbour list
+//!    `sim.neighbor.list` (see [`crate::engine::neighbor::NeighList`]). The pair style
+//!    is taken out of `sim.force` while it runs, so it may use all of `sim`.
+//!
+//! The half list holds each interacting pair once, periodic images included: entry
+//! `(i, e)` stands for atom `e.j` shifted by `list.shifts[e.shift]`, so
+//! `del = x[i] - (x[e.j] + shift)`. Forces go to both `i` and `e.j` (this is LAMMPS's
+//! newton-on half list with the reverse communication already folded in). A pair
+//! style tallies its energy into `sim.force.eng_vdwl`/`eng_coul` and its virial with
+//! [`crate::engine::force::Force::virial_tally`].
 
+pub mod zero;
+
+use crate::bail;
+use crate::error::Result;
+use crate::sim::Sim;
+
+/// What [`Pair::init`] returns.
+#[derive(Debug, Clone, Default)]
+pub struct PairInit {
+    /// `cut[i][j]` for types 1..=ntypes (index 0 unused), symmetric. A cutoff of 0
+    /// means the pair of types never interacts.
+    pub cut: Vec<Vec<f64>>,
+    /// `(mixed, total)` for the `Generated M of N mixed pair_coeff terms from geometric
+    /// mixing rule` line, when the style mixes coefficients; `None` prints nothing.
+    pub mixed: Option<(usize, usize)>,
+}
+
+/// A pair style.
+pub trait Pair: Send {
+    /// The style name as given to `pair_style`.
+    fn style(&self) -> &str;
+    /// The arguments of `pair_style` after the style name.
+    fn settings(&mut self, sim: &Sim, args: &[String]) -> Result<()>;
+    /// One `pair_coeff` line (all its arguments, starting with the two type ranges).
+    fn coeff(&mut self, sim: &Sim, args: &[String]) -> Result<()>;
+    /// Check the coefficients and give the per-type-pair cutoffs (every run setup).
+    fn init(&mut self, sim: &Sim) -> Result<PairInit>;
+    /// Add the pair forces to `sim.atoms.f` and tally energy and virial into
+    /// `sim.force`, using the half list `sim.neighbor.list`.
+    fn compute(&mut self, sim: &mut Sim) -> Result<()>;
+    /// Lines of the data file's `Pair Coeffs` section (`None`: the section is left out).
+    fn write_data(&self, _sim: &Sim) -> Option<Vec<String>> {
+        None
+    }
+    /// Atoms were reordered or deleted: new index `k` was old index `order[k]` (for
+    /// styles with per-atom state).
+    fn reorder(&mut self, _order: &[usize]) {}
+}
+
+/// Creates a pair style (before `settings` is called).
+pub type PairFactory = fn() -> Box<dyn Pair>;
+
+/// Pair styles by LAMMPS name (`none` is handled by the `pair_style` command itself).
+pub const REGISTRY: &[(&str, PairFactory)] = &[("zero", zero::create)];
+
+/// Look up a pair style.
+pub fn factory(style: &str) -> Option<PairFactory> {
+    REGISTRY.iter().find(|(n, _)| *n == style).map(|(_, f)| *f)
+}
+
+/// Names of all pair styles, for `-help`.
 pub fn names() -> Vec<&'static str> {
-    vec![]
+    let mut v: Vec<&'static str> = REGISTRY.iter().map(|(n, _)| *n).collect();
+    v.push("none");
+    v.sort();
+    v
+}
+
+/// Expand the two type arguments of `pair_coeff` (wildcards `*`, `N*`, `*M`, `N*M`)
+/// into the list of type pairs (i, j) with i <= j that they address, as LAMMPS's
+/// `utils::bounds` + `j = max(jlo, i)` loop does. Errors when the box has no types.
+pub fn type_pairs(sim: &Sim, a: &str, b: &str) -> Result<Vec<(usize, usize)>> {
+    let n = sim.atoms.ntypes as i64;
+    if n < 1 {
+        bail!("Pair coeffs are set before the simulation box is defined");
+    }
+    let (ilo, ihi) = type_range(a, n)?;
+    let (jlo, jhi) = type_range(b, n)?;
+    let mut v = Vec::new();
+    for i in ilo..=ihi {
+        for j in jlo.max(i)..=jhi {
+            v.push((i as usize, j as usize));
+        }
+    }
+    if v.is_empty() {
+        bail!("Incorrect args for pair coefficients");
+    }
+    Ok(v)
+}
+
+/// One type range `N`, `*`, `N*`, `*M`, `N*M` within 1..=ntypes.
+pub fn type_range(s: &str, ntypes: i64) -> Result<(i64, i64)> {
+    crate::util::bounds(s, 1, ntypes)
+}
+
+/// Geometric mixing of a distance (`sqrt(a*b)`), LAMMPS's default `mix_distance`.
+pub fn mix_distance(a: f64, b: f64) -> f64 {
+    (a * b).sqrt()
 }

@@ -1,0 +1,283 @@
+//! `set atom|type|mol|group|region ID keyword value ...`: per-atom properties, keywords
+//! applied in order, each reported as `  N settings made for KEYWORD`.
+
+use crate::bail;
+use crate::error::Result;
+use crate::input::variable::{self, VarKind};
+use crate::sim::Sim;
+use crate::system::random::RanPark;
+use crate::util::{bounds, inumeric, numeric};
+
+const MAXTAG: i64 = i64::MAX / 4;
+
+/// A keyword value: a constant or a per-atom variable (evaluated for all atoms).
+enum Value {
+    Const(f64),
+    Atom(Vec<f64>),
+}
+
+impl Value {
+    fn at(&self, i: usize) -> f64 {
+        match self {
+            Value::Const(v) => *v,
+            Value::Atom(v) => v[i],
+        }
+    }
+}
+
+fn value(sim: &mut Sim, s: &str) -> Result<Value> {
+    if let Some(name) = s.strip_prefix("v_") {
+        match variable::kind(sim, name) {
+            None => bail!("Variable name {name} for set command does not exist"),
+            Some(VarKind::Atom) => Ok(Value::Atom(variable::evaluate_atom(sim, name, 1)?)),
+            Some(VarKind::Equal) => Ok(Value::Const(variable::evaluate_equal(sim, name)?)),
+            Some(VarKind::Text) => bail!("Variable {name} for set command is invalid style"),
+        }
+    } else {
+        Ok(Value::Const(numeric(s)?))
+    }
+}
+
+fn int_value(sim: &mut Sim, s: &str) -> Result<Value> {
+    if s.starts_with("v_") {
+        value(sim, s)
+    } else {
+        Ok(Value::Const(inumeric(s)? as f64))
+    }
+}
+
+/// Atoms chosen by `style ID`.
+fn selection(sim: &Sim, style: &str, id: &str) -> Result<Vec<bool>> {
+    let a = &sim.atoms;
+    Ok(match style {
+        "atom" => {
+            let (lo, hi) = bounds(id, 1, MAXTAG)?;
+            a.tag.iter().map(|&t| t >= lo && t <= hi).collect()
+        }
+        "type" => {
+            let (lo, hi) = bounds(id, 1, a.ntypes as i64)?;
+            a.typ
+                .iter()
+                .map(|&t| t as i64 >= lo && t as i64 <= hi)
+                .collect()
+        }
+        "mol" => {
+            if !a.style.molecular {
+                bail!("Cannot use set mol with no molecule IDs");
+            }
+            let (lo, hi) = bounds(id, 1, MAXTAG)?;
+            a.molecule.iter().map(|&m| m >= lo && m <= hi).collect()
+        }
+        "group" => {
+            let Some(g) = sim.groups.find(id) else {
+                bail!("Could not find set group ID {id}");
+            };
+            let bit = crate::system::Groups::bit(g);
+            a.mask.iter().map(|&m| m & bit != 0).collect()
+        }
+        "region" => {
+            let Some(r) = sim.regions.find(id) else {
+                bail!("Set region ID {id} does not exist");
+            };
+            a.x.iter().map(|x| r.matches(x)).collect()
+        }
+        _ => bail!("Unknown set command style: {style}"),
+    })
+}
+
+/// The `set` command.
+pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
+    if !sim.domain.box_exist {
+        bail!("Set command before simulation box is defined\nFor more information see https://docs.lammps.org/Errors_details.html");
+    }
+    if sim.atoms.is_empty() && sim.atoms.max_tag() == 0 && sim.atoms.ntypes == 0 {
+        bail!("Set command on system without atoms");
+    }
+    if args.len() < 4 {
+        bail!("Illegal set command: missing argument(s)");
+    }
+    let sel = selection(sim, &args[0], &args[1])?;
+    // Parse every keyword first (LAMMPS reports bad keywords before setting anything).
+    let mut actions = Vec::new();
+    let mut i = 2;
+    while i < args.len() {
+        let kw = args[i].as_str();
+        let nargs = match kw {
+            "type/fraction" => 3,
+            "image" => 3,
+            "type" | "mol" | "x" | "y" | "z" | "vx" | "vy" | "vz" => 1,
+            k if k.starts_with("sph/") || k.starts_with("meso") => {
+                if !sim.atoms.style.sph {
+                    bail!(
+                        "Cannot set attribute {kw} for atom style {}",
+                        style_name(sim)
+                    );
+                }
+                1
+            }
+            "mass" | "density" | "density/disc" | "diameter" | "charge" | "omega" | "angmom"
+            | "quat" | "shape" | "length" | "tri" | "theta" | "dipole" | "spin" | "temperature"
+            | "volume" => {
+                bail!(
+                    "Cannot set attribute {kw} for atom style {}",
+                    style_name(sim)
+                )
+            }
+            _ => bail!("Unrecognized set or fix set command keyword {kw}"),
+        };
+        if kw == "mol" && !sim.atoms.style.molecular {
+            bail!(
+                "Cannot set attribute {kw} for atom style {}",
+                style_name(sim)
+            );
+        }
+        if i + nargs >= args.len() {
+            bail!("Illegal set {kw} command: missing argument(s)");
+        }
+        actions.push((kw, &args[i + 1..i + 1 + nargs]));
+        i += 1 + nargs;
+    }
+    sim.message("Setting atom values ...");
+    for (kw, v) in actions {
+        let count = apply(sim, &sel, kw, v)?;
+        sim.message(&format!("  {count} settings made for {kw}"));
+    }
+    Ok(())
+}
+
+fn style_name(sim: &Sim) -> String {
+    sim.atoms.style.name.clone()
+}
+
+/// Apply one keyword to the selected atoms; returns the number of settings made.
+fn apply(sim: &mut Sim, sel: &[bool], kw: &str, v: &[String]) -> Result<usize> {
+    let n = sim.atoms.len();
+    let chosen: Vec<usize> = (0..n).filter(|&i| sel[i]).collect();
+    let count = chosen.len();
+    match kw {
+        "type" => {
+            let val = int_value(sim, &v[0])?;
+            let nt = sim.atoms.ntypes as i64;
+            for &i in &chosen {
+                let t = val.at(i) as i64;
+                if t <= 0 || t > nt {
+                    bail!("Invalid value {t} in set type command");
+                }
+                sim.atoms.typ[i] = t as i32;
+            }
+        }
+        "type/fraction" => {
+            let newtype = inumeric(&v[0])?;
+            let fraction = numeric(&v[1])?;
+            let seed = inumeric(&v[2])?;
+            if newtype <= 0 || newtype > sim.atoms.ntypes as i64 {
+                bail!("Invalid type value {newtype} in set type/fraction command");
+            }
+            if !(0.0..=1.0).contains(&fraction) {
+                bail!("Invalid fraction value {fraction} in set type/fraction command");
+            }
+            if seed <= 0 || seed > i32::MAX as i64 {
+                bail!("Invalid random number seed {seed} in set type/fraction command");
+            }
+            let mut rng = RanPark::new(1)?;
+            let mut made = 0;
+            for &i in &chosen {
+                let x = sim.atoms.x[i];
+                rng.reset(seed as i32, &[x.x, x.y, x.z]);
+                if rng.uniform() >= fraction {
+                    continue;
+                }
+                sim.atoms.typ[i] = newtype as i32;
+                made += 1;
+            }
+            return Ok(made);
+        }
+        "mol" => {
+            if !sim.atoms.style.molecular {
+                bail!(
+                    "Cannot set attribute mol for atom style {}",
+                    style_name(sim)
+                );
+            }
+            let val = int_value(sim, &v[0])?;
+            for &i in &chosen {
+                let m = val.at(i) as i64;
+                if m < 0 {
+                    bail!("Invalid molecule ID {m} in set command");
+                }
+                sim.atoms.molecule[i] = m;
+            }
+        }
+        "x" | "y" | "z" | "vx" | "vy" | "vz" => {
+            let val = value(sim, &v[0])?;
+            let d = match kw.trim_start_matches('v') {
+                "x" => 0,
+                "y" => 1,
+                _ => 2,
+            };
+            let vel = kw.starts_with('v');
+            for &i in &chosen {
+                if vel {
+                    sim.atoms.v[i][d] = val.at(i);
+                } else {
+                    sim.atoms.x[i][d] = val.at(i);
+                }
+            }
+        }
+        "image" => {
+            let mut flags: [Option<Value>; 3] = [None, None, None];
+            for d in 0..3 {
+                if v[d] != "NULL" {
+                    let f = int_value(sim, &v[d])?;
+                    flags[d] = Some(f);
+                }
+            }
+            for d in 0..3 {
+                if let Some(f) = &flags[d] {
+                    if !sim.domain.periodic(d) && chosen.iter().any(|&i| f.at(i) != 0.0) {
+                        bail!("Cannot set non-zero image flag for non-periodic dimension");
+                    }
+                }
+            }
+            for &i in &chosen {
+                for d in 0..3 {
+                    if let Some(f) = &flags[d] {
+                        sim.atoms.image[i][d] = f.at(i) as i32;
+                    }
+                }
+            }
+        }
+        "sph/rho" | "sph/e" | "sph/cv" | "meso/rho" | "meso/e" | "meso/cv" | "meso_rho"
+        | "meso_e" | "meso_cv" => {
+            if !sim.atoms.style.sph {
+                bail!(
+                    "Cannot set attribute {kw} for atom style {}",
+                    style_name(sim)
+                );
+            }
+            if kw.starts_with("meso") {
+                sim.warning(&format!(
+                    "Set keyword {kw} is an old (pre-2020) alias; LAMMPS 22 Jul 2025 only accepts the sph/* names"
+                ));
+            }
+            let val = value(sim, &v[0])?;
+            let field = &kw[kw.len() - 3..];
+            for &i in &chosen {
+                let x = val.at(i);
+                match field {
+                    "rho" => sim.atoms.rho[i] = x,
+                    "/cv" | "_cv" => sim.atoms.cv[i] = x,
+                    _ => sim.atoms.esph[i] = x,
+                }
+            }
+        }
+        "mass" | "density" | "density/disc" | "diameter" => {
+            bail!(
+                "Cannot set attribute {kw} for atom style {}",
+                style_name(sim)
+            );
+        }
+        _ => bail!("Unrecognized set or fix set command keyword {kw}"),
+    }
+    Ok(count)
+}

@@ -1,0 +1,364 @@
+//! One neighbour-list rebuild and the run-setup initialisation of cutoffs: periodic
+//! wrap (`Domain::pbc`), shrink-wrap box reset, atoms lost through fixed boundaries,
+//! the pair list and the bond list.
+
+use super::neighbor::{BondEntry, LostPolicy};
+use super::nlist;
+use crate::bail;
+use crate::error::Result;
+use crate::sim::Sim;
+use crate::system::domain::Bound;
+
+/// LAMMPS's `SMALL` of `Domain::set_initial_box`: shrink-wrapped faces sit this
+/// fraction of the initial box length outside the atom extent.
+const SMALL: f64 = 1.0e-4;
+
+/// Run-setup initialisation (the parts of LAMMPS's `Force::init` and
+/// `Neighbor::init` the engine needs): pair and bond init, neighbour cutoffs, and the
+/// `Neighbor list info ...` block when the lists changed.
+pub fn init(sim: &mut Sim) -> Result<()> {
+    init_with(sim, &[])
+}
+
+/// [`init`] for a command that also requests an occasional full list (`extra` names
+/// it in the `Neighbor list info` block, e.g. `create_bonds`).
+pub fn init_with(sim: &mut Sim, extra: &[&str]) -> Result<()> {
+    let ntypes = sim.atoms.ntypes;
+    let skin = sim.neighbor.skin.unwrap_or(sim.units.skin);
+    sim.neighbor.skin_used = skin;
+    let mut cutneighsq = vec![vec![0.0; ntypes + 1]; ntypes + 1];
+    let mut cutneighmax: f64 = 0.0;
+    if let Some(mut pair) = sim.force.pair.take() {
+        let r = pair.init(sim);
+        sim.force.pair = Some(pair);
+        let pi = r?;
+        if let Some((m, t)) = pi.mixed {
+            sim.message(&format!(
+                "Generated {m} of {t} mixed pair_coeff terms from geometric mixing rule"
+            ));
+        }
+        for i in 1..=ntypes {
+            for j in 1..=ntypes {
+                let c = pi.cut.get(i).and_then(|r| r.get(j)).copied().unwrap_or(0.0);
+                let cut = if c > 0.0 { c + skin } else { 0.0 };
+                cutneighsq[i][j] = cut * cut;
+                cutneighmax = cutneighmax.max(cut);
+            }
+        }
+    }
+    if sim.atoms.style.molecular && sim.atoms.nbonds() > 0 && sim.force.bond.is_none() {
+        sim.warning("Bonds are defined but no bond style is set");
+        if sim.force.special_lj[1] != 1.0 || sim.force.special_coul[1] != 1.0 {
+            sim.warning("Likewise 1-2 special neighbor interactions != 1.0");
+        }
+    }
+    if let Some(b) = sim.force.bond.as_mut() {
+        b.init(sim.atoms.nbondtypes)?;
+    }
+    sim.neighbor.cutneighsq = cutneighsq;
+    sim.neighbor.cutneighmax = cutneighmax;
+    sim.neighbor.cutghost = cutneighmax.max(sim.neighbor.comm_cutoff);
+    sim.neighbor.boxcheck = sim.domain.nonperiodic_shrink();
+    sim.neighbor.cutneighmin = if ntypes > 0 {
+        let mut m = f64::INFINITY;
+        for i in 1..=ntypes {
+            for j in 1..=ntypes {
+                m = m.min(sim.neighbor.cutneighsq[i][j].sqrt());
+            }
+        }
+        m
+    } else {
+        0.0
+    };
+    print_info(sim, extra);
+    Ok(())
+}
+
+/// Print LAMMPS's `Neighbor list info ...` block (when it differs from the last one
+/// printed). `extra` names occasional lists requested by commands (e.g.
+/// `create_bonds`), printed before the pair list as full lists.
+pub fn print_info(sim: &mut Sim, extra: &[&str]) {
+    let n = &sim.neighbor;
+    let newton = sim.force.newton_pair;
+    let dim = sim.domain.dimension;
+    let binsize = 0.5 * n.cutneighmax;
+    let prd = sim.domain.prd();
+    let nb = |d: usize| {
+        if binsize > 0.0 {
+            (prd[d] / binsize).ceil()
+        } else {
+            1.0
+        }
+    };
+    let mut s = String::from("Neighbor list info ...\n");
+    s += &format!(
+        "  update: every = {} steps, delay = {} steps, check = {}\n",
+        n.every,
+        n.delay,
+        if n.check { "yes" } else { "no" }
+    );
+    s += &format!("  max neighbors/atom: {}, page size: {}\n", n.one, n.page);
+    s += &format!(
+        "  master list distance cutoff = {}\n",
+        crate::util::fmt_g(n.cutneighmax, 8)
+    );
+    s += &format!(
+        "  ghost atom cutoff = {}\n",
+        crate::util::fmt_g(n.cutghost, 8)
+    );
+    s += &format!(
+        "  binsize = {}, bins = {} {} {}\n",
+        crate::util::fmt_g(binsize, 6),
+        nb(0),
+        nb(1),
+        nb(2)
+    );
+    let has_pair = sim.force.pair.is_some();
+    if !has_pair && extra.is_empty() {
+        return;
+    }
+    let nlists = extra.len() + has_pair as usize;
+    s += &format!(
+        "  {} neighbor lists, perpetual/occasional/extra = {} {} 0\n",
+        nlists,
+        has_pair as usize,
+        extra.len()
+    );
+    let mut k = 1;
+    for name in extra {
+        s += &format!(
+            "  ({k}) command {name}, occasional\n      attributes: full, newton {}\n      pair build: full/bin\n      stencil: full/bin/{dim}d\n      bin: standard\n",
+            if newton { "on" } else { "off" }
+        );
+        k += 1;
+    }
+    let style = sim.force.pair_style.clone();
+    if !has_pair {
+        s.pop();
+    } else if newton {
+        s += &format!(
+            "  ({k}) pair {style}, perpetual\n      attributes: half, newton on\n      pair build: half/bin/newton\n      stencil: half/bin/{dim}d\n      bin: standard"
+        );
+    } else {
+        s += &format!(
+            "  ({k}) pair {style}, perpetual\n      attributes: half, newton off\n      pair build: half/bin/newtoff\n      stencil: full/bin/{dim}d\n      bin: standard"
+        );
+    }
+    if sim.neighbor.info_printed.as_deref() != Some(s.as_str()) {
+        sim.message(&s);
+        sim.neighbor.info_printed = Some(s);
+    }
+}
+
+/// Check every local position and velocity for NaN/inf; the error names the atom.
+pub fn check_finite(sim: &Sim) -> Result<()> {
+    let a = &sim.atoms;
+    for i in 0..a.len() {
+        let ok = a.x[i].iter().all(|c| c.is_finite())
+            && a.v[i].iter().all(|c| c.is_finite())
+            && a.f[i].iter().all(|c| c.is_finite());
+        if !ok {
+            bail!(
+                "Non-numeric atom coords or velocities for atom {} at step {} - simulation unstable",
+                a.tag[i],
+                sim.update.ntimestep
+            );
+        }
+    }
+    Ok(())
+}
+
+/// LAMMPS's `Domain::pbc()`: wrap local atoms into periodic dimensions, updating image
+/// flags. Errors on non-finite coordinates.
+pub fn pbc(sim: &mut Sim) -> Result<()> {
+    let dom = &sim.domain;
+    let a = &mut sim.atoms;
+    for i in 0..a.x.len() {
+        if !a.x[i].iter().all(|c| c.is_finite()) {
+            bail!(
+                "Non-numeric atom coords - simulation unstable (atom {} at step {})",
+                a.tag[i],
+                sim.update.ntimestep
+            );
+        }
+        dom.pbc_one(&mut a.x[i], &mut a.image[i]);
+    }
+    Ok(())
+}
+
+/// LAMMPS's `Domain::reset_box()` for shrink-wrapped faces: bounds follow the atom
+/// extent (`s`), or never shrink inside the initial bounds (`m`).
+pub fn reset_box(sim: &mut Sim) -> Result<()> {
+    if !sim.domain.nonperiodic_shrink() || sim.atoms.is_empty() {
+        return Ok(());
+    }
+    let mut lo = sim.atoms.x[0];
+    let mut hi = sim.atoms.x[0];
+    for p in &sim.atoms.x {
+        for d in 0..3 {
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
+        }
+    }
+    // the initial box: Domain::minlo/minhi when the box creator set them, else the
+    // box as first seen here (before any shrink-wrapping)
+    if sim.neighbor.box0.is_none() {
+        // create_box/read_data already moved each `s` face out by SMALL * L0
+        let (mut lo0, mut hi0) = (sim.domain.boxlo, sim.domain.boxhi);
+        for d in 0..3 {
+            let b = sim.domain.boundary[d];
+            let (slo, shi) = (b[0] == Bound::Shrink, b[1] == Bound::Shrink);
+            let k = slo as u8 + shi as u8;
+            if k > 0 {
+                let l0 = (hi0[d] - lo0[d]) / (1.0 + SMALL * k as f64);
+                let small = SMALL * l0;
+                if slo {
+                    lo0[d] += small;
+                }
+                if shi {
+                    hi0[d] -= small;
+                }
+            }
+        }
+        sim.neighbor.box0 = Some((lo0, hi0));
+    }
+    let (b0lo, b0hi) = sim
+        .neighbor
+        .box0
+        .unwrap_or((sim.domain.boxlo, sim.domain.boxhi));
+    let dom = &mut sim.domain;
+    for d in 0..3 {
+        if dom.periodic(d) {
+            continue;
+        }
+        let (ilo, ihi) = if dom.minhi[d] - dom.minlo[d] > 0.0 {
+            (dom.minlo[d], dom.minhi[d])
+        } else {
+            (b0lo[d], b0hi[d])
+        };
+        let small = SMALL * (ihi - ilo);
+        match dom.boundary[d][0] {
+            Bound::Shrink => dom.boxlo[d] = lo[d] - small,
+            Bound::ShrinkMin => dom.boxlo[d] = (lo[d] - small).min(ilo),
+            _ => {}
+        }
+        match dom.boundary[d][1] {
+            Bound::Shrink => dom.boxhi[d] = hi[d] + small,
+            Bound::ShrinkMin => dom.boxhi[d] = (hi[d] + small).max(ihi),
+            _ => {}
+        }
+        if dom.boxlo[d] > dom.boxhi[d] {
+            bail!("Illegal simulation box");
+        }
+    }
+    Ok(())
+}
+
+/// Drop local atoms outside the box in non-periodic dimensions (LAMMPS's serial
+/// `Comm::exchange` loses them). Returns how many were dropped; they are added to
+/// `sim.neighbor.nlost_pending` for thermo's lost-atom check.
+pub fn remove_lost(sim: &mut Sim) -> usize {
+    let dom = &sim.domain;
+    let keep: Vec<bool> = sim
+        .atoms
+        .x
+        .iter()
+        .map(|p| (0..3).all(|d| dom.periodic(d) || (p[d] >= dom.boxlo[d] && p[d] < dom.boxhi[d])))
+        .collect();
+    let nlost = keep.iter().filter(|k| !**k).count();
+    if nlost > 0 {
+        let order = sim.atoms.retain(&keep);
+        sim.modify.reorder(&order);
+        if let Some(p) = sim.force.pair.as_mut() {
+            p.reorder(&order);
+        }
+        sim.neighbor.nlost_pending += nlost;
+        sim.neighbor.nlost_total += nlost;
+    }
+    nlost
+}
+
+/// The bond list (LAMMPS's `bond_all`/`bond_partial`): active bonds (type > 0), with
+/// partners looked up by ID. A missing partner is an error under the default
+/// `thermo_modify lostbond error`.
+pub fn bond_list(sim: &mut Sim) -> Result<Vec<BondEntry>> {
+    let mut list = Vec::new();
+    let step = sim.update.ntimestep;
+    let newton = sim.force.newton_bond;
+    let mut warn = None;
+    {
+        let a = &sim.atoms;
+        for i in 0..a.len() {
+            for &(bt, partner) in &a.bonds[i] {
+                if bt <= 0 {
+                    continue;
+                }
+                let Some(j) = a.index_of(partner) else {
+                    match sim.neighbor.lostbond_policy {
+                        LostPolicy::Error => bail!(
+                            "Bond atoms {} {} missing on proc 0 at step {}",
+                            a.tag[i],
+                            partner,
+                            step
+                        ),
+                        LostPolicy::Warn => {
+                            warn.get_or_insert((a.tag[i], partner));
+                        }
+                        LostPolicy::Ignore => {}
+                    }
+                    continue;
+                };
+                // newton_bond off: a bond may be stored on both atoms; keep it once
+                if !newton
+                    && a.tag[i] > partner
+                    && a.bonds[j].iter().any(|&(t, p)| t == bt && p == a.tag[i])
+                {
+                    continue;
+                }
+                list.push(BondEntry {
+                    i,
+                    j,
+                    btype: bt as usize,
+                });
+            }
+        }
+    }
+    if let Some((a, b)) = warn {
+        sim.warning(&format!("Bond atoms {a} {b} missing at step {step}"));
+    }
+    Ok(list)
+}
+
+/// Build the pair list and the bond list for the current positions (LAMMPS's
+/// `comm->borders()` + `neighbor->build()`), and remember the positions for the next
+/// distance check. `count` adds the build to the `nbuild` tally.
+pub fn build_lists(sim: &mut Sim, count: bool) -> Result<()> {
+    let ghosts = nlist::make_ghosts(&sim.atoms, &sim.domain, sim.neighbor.cutghost);
+    sim.neighbor.nghost = ghosts.x.len();
+    if sim.force.pair.is_some() {
+        let list = nlist::build_half(
+            &sim.atoms,
+            &sim.domain,
+            &sim.force,
+            &sim.neighbor.cutneighsq,
+            sim.neighbor.cutneighmax,
+            &ghosts,
+        );
+        sim.neighbor.list = list;
+    } else {
+        sim.neighbor.list = Default::default();
+    }
+    sim.neighbor.bondlist = if sim.atoms.style.molecular {
+        bond_list(sim)?
+    } else {
+        Vec::new()
+    };
+    let (lo, hi) = (sim.domain.boxlo, sim.domain.boxhi);
+    let step = sim.update.ntimestep;
+    let n = &mut sim.neighbor;
+    n.mark_built(step, &sim.atoms.x, &lo, &hi);
+    if count {
+        n.nbuild += 1;
+    }
+    Ok(())
+}

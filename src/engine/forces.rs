@@ -1,0 +1,79 @@
+//! One force evaluation in LAMMPS's order: pair compute, then bond compute (molecular
+//! atom styles only). Forces are added to `sim.atoms.f` (cleared by the caller).
+
+use crate::bail;
+use crate::error::Result;
+use crate::sim::Sim;
+
+/// Pair then bond forces, energies and virial of the current configuration.
+pub fn compute(sim: &mut Sim) -> Result<()> {
+    sim.force.clear_tallies();
+    if let Some(mut pair) = sim.force.pair.take() {
+        let r = pair.compute(sim);
+        sim.force.pair = Some(pair);
+        r?;
+    }
+    if sim.atoms.style.molecular {
+        bonds(sim)?;
+    }
+    Ok(())
+}
+
+/// The bond compute over `sim.neighbor.bondlist`, closest image of each partner.
+/// A bond longer than half the smallest periodic box length, or a non-finite bond
+/// length, stops the run with an ERROR naming the atoms and the step.
+pub fn bonds(sim: &mut Sim) -> Result<()> {
+    let Some(bond) = sim.force.bond.take() else {
+        return Ok(());
+    };
+    let r = bonds_with(sim, bond.as_ref());
+    sim.force.bond = Some(bond);
+    r
+}
+
+fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()> {
+    let prd = sim.domain.prd();
+    let mut half = f64::INFINITY;
+    for d in 0..3 {
+        if sim.domain.periodic(d) && (d < 2 || sim.domain.dimension == 3) {
+            half = half.min(0.5 * prd[d]);
+        }
+    }
+    let halfsq = half * half;
+    let mut ebond = 0.0;
+    let list = std::mem::take(&mut sim.neighbor.bondlist);
+    let mut result = Ok(());
+    for b in &list {
+        let mut del = sim.atoms.x[b.i] - sim.atoms.x[b.j];
+        sim.domain.minimum_image(&mut del);
+        let rsq = del.norm_squared();
+        if !rsq.is_finite() || rsq > halfsq {
+            result = Err(crate::err!(
+                "Bond atoms {} {} are {} apart at step {}: bond/angle/dihedral extent > half of periodic box length",
+                sim.atoms.tag[b.i],
+                sim.atoms.tag[b.j],
+                crate::util::fmt_g(rsq.sqrt(), 6),
+                sim.update.ntimestep
+            ));
+            break;
+        }
+        let (e, fbond) = bond.single(b.btype, rsq);
+        let f = del * fbond;
+        sim.atoms.f[b.i] += f;
+        sim.atoms.f[b.j] -= f;
+        ebond += e;
+        sim.force.virial_tally(&del, fbond);
+    }
+    sim.neighbor.bondlist = list;
+    sim.force.eng_bond = ebond;
+    if result.is_err() {
+        return result;
+    }
+    if !ebond.is_finite() {
+        bail!(
+            "Non-numeric bond energy at step {} - simulation unstable",
+            sim.update.ntimestep
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,214 @@
+//! `run` setup and the Verlet loop, in LAMMPS's order (`Verlet::setup`,
+//! `Verlet::run`, `Verlet::cleanup`).
+
+use super::{build, forces, sort};
+use crate::error::Result;
+use crate::sim::Sim;
+use crate::styles::fix::mask;
+use crate::styles::modify::call_fixes;
+use std::time::Instant;
+
+/// LAMMPS's `lmp->init()` as far as a run needs it: force field and neighbour cutoffs,
+/// then every fix's `init` in definition order.
+pub fn init(sim: &mut Sim) -> Result<()> {
+    if !sim.domain.box_exist {
+        crate::bail!("Run command before simulation box is defined");
+    }
+    build::init(sim)?;
+    call_fixes(sim, 0, |f, s| f.init(s))?;
+    Ok(())
+}
+
+/// `Domain::image_check()`: warn when a bond's atoms are more than half a periodic box
+/// apart once their image flags are applied.
+fn image_check(sim: &mut Sim) {
+    if !sim.atoms.style.molecular {
+        return;
+    }
+    let prd = sim.domain.prd();
+    let a = &sim.atoms;
+    let mut bad = false;
+    'outer: for i in 0..a.len() {
+        for &(_, partner) in &a.bonds[i] {
+            let Some(j) = a.index_of(partner) else {
+                continue;
+            };
+            let ui = sim.domain.unmap(&a.x[i], &a.image[i]);
+            let uj = sim.domain.unmap(&a.x[j], &a.image[j]);
+            for d in 0..3 {
+                if sim.domain.periodic(d) && (ui[d] - uj[d]).abs() > 0.5 * prd[d] {
+                    bad = true;
+                    break 'outer;
+                }
+            }
+        }
+    }
+    if bad {
+        sim.warning("Inconsistent image flags");
+    }
+}
+
+/// `Verlet::setup(1)`: wrap, sort, neighbour and bond lists, forces, fix setup, then
+/// the output's setup (thermo header and first line, dumps of this step).
+pub fn setup(sim: &mut Sim) -> Result<()> {
+    sim.update.running = true;
+    sim.update.setup_count += 1;
+    let text = format!(
+        "Setting up Verlet run ...\n  Unit style    : {}\n  Current step  : {}\n  Time step     : {}",
+        sim.units.style,
+        sim.update.ntimestep,
+        super::special::short(sim.update.dt)
+    );
+    sim.output.console.screen_only(&text);
+    // atom->setup(): sort bins
+    if sim.atoms.sortfreq > 0 && sort::sort_bins(sim).is_none() {
+        sim.atoms.sortfreq = 0;
+        sim.warning("No pairwise cutoff or binsize set. Atom sorting therefore disabled.");
+    }
+    build::pbc(sim)?;
+    build::reset_box(sim)?;
+    comm_warning(sim);
+    build::remove_lost(sim);
+    if sim.atoms.sortfreq > 0 {
+        sort::sort(sim);
+    }
+    image_check(sim);
+    call_fixes(sim, mask::PRE_NEIGHBOR, |f, s| f.setup_pre_neighbor(s))?;
+    build::build_lists(sim, false)?;
+    sim.neighbor.nbuild = 0;
+    sim.neighbor.ndanger = 0;
+    sim.atoms.force_clear();
+    call_fixes(sim, mask::PRE_FORCE, |f, s| f.setup_pre_force(s))?;
+    forces::compute(sim)?;
+    call_fixes(sim, 0, |f, s| f.setup(s))?;
+    build::check_finite(sim)?;
+    crate::output::setup(sim)?;
+    Ok(())
+}
+
+/// `Comm::setup()`'s warning when there is no ghost cutoff (printed at every comm
+/// setup: run setup and rebuilds of a changing box).
+fn comm_warning(sim: &mut Sim) {
+    if sim.neighbor.cutghost == 0.0 {
+        sim.warning("Communication cutoff is 0.0. No ghost atoms will be generated. Energies and forces may be wrong and atoms may get lost.");
+    }
+}
+
+/// One rebuild step of the loop: pre_exchange fixes, wrap, box reset, lost atoms,
+/// sort when due, pre_neighbor fixes, lists.
+fn rebuild(sim: &mut Sim) -> Result<()> {
+    call_fixes(sim, mask::PRE_EXCHANGE, |f, s| f.pre_exchange(s))?;
+    build::pbc(sim)?;
+    if sim.neighbor.boxcheck {
+        build::reset_box(sim)?;
+        comm_warning(sim);
+    }
+    build::remove_lost(sim);
+    if sim.atoms.sortfreq > 0 && sim.update.ntimestep >= sim.neighbor.nextsort {
+        sort::sort(sim);
+    }
+    call_fixes(sim, mask::PRE_NEIGHBOR, |f, s| f.pre_neighbor(s))?;
+    build::build_lists(sim, true)
+}
+
+/// `Verlet::run(n)`: `n` steps. Returns the loop's wall time in seconds.
+pub fn steps(sim: &mut Sim, n: i64) -> Result<f64> {
+    let t0 = Instant::now();
+    for _ in 0..n {
+        sim.update.ntimestep += 1;
+        call_fixes(sim, mask::INITIAL_INTEGRATE, |f, s| f.initial_integrate(s))?;
+        call_fixes(sim, mask::POST_INTEGRATE, |f, s| f.post_integrate(s))?;
+        let (lo, hi) = (sim.domain.boxlo, sim.domain.boxhi);
+        if sim.neighbor.decide(&sim.atoms.x, &lo, &hi) {
+            rebuild(sim)?;
+        }
+        sim.atoms.force_clear();
+        call_fixes(sim, mask::PRE_FORCE, |f, s| f.pre_force(s))?;
+        forces::compute(sim)?;
+        call_fixes(sim, mask::POST_FORCE, |f, s| f.post_force(s))?;
+        call_fixes(sim, mask::FINAL_INTEGRATE, |f, s| f.final_integrate(s))?;
+        call_fixes(sim, mask::END_OF_STEP, |f, s| f.end_of_step(s))?;
+        build::check_finite(sim)?;
+        crate::output::write_step(sim)?;
+    }
+    Ok(t0.elapsed().as_secs_f64())
+}
+
+/// `Verlet::cleanup()`: post_run fixes, bring the time bookkeeping up to date.
+pub fn cleanup(sim: &mut Sim) -> Result<()> {
+    call_fixes(sim, mask::POST_RUN, |f, s| f.post_run(s))?;
+    let u = &mut sim.update;
+    u.atime += (u.ntimestep - u.atimestep) as f64 * u.dt;
+    u.atimestep = u.ntimestep;
+    Ok(())
+}
+
+/// Options of the `run` command.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    pub nsteps: i64,
+    pub start: Option<i64>,
+    pub stop: Option<i64>,
+    pub pre: bool,
+    pub post: bool,
+    /// `every M` and the commands to run after each chunk.
+    pub every: i64,
+    pub commands: Vec<String>,
+}
+
+/// The `run` command proper (LAMMPS's `Run::command` after argument parsing).
+pub fn run(sim: &mut Sim, o: &RunOptions) -> Result<()> {
+    let mut nleft = o.nsteps;
+    let mut iter = 0;
+    loop {
+        let n = if o.every > 0 {
+            nleft.min(o.every)
+        } else {
+            nleft
+        };
+        {
+            let u = &mut sim.update;
+            u.firststep = u.ntimestep;
+            u.laststep = u.ntimestep + n;
+            if u.laststep < u.firststep {
+                crate::bail!("Too many timesteps");
+            }
+            u.beginstep = o.start.unwrap_or(u.firststep);
+            u.endstep = o.stop.unwrap_or(u.laststep);
+        }
+        let full = if o.every > 0 {
+            o.pre || iter == 0
+        } else {
+            o.pre || sim.update.setup_count == 0
+        };
+        if full {
+            init(sim)?;
+            setup(sim)?;
+        } else {
+            sim.update.running = true;
+            crate::output::setup(sim)?;
+        }
+        let r = steps(sim, n);
+        let secs = match r {
+            Ok(s) => s,
+            Err(e) => {
+                sim.update.running = false;
+                return Err(e);
+            }
+        };
+        cleanup(sim)?;
+        crate::output::finish_run(sim, secs, n)?;
+        sim.update.running = false;
+        nleft -= n;
+        iter += 1;
+        if o.every > 0 {
+            for c in &o.commands {
+                crate::input::execute(sim, c)?;
+            }
+        }
+        if nleft <= 0 {
+            break;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,192 @@
+//! End-to-end checks of the engine against numbers from the reference LAMMPS
+//! (22 Jul 2025) on small decks (the deck is quoted in each test).
+
+use crate::output::{console::Console, Output};
+use crate::sim::Sim;
+use crate::styles::fix::{mask, Fix, FixInfo};
+use crate::styles::modify::FixSlot;
+use crate::system::atoms::{AtomStyle, NewAtom};
+use crate::system::Vec3;
+
+/// Minimal velocity Verlet (fix nve on all atoms) for the tests.
+struct TestNve;
+
+impl Fix for TestNve {
+    fn mask(&self) -> u32 {
+        mask::INITIAL_INTEGRATE | mask::FINAL_INTEGRATE
+    }
+    fn initial_integrate(&mut self, sim: &mut Sim) -> crate::Result<()> {
+        let dt = sim.update.dt;
+        let dtf = 0.5 * dt * sim.units.ftm2v;
+        for i in 0..sim.atoms.len() {
+            let m = sim.atoms.mass_of(i);
+            let f = sim.atoms.f[i];
+            sim.atoms.v[i] += f * (dtf / m);
+            let v = sim.atoms.v[i];
+            sim.atoms.x[i] += v * dt;
+        }
+        Ok(())
+    }
+    fn final_integrate(&mut self, sim: &mut Sim) -> crate::Result<()> {
+        let dtf = 0.5 * sim.update.dt * sim.units.ftm2v;
+        for i in 0..sim.atoms.len() {
+            let m = sim.atoms.mass_of(i);
+            let f = sim.atoms.f[i];
+            sim.atoms.v[i] += f * (dtf / m);
+        }
+        Ok(())
+    }
+}
+
+fn cmd(sim: &mut Sim, line: &str) -> crate::Result<()> {
+    let words: Vec<String> = line.split_whitespace().map(|s| s.to_string()).collect();
+    let f = crate::commands::lookup(&words[0]).expect("command registered");
+    f(sim, &words[1..])
+}
+
+/// `n^3` simple-cubic box of lattice spacing 1, atom_style bond, IDs in LAMMPS's
+/// create_atoms order (x fastest).
+fn sc_box(n: usize) -> Sim {
+    let mut sim = Sim::new(Output::new(Console::silent()));
+    sim.atoms.style = AtomStyle::from_args(&["bond".to_string()]).unwrap();
+    sim.atoms.set_ntypes(1);
+    sim.atoms.mass[1] = 1.0;
+    sim.atoms.mass_set[1] = true;
+    sim.atoms.nbondtypes = 1;
+    sim.atoms.extra_bond_per_atom = 6;
+    sim.atoms.extra_special_per_atom = 30;
+    sim.domain.boxlo = Vec3::zeros();
+    sim.domain.boxhi = Vec3::new(n as f64, n as f64, n as f64);
+    sim.domain.minlo = sim.domain.boxlo;
+    sim.domain.minhi = sim.domain.boxhi;
+    sim.domain.box_exist = true;
+    let mut tag = 0;
+    for z in 0..n {
+        for y in 0..n {
+            for x in 0..n {
+                tag += 1;
+                sim.atoms.push(NewAtom {
+                    tag,
+                    typ: 1,
+                    x: Vec3::new(x as f64, y as f64, z as f64),
+                    ..Default::default()
+                });
+            }
+        }
+    }
+    sim
+}
+
+fn add_nve(sim: &mut Sim) {
+    sim.modify.fixes.push(FixSlot {
+        info: FixInfo {
+            id: "1".into(),
+            style: "nve".into(),
+            group: 0,
+            groupbit: 1,
+        },
+        energy: false,
+        fix: Some(Box::new(TestNve)),
+    });
+}
+
+/// Deck (lmp 22Jul2025):
+/// ```text
+/// units lj / atom_style bond / lattice sc 1.0 / region b block 0 4 0 4 0 4
+/// create_box 1 b bond/types 1 extra/bond/per/atom 6 extra/special/per/atom 30
+/// create_atoms 1 box / mass 1 1.0 / pair_style zero 1.5 / pair_coeff * *
+/// bond_style harmonic / bond_coeff 1 10.0 1.0
+/// create_bonds many all all 1 0.9 1.1
+/// variable vx atom 0.3*sin(id) / vy 0.3*cos(2*id) / vz 0.3*sin(3*id+1)
+/// velocity all set v_vx v_vy v_vz / fix 1 all nve / run 200
+/// ```
+#[test]
+fn bonded_lattice_matches_lammps() {
+    let mut sim = sc_box(4);
+    for l in [
+        "pair_style zero 1.5",
+        "pair_coeff * *",
+        "bond_style harmonic",
+        "bond_coeff 1 10.0 1.0",
+        "create_bonds many all all 1 0.9 1.1",
+    ] {
+        cmd(&mut sim, l).unwrap();
+    }
+    assert_eq!(sim.atoms.nbonds(), 192);
+    assert_eq!(sim.force.maxspecial, 71);
+    // every atom: 6 1-2, 15 1-3, 20 1-4 neighbours in a periodic 4^3 sc lattice
+    assert!(sim.atoms.nspecial.iter().all(|n| *n == [6, 21, 41]));
+    for i in 0..sim.atoms.len() {
+        let t = sim.atoms.tag[i] as f64;
+        sim.atoms.v[i] = Vec3::new(
+            0.3 * t.sin(),
+            0.3 * (2.0 * t).cos(),
+            0.3 * (3.0 * t + 1.0).sin(),
+        );
+    }
+    add_nve(&mut sim);
+    cmd(&mut sim, "run 0").unwrap();
+    assert_eq!(sim.neighbor.list.total(), 0);
+    // all pairs within 1.8 are 1-2/1-3/1-4 (excluded) except none: LAMMPS lists 0
+    assert_eq!(sim.force.eng_bond, 0.0);
+    cmd(&mut sim, "run 100").unwrap();
+    assert!((sim.force.eng_bond / 64.0 - 0.01141565419796).abs() < 1e-13);
+    cmd(&mut sim, "run 100").unwrap();
+    assert!((sim.force.eng_bond / 64.0 - 0.00984708185853298).abs() < 1e-13);
+    // same deck split as run 0 / run 100 / run 100 (each run wraps and sorts at setup)
+    let i = sim.atoms.index_of(1).unwrap();
+    let want = Vec3::new(0.0814604381699947, 4.00140141364521, 3.9592497212977);
+    assert!(
+        (sim.atoms.x[i] - want).norm() < 1e-12,
+        "{:?}",
+        sim.atoms.x[i]
+    );
+    let i = sim.atoms.index_of(3).unwrap();
+    let want = Vec3::new(2.07320759076032, 0.0208459383954304, -0.0356085225502511);
+    assert!(
+        (sim.atoms.x[i] - want).norm() < 1e-12,
+        "{:?}",
+        sim.atoms.x[i]
+    );
+    // storage (dump) order after the setup sort at step 100
+    let order: Vec<i64> = vec![
+        19, 3, 21, 5, 23, 26, 7, 9, 28, 30, 11, 13, 2, 15, 32, 17, 22, 38, 40, 25, 24, 44, 42, 46,
+        27, 29, 48, 18, 31, 20, 33, 36, 37, 35, 51, 53, 57, 55, 39, 41, 60, 45, 43, 58, 64, 49, 62,
+        34, 47, 6, 50, 56, 4, 10, 54, 59, 8, 14, 12, 61, 1, 63, 16, 52,
+    ];
+    assert_eq!(sim.atoms.tag, order);
+}
+
+/// The same deck with velocities ×5 (1.5*sin(id) ...), `special_bonds lj 1 1 1`,
+/// `run 0`, `run 300`: lmp lists 832 pairs at step 0, 748 at step 300, 20 builds,
+/// 0 dangerous, ebond/N = 0.767957844154267 at step 300.
+#[test]
+fn rebuilds_and_pair_counts_match_lammps() {
+    let mut sim = sc_box(4);
+    for l in [
+        "pair_style zero 1.5",
+        "pair_coeff * *",
+        "bond_style harmonic",
+        "bond_coeff 1 10.0 1.0",
+        "create_bonds many all all 1 0.9 1.1",
+        "special_bonds lj 1 1 1",
+    ] {
+        cmd(&mut sim, l).unwrap();
+    }
+    for i in 0..sim.atoms.len() {
+        let t = sim.atoms.tag[i] as f64;
+        sim.atoms.v[i] = Vec3::new(
+            1.5 * t.sin(),
+            1.5 * (2.0 * t).cos(),
+            1.5 * (3.0 * t + 1.0).sin(),
+        );
+    }
+    add_nve(&mut sim);
+    cmd(&mut sim, "run 0").unwrap();
+    assert_eq!(sim.neighbor.list.total(), 832);
+    cmd(&mut sim, "run 300").unwrap();
+    assert_eq!(sim.neighbor.nbuild, 20);
+    assert_eq!(sim.neighbor.ndanger, 0);
+    assert_eq!(sim.neighbor.list.total(), 748);
+    assert!((sim.force.eng_bond / 64.0 - 0.767957844154267).abs() < 1e-12);
+}

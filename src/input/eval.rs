@@ -1,0 +1,1230 @@
+//! Evaluation of parsed formulas ([`super::formula::Node`]) against the simulation:
+//! equal style gives one number, atom style a value per local atom (vectorised: every
+//! node evaluates to a scalar or to a whole per-atom column).
+//!
+//! Errors raised by the formula itself carry an internal marker so that the variable
+//! being evaluated can prefix them with `Variable NAME: ` as LAMMPS does.
+
+use super::formula::{BinOp, Index, Node};
+use super::variable;
+use crate::error::{Error, Result};
+use crate::sim::Sim;
+use crate::styles::modify::{with_compute, with_fix};
+use crate::system::Vec3;
+
+/// Marker for errors that still need the `Variable NAME: ` prefix.
+pub(crate) const MARK: char = '\u{1}';
+
+/// A formula error that the enclosing variable will prefix with its name.
+pub(crate) fn ferr(msg: impl Into<String>) -> Error {
+    Error::new(format!("{MARK}{}", msg.into()))
+}
+
+/// Resolve the marker: prefix with `Variable NAME: ` (or nothing for immediate `$()`).
+pub(crate) fn finish_error(mut e: Error, name: Option<&str>) -> Error {
+    if let Some(rest) = e.msg.strip_prefix(MARK) {
+        e.msg = match name {
+            Some(n) => format!("Variable {n}: {rest}"),
+            None => rest.to_string(),
+        };
+    }
+    e
+}
+
+/// A value: one number, or one number per local atom (atom style only).
+#[derive(Debug, Clone)]
+pub enum Val {
+    S(f64),
+    V(Vec<f64>),
+}
+
+impl Val {
+    /// The scalar, or an error when per-atom values reach an equal-style context.
+    fn scalar(&self) -> Result<f64> {
+        match self {
+            Val::S(v) => Ok(*v),
+            Val::V(_) => Err(ferr("Atom-style value in equal-style variable formula")),
+        }
+    }
+    /// Element `i` (scalars broadcast).
+    #[inline]
+    pub fn at(&self, i: usize) -> f64 {
+        match self {
+            Val::S(v) => *v,
+            Val::V(v) => v[i],
+        }
+    }
+}
+
+const BIG: f64 = 1.0e20;
+
+/// Evaluation context.
+pub struct Ctx<'a> {
+    pub sim: &'a mut Sim,
+    /// True for atom-style evaluation.
+    pub atom: bool,
+}
+
+fn map1(a: Val, f: impl Fn(f64) -> Result<f64>) -> Result<Val> {
+    match a {
+        Val::S(x) => Ok(Val::S(f(x)?)),
+        Val::V(v) => Ok(Val::V(v.into_iter().map(f).collect::<Result<Vec<_>>>()?)),
+    }
+}
+
+fn map2(a: Val, b: Val, f: impl Fn(f64, f64) -> Result<f64>) -> Result<Val> {
+    match (a, b) {
+        (Val::S(x), Val::S(y)) => Ok(Val::S(f(x, y)?)),
+        (a, b) => {
+            let n = match (&a, &b) {
+                (Val::V(v), _) | (_, Val::V(v)) => v.len(),
+                _ => 0,
+            };
+            let mut out = Vec::with_capacity(n);
+            for i in 0..n {
+                out.push(f(a.at(i), b.at(i))?);
+            }
+            Ok(Val::V(out))
+        }
+    }
+}
+
+fn truth(b: bool) -> f64 {
+    if b {
+        1.0
+    } else {
+        0.0
+    }
+}
+
+/// LAMMPS's MYROUND: halves round up.
+fn myround(a: f64) -> f64 {
+    if a - a.floor() >= 0.5 {
+        a.ceil()
+    } else {
+        a.floor()
+    }
+}
+
+fn binop(op: BinOp, a: Val, b: Val, atom: bool) -> Result<Val> {
+    use BinOp::*;
+    let peratom = atom && (matches!(a, Val::V(_)) || matches!(b, Val::V(_)));
+    map2(a, b, move |x, y| {
+        Ok(match op {
+            Add => x + y,
+            Sub => x - y,
+            Mul => x * y,
+            Div => {
+                if y == 0.0 {
+                    return Err(ferr("Divide by 0 in variable formula"));
+                }
+                x / y
+            }
+            Mod => {
+                if y == 0.0 {
+                    return Err(ferr("Modulo 0 in variable formula"));
+                }
+                x % y
+            }
+            Pow => {
+                if y == 0.0 {
+                    if peratom {
+                        return Err(ferr("Power by 0 in variable formula"));
+                    }
+                    1.0
+                } else if x == 0.0 && y < 0.0 {
+                    return Err(ferr("Invalid power expression in variable formula"));
+                } else {
+                    x.powf(y)
+                }
+            }
+            Lt => truth(x < y),
+            Le => truth(x <= y),
+            Gt => truth(x > y),
+            Ge => truth(x >= y),
+            Eq => truth(x == y),
+            Ne => truth(x != y),
+            And => truth(x != 0.0 && y != 0.0),
+            Or => truth(x != 0.0 || y != 0.0),
+            Xor => truth((x == 0.0) != (y == 0.0)),
+        })
+    })
+}
+
+impl<'a> Ctx<'a> {
+    fn nlocal(&self) -> usize {
+        self.sim.atoms.len()
+    }
+
+    fn need_box(&self) -> Result<()> {
+        if !self.sim.domain.box_exist {
+            return Err(ferr("Variable evaluation before simulation box is defined"));
+        }
+        Ok(())
+    }
+
+    /// Evaluate a node.
+    pub fn eval(&mut self, node: &Node) -> Result<Val> {
+        match node {
+            Node::Num(v) => Ok(Val::S(*v)),
+            Node::Neg(a) => {
+                let v = self.eval(a)?;
+                map1(v, |x| Ok(0.0 - x))
+            }
+            Node::Not(a) => {
+                let v = self.eval(a)?;
+                map1(v, |x| Ok(truth(x == 0.0)))
+            }
+            Node::Bin(op, a, b) => {
+                let x = self.eval(a)?;
+                let y = self.eval(b)?;
+                binop(*op, x, y, self.atom)
+            }
+            Node::Math(name, args) => self.math(name, args),
+            Node::Func(name, args) => self.func(name, args),
+            Node::Compute { id, upper, idx } => self.compute_ref(id, *upper, idx),
+            Node::Fix { id, upper, idx } => self.fix_ref(id, *upper, idx),
+            Node::Var { name, idx } => self.var_ref(name, idx.as_ref()),
+            Node::AtomValue { name, id } => {
+                self.need_box()?;
+                let tag = self.index(id)?;
+                self.atom_value(name, tag)
+            }
+            Node::Word(w) => self.word(w),
+        }
+    }
+
+    fn index(&mut self, idx: &Index) -> Result<i64> {
+        match idx {
+            Index::Num(n) => Ok(*n),
+            Index::Var(name) => {
+                if self.sim.vars.find(name).is_none() {
+                    return Err(Error::new("Invalid variable name in variable formula"));
+                }
+                match variable::retrieve(self.sim, name)? {
+                    Some(s) => {
+                        let n = super::formula::atof(&s) as i64;
+                        if n == 0 {
+                            return Err(Error::new(
+                                "Index between variable brackets must be positive",
+                            ));
+                        }
+                        Ok(n)
+                    }
+                    None => Err(Error::new(
+                        "Invalid variable evaluation in variable formula",
+                    )),
+                }
+            }
+        }
+    }
+
+    fn word(&mut self, w: &str) -> Result<Val> {
+        if is_atom_vector(w) {
+            self.need_box()?;
+            if !self.atom {
+                return Err(Error::new("Atom vector in equal-style variable formula"));
+            }
+            return self.atom_vector(w);
+        }
+        let c = match w {
+            "PI" => Some(std::f64::consts::PI),
+            "version" => Some(20250722.0),
+            "yes" | "on" | "true" => Some(1.0),
+            "no" | "off" | "false" => Some(0.0),
+            _ => None,
+        };
+        if let Some(c) = c {
+            return Ok(Val::S(c));
+        }
+        self.need_box()?;
+        match crate::output::thermo::evaluate_keyword(self.sim, w)? {
+            Some(v) => Ok(Val::S(v)),
+            None => Err(ferr(format!(
+                "Invalid thermo keyword '{w}' in variable formula"
+            ))),
+        }
+    }
+
+    fn atom_vector(&mut self, w: &str) -> Result<Val> {
+        let a = &self.sim.atoms;
+        let n = a.len();
+        let col: Vec<f64> = match w {
+            "id" => a.tag.iter().map(|&t| t as f64).collect(),
+            "mass" => (0..n).map(|i| a.mass_of(i)).collect(),
+            "type" => a.typ.iter().map(|&t| t as f64).collect(),
+            "mol" => {
+                if !a.style.molecular {
+                    return Err(ferr("Variable uses atom property that isn't allocated"));
+                }
+                a.molecule.iter().map(|&m| m as f64).collect()
+            }
+            "x" => a.x.iter().map(|p| p.x).collect(),
+            "y" => a.x.iter().map(|p| p.y).collect(),
+            "z" => a.x.iter().map(|p| p.z).collect(),
+            "vx" => a.v.iter().map(|p| p.x).collect(),
+            "vy" => a.v.iter().map(|p| p.y).collect(),
+            "vz" => a.v.iter().map(|p| p.z).collect(),
+            "fx" => a.f.iter().map(|p| p.x).collect(),
+            "fy" => a.f.iter().map(|p| p.y).collect(),
+            "fz" => a.f.iter().map(|p| p.z).collect(),
+            _ => return Err(ferr("Variable uses atom property that isn't allocated")),
+        };
+        Ok(Val::V(col))
+    }
+
+    /// LAMMPS needs an atom map to index per-atom values by atom ID.
+    fn need_map(&self) -> Result<()> {
+        let a = &self.sim.atoms;
+        if !a.style.molecular && a.map_style.is_none() {
+            return Err(Error::new(
+                "Indexed per-atom vector in variable formula without atom map",
+            ));
+        }
+        Ok(())
+    }
+
+    fn atom_value(&mut self, name: &str, tag: i64) -> Result<Val> {
+        self.need_map()?;
+        if !is_atom_vector(name) {
+            return Err(ferr(format!(
+                "Invalid atom vector '{name}' in variable formula"
+            )));
+        }
+        if tag > self.sim.atoms.max_tag() {
+            return Err(Error::new("Variable atom ID is too large"));
+        }
+        let i = match self.sim.atoms.index_of(tag) {
+            Some(i) => i,
+            None => return Ok(Val::S(0.0)),
+        };
+        let col = self.atom_vector(name)?;
+        Ok(Val::S(col.at(i)))
+    }
+
+    fn compute_ref(&mut self, id: &str, upper: bool, idx: &[Index]) -> Result<Val> {
+        self.need_box()?;
+        let k = match self.sim.modify.find_compute(id) {
+            Some(k) => k,
+            None => {
+                return Err(ferr(format!(
+                    "Invalid compute ID '{id}' in variable formula"
+                )))
+            }
+        };
+        let mut ids = Vec::new();
+        for i in idx {
+            ids.push(self.index(i)?);
+        }
+        let mismatch = || ferr("Mismatched compute in variable formula");
+        let atom = self.atom;
+        let nlocal = self.nlocal();
+        let (scalar, nvec, ncols) = match self.sim.modify.computes[k].compute.as_ref() {
+            Some(c) => (c.has_scalar(), c.size_vector(), c.peratom_cols()),
+            None => {
+                return Err(Error::new(format!(
+                    "Compute {id} is referenced recursively"
+                )))
+            }
+        };
+        match (upper, ids.len()) {
+            (false, 0) => {
+                if atom && ncols == 1 {
+                    let v = with_compute(self.sim, k, |c, s| c.peratom(s, 0))?;
+                    return Ok(Val::V(fit(v, nlocal)));
+                }
+                if !scalar {
+                    return Err(mismatch());
+                }
+                Ok(Val::S(with_compute(self.sim, k, |c, s| c.scalar(s))?))
+            }
+            (false, 1) => {
+                let i = ids[0] as usize;
+                if atom && ncols > 1 {
+                    if i > ncols {
+                        return Err(ferr(
+                            "Variable formula compute array is accessed out-of-range",
+                        ));
+                    }
+                    let v = with_compute(self.sim, k, |c, s| c.peratom(s, i - 1))?;
+                    return Ok(Val::V(fit(v, nlocal)));
+                }
+                if nvec == 0 {
+                    return Err(mismatch());
+                }
+                if i > nvec {
+                    return Err(ferr(
+                        "Variable formula compute vector is accessed out-of-range",
+                    ));
+                }
+                Ok(Val::S(with_compute(self.sim, k, |c, s| {
+                    c.vector(s, i - 1)
+                })?))
+            }
+            (true, 1) | (true, 2) => {
+                if ncols == 0 || (ids.len() == 1 && ncols != 1) || (ids.len() == 2 && ncols < 2) {
+                    return Err(mismatch());
+                }
+                let col = if ids.len() == 2 { ids[1] as usize } else { 1 };
+                if col > ncols {
+                    return Err(ferr(
+                        "Variable formula compute array is accessed out-of-range",
+                    ));
+                }
+                let v = with_compute(self.sim, k, |c, s| c.peratom(s, col - 1))?;
+                self.peratom_to_global(&v, ids[0])
+            }
+            _ => Err(mismatch()),
+        }
+    }
+
+    fn fix_ref(&mut self, id: &str, upper: bool, idx: &[Index]) -> Result<Val> {
+        self.need_box()?;
+        let k = match self.sim.modify.find_fix(id) {
+            Some(k) => k,
+            None => return Err(ferr(format!("Invalid fix ID '{id}' in variable formula"))),
+        };
+        let mut ids = Vec::new();
+        for i in idx {
+            ids.push(self.index(i)?);
+        }
+        let mismatch = || ferr("Mismatched fix in variable formula");
+        let atom = self.atom;
+        let nlocal = self.nlocal();
+        let (scalar, nvec, ncols) = match self.sim.modify.fixes[k].fix.as_ref() {
+            Some(f) => (f.has_scalar(), f.size_vector(), f.peratom_cols()),
+            None => return Err(Error::new(format!("Fix {id} is referenced recursively"))),
+        };
+        match (upper, ids.len()) {
+            (false, 0) => {
+                if atom && ncols == 1 {
+                    let v = with_fix(self.sim, k, |f, s| f.peratom(s, 0))?;
+                    return Ok(Val::V(fit(v, nlocal)));
+                }
+                if !scalar {
+                    return Err(mismatch());
+                }
+                Ok(Val::S(with_fix(self.sim, k, |f, s| f.compute_scalar(s))?))
+            }
+            (false, 1) => {
+                let i = ids[0] as usize;
+                if atom && ncols > 1 {
+                    if i > ncols {
+                        return Err(ferr("Variable formula fix array is accessed out-of-range"));
+                    }
+                    let v = with_fix(self.sim, k, |f, s| f.peratom(s, i - 1))?;
+                    return Ok(Val::V(fit(v, nlocal)));
+                }
+                if nvec == 0 {
+                    return Err(mismatch());
+                }
+                if i > nvec {
+                    return Err(ferr("Variable formula fix vector is accessed out-of-range"));
+                }
+                Ok(Val::S(with_fix(self.sim, k, |f, s| {
+                    f.compute_vector(s, i - 1)
+                })?))
+            }
+            (true, 1) | (true, 2) => {
+                if ncols == 0 || (ids.len() == 1 && ncols != 1) || (ids.len() == 2 && ncols < 2) {
+                    return Err(mismatch());
+                }
+                let col = if ids.len() == 2 { ids[1] as usize } else { 1 };
+                if col > ncols {
+                    return Err(ferr("Variable formula fix array is accessed out-of-range"));
+                }
+                let v = with_fix(self.sim, k, |f, s| f.peratom(s, col - 1))?;
+                self.peratom_to_global(&v, ids[0])
+            }
+            _ => Err(mismatch()),
+        }
+    }
+
+    /// Value of atom ID `tag` in a per-atom column (LAMMPS `peratom2global`).
+    fn peratom_to_global(&self, v: &[f64], tag: i64) -> Result<Val> {
+        self.need_map()?;
+        if tag > self.sim.atoms.max_tag() {
+            return Err(Error::new("Variable atom ID is too large"));
+        }
+        Ok(Val::S(
+            self.sim
+                .atoms
+                .index_of(tag)
+                .and_then(|i| v.get(i).copied())
+                .unwrap_or(0.0),
+        ))
+    }
+
+    fn var_ref(&mut self, name: &str, idx: Option<&Index>) -> Result<Val> {
+        let kind = match self.sim.vars.find(name) {
+            Some(k) => self.sim.vars.list[k].style.clone(),
+            None => {
+                return Err(Error::new(format!(
+                    "Invalid variable reference v_{name} in variable formula"
+                )))
+            }
+        };
+        use variable::Style;
+        match idx {
+            None => match kind {
+                Style::Internal => {
+                    let k = self.sim.vars.find(name).unwrap_or(0);
+                    Ok(Val::S(self.sim.vars.list[k].dvalue))
+                }
+                Style::Atom => {
+                    if !self.atom {
+                        return Err(ferr("Atom-style variable in equal-style variable formula"));
+                    }
+                    let v = variable::evaluate_atom(self.sim, name, 1)?;
+                    Ok(Val::V(v))
+                }
+                _ => {
+                    let s = match variable::retrieve(self.sim, name)? {
+                        Some(s) => s,
+                        None => {
+                            return Err(ferr("Invalid variable evaluation in variable formula"))
+                        }
+                    };
+                    if !is_double(&s) {
+                        return Err(ferr("Non-numeric variable value in variable formula"));
+                    }
+                    Ok(Val::S(super::formula::atof(&s)))
+                }
+            },
+            Some(i) => {
+                let tag = self.index(i)?;
+                match kind {
+                    Style::Atom => {
+                        let v = variable::evaluate_atom(self.sim, name, 1)?;
+                        self.peratom_to_global(&v, tag)
+                    }
+                    _ => Err(ferr("Mismatched variable in variable formula")),
+                }
+            }
+        }
+    }
+
+    fn args(&mut self, args: &[Node]) -> Result<Vec<Val>> {
+        let mut v = Vec::with_capacity(args.len());
+        for a in args {
+            v.push(self.eval(a)?);
+        }
+        Ok(v)
+    }
+
+    fn math(&mut self, name: &str, args: &[Node]) -> Result<Val> {
+        let bad = || ferr("Invalid math function in variable formula");
+        let nargs = |n: usize| if args.len() == n { Ok(()) } else { Err(bad()) };
+        let one = |f: fn(f64) -> Result<f64>, this: &mut Ctx| -> Result<Val> {
+            let a = this.eval(&args[0])?;
+            map1(a, f)
+        };
+        match name {
+            "sqrt" => {
+                nargs(1)?;
+                one(
+                    |x| {
+                        if x < 0.0 {
+                            Err(ferr("Sqrt of negative value in variable formula"))
+                        } else {
+                            Ok(x.sqrt())
+                        }
+                    },
+                    self,
+                )
+            }
+            "exp" => {
+                nargs(1)?;
+                one(|x| Ok(x.exp()), self)
+            }
+            "ln" | "log" => {
+                nargs(1)?;
+                let ten = name == "log";
+                let a = self.eval(&args[0])?;
+                map1(a, |x| {
+                    if x <= 0.0 {
+                        Err(ferr("Log of zero/negative value in variable formula"))
+                    } else if ten {
+                        Ok(x.log10())
+                    } else {
+                        Ok(x.ln())
+                    }
+                })
+            }
+            "abs" => {
+                nargs(1)?;
+                one(|x| Ok(x.abs()), self)
+            }
+            "sin" => {
+                nargs(1)?;
+                one(|x| Ok(x.sin()), self)
+            }
+            "cos" => {
+                nargs(1)?;
+                one(|x| Ok(x.cos()), self)
+            }
+            "tan" => {
+                nargs(1)?;
+                one(|x| Ok(x.tan()), self)
+            }
+            "asin" => {
+                nargs(1)?;
+                one(
+                    |x| {
+                        if !(-1.0..=1.0).contains(&x) {
+                            Err(ferr("Arcsin of invalid value in variable formula"))
+                        } else {
+                            Ok(x.asin())
+                        }
+                    },
+                    self,
+                )
+            }
+            "acos" => {
+                nargs(1)?;
+                one(
+                    |x| {
+                        if !(-1.0..=1.0).contains(&x) {
+                            Err(ferr("Arccos of invalid value in variable formula"))
+                        } else {
+                            Ok(x.acos())
+                        }
+                    },
+                    self,
+                )
+            }
+            "atan" => {
+                nargs(1)?;
+                one(|x| Ok(x.atan()), self)
+            }
+            "atan2" => {
+                nargs(2)?;
+                let v = self.args(args)?;
+                let mut it = v.into_iter();
+                let (a, b) = (
+                    it.next().unwrap_or(Val::S(0.0)),
+                    it.next().unwrap_or(Val::S(0.0)),
+                );
+                map2(a, b, |y, x| Ok(y.atan2(x)))
+            }
+            "ceil" => {
+                nargs(1)?;
+                one(|x| Ok(x.ceil()), self)
+            }
+            "floor" => {
+                nargs(1)?;
+                one(|x| Ok(x.floor()), self)
+            }
+            "round" => {
+                nargs(1)?;
+                one(|x| Ok(myround(x)), self)
+            }
+            "sign" => {
+                nargs(1)?;
+                one(|x| Ok(if x >= 0.0 { 1.0 } else { -1.0 }), self)
+            }
+            "ternary" => {
+                nargs(3)?;
+                let v = self.args(args)?;
+                let (c, a, b) = (&v[0], &v[1], &v[2]);
+                match (c, a, b) {
+                    (Val::S(c), Val::S(a), Val::S(b)) => {
+                        Ok(Val::S(if *c != 0.0 { *a } else { *b }))
+                    }
+                    _ => {
+                        let n = self.nlocal();
+                        Ok(Val::V(
+                            (0..n)
+                                .map(|i| if c.at(i) != 0.0 { a.at(i) } else { b.at(i) })
+                                .collect(),
+                        ))
+                    }
+                }
+            }
+            "random" | "normal" => {
+                nargs(3)?;
+                let v = self.args(args)?;
+                let lo = v[0].clone();
+                let hi = v[1].clone();
+                let seed = v[2].scalar().map_err(|_| bad())? as i64;
+                if name == "normal" {
+                    if let Val::S(s) = hi {
+                        if s < 0.0 {
+                            return Err(bad());
+                        }
+                    }
+                }
+                let atom = self.atom;
+                let n = self.nlocal();
+                let vars = &mut self.sim.vars;
+                let slot = if atom {
+                    &mut vars.random_atom
+                } else {
+                    &mut vars.random_equal
+                };
+                if slot.is_none() {
+                    if seed <= 0 {
+                        return Err(bad());
+                    }
+                    *slot = Some(super::ranmars::Marsaglia::new(seed)?);
+                }
+                let rng = slot.as_mut().ok_or_else(bad)?;
+                let mut draw = |i: usize| {
+                    if name == "random" {
+                        rng.uniform() * (hi.at(i) - lo.at(i)) + lo.at(i)
+                    } else {
+                        lo.at(i) + hi.at(i) * rng.gaussian()
+                    }
+                };
+                if atom {
+                    Ok(Val::V((0..n).map(&mut draw).collect()))
+                } else {
+                    Ok(Val::S(draw(0)))
+                }
+            }
+            _ => self.time_function(name, args),
+        }
+    }
+
+    /// Functions of the timestep: ramp, stagger, logfreq*, stride*, vdisplace, swiggle,
+    /// cwiggle.
+    fn time_function(&mut self, name: &str, args: &[Node]) -> Result<Val> {
+        let bad = || ferr("Invalid math function in variable formula");
+        let v = self.args(args)?;
+        let u = &self.sim.update;
+        let step = u.ntimestep;
+        let need = |n: usize| if v.len() == n { Ok(()) } else { Err(bad()) };
+        let s = |k: usize| v[k].scalar();
+        let iv = |k: usize| -> Result<i64> { Ok(v[k].scalar()? as i64) };
+        let maxbig = i64::MAX as f64;
+        match name {
+            "ramp" => {
+                need(2)?;
+                if !u.running {
+                    return Ok(v[0].clone());
+                }
+                let mut delta = (step - u.beginstep) as f64;
+                if delta != 0.0 && u.beginstep != u.endstep {
+                    delta /= (u.endstep - u.beginstep) as f64;
+                }
+                map2(v[0].clone(), v[1].clone(), |a, b| Ok(a + delta * (b - a)))
+            }
+            "stagger" => {
+                need(2)?;
+                let (a, b) = (iv(0)?, iv(1)?);
+                if a <= 0 || b <= 0 || a <= b {
+                    return Err(bad());
+                }
+                let lower = step / a * a;
+                let delta = step - lower;
+                Ok(Val::S(if delta < b { lower + b } else { lower + a } as f64))
+            }
+            "logfreq" => {
+                need(3)?;
+                let (a, b, c) = (iv(0)?, iv(1)?, iv(2)?);
+                if a <= 0 || b <= 0 || c <= 0 || b >= c {
+                    return Err(bad());
+                }
+                if step < a {
+                    return Ok(Val::S(a as f64));
+                }
+                let mut lower = a;
+                while step >= c * lower {
+                    lower *= c;
+                }
+                let multiple = step / lower;
+                Ok(Val::S(if multiple < b {
+                    ((multiple + 1) * lower) as f64
+                } else {
+                    (lower * c) as f64
+                }))
+            }
+            "logfreq2" => {
+                need(3)?;
+                let (a, b, c) = (iv(0)?, iv(1)?, iv(2)?);
+                if a <= 0 || b <= 0 || c <= 0 {
+                    return Err(bad());
+                }
+                if step < a {
+                    return Ok(Val::S(a as f64));
+                }
+                let mut value = a as f64;
+                let mut delta = a as f64 * (c as f64 - 1.0) / b as f64;
+                let mut count = 0i64;
+                while step as f64 >= value {
+                    value += delta;
+                    count += 1;
+                    if count % b == 0 {
+                        delta *= c as f64;
+                    }
+                }
+                Ok(Val::S(value.ceil()))
+            }
+            "logfreq3" => {
+                need(3)?;
+                let (a, b, c) = (iv(0)?, iv(1)?, iv(2)?);
+                if a <= 0 || b <= 1 || c <= 0 || c - a + 1 < b {
+                    return Err(bad());
+                }
+                let mut value = a as f64;
+                if step >= a {
+                    let mut logsp = a as f64;
+                    let factor = (c as f64 / a as f64).powf(1.0 / (b - 1) as f64);
+                    let mut linsp = a;
+                    while step as f64 >= value {
+                        logsp *= factor;
+                        linsp += 1;
+                        if linsp as f64 > logsp {
+                            value = linsp as f64;
+                        } else {
+                            value = logsp.ceil() - ((logsp.ceil() as i64 - 1) / c) as f64;
+                        }
+                    }
+                }
+                if step > c {
+                    return Err(Error::new("Calls to variable exceeded limit"));
+                }
+                Ok(Val::S(value))
+            }
+            "stride" => {
+                need(3)?;
+                let (a, b, c) = (iv(0)?, iv(1)?, iv(2)?);
+                if a < 0 || b < 0 || c <= 0 || a > b {
+                    return Err(bad());
+                }
+                let value = if step < a {
+                    a as f64
+                } else if step < b {
+                    let v = a + ((step - a) / c) * c + c;
+                    if v > b {
+                        maxbig
+                    } else {
+                        v as f64
+                    }
+                } else {
+                    maxbig
+                };
+                Ok(Val::S(value))
+            }
+            "stride2" => {
+                need(6)?;
+                let (a, b, c) = (iv(0)?, iv(1)?, iv(2)?);
+                let (d, e, f) = (iv(3)?, iv(4)?, iv(5)?);
+                if a < 0 || b < 0 || c <= 0 || a > b || d < 0 || e < 0 || f <= 0 || d > e {
+                    return Err(bad());
+                }
+                if d < a || e > b {
+                    return Err(bad());
+                }
+                let istep: f64 = if step < a {
+                    a as f64
+                } else if step < b {
+                    if step < d || step > e {
+                        let mut is = a + ((step - a) / c) * c + c;
+                        if step < d && is > d {
+                            is = d;
+                        }
+                        is as f64
+                    } else {
+                        let is = d + ((step - d) / f) * f + f;
+                        if is > e {
+                            let is2 = a + ((e - a) / c) * c + c;
+                            if is2 > b {
+                                maxbig
+                            } else {
+                                is2 as f64
+                            }
+                        } else {
+                            is as f64
+                        }
+                    }
+                } else {
+                    maxbig
+                };
+                Ok(Val::S(istep))
+            }
+            "vdisplace" => {
+                if v.len() != 2 {
+                    return Err(ferr(
+                        "Invalid vdisplace function in variable formula: must have 2 arguments",
+                    ));
+                }
+                let delta = (step - u.beginstep) as f64 * u.dt;
+                map2(v[0].clone(), v[1].clone(), |a, b| Ok(a + b * delta))
+            }
+            "swiggle" | "cwiggle" => {
+                if v.len() != 3 {
+                    return Err(ferr(format!(
+                        "Invalid {name} function in variable formula: must have 3 arguments"
+                    )));
+                }
+                let period = s(2)?;
+                if period == 0.0 {
+                    return Err(ferr(format!(
+                        "Invalid {name}(x,y,z) function in variable formula: z must be > 0"
+                    )));
+                }
+                let arg = 2.0 * std::f64::consts::PI / period * (step - u.beginstep) as f64 * u.dt;
+                let sw = name == "swiggle";
+                map2(v[0].clone(), v[1].clone(), |a, b| {
+                    Ok(if sw {
+                        a + b * arg.sin()
+                    } else {
+                        a + b * (1.0 - arg.cos())
+                    })
+                })
+            }
+            _ => Err(bad()),
+        }
+    }
+
+    fn func(&mut self, name: &str, args: &[String]) -> Result<Val> {
+        match name {
+            "count" | "mass" | "charge" | "xcm" | "vcm" | "fcm" | "bound" | "gyration" | "ke"
+            | "angmom" | "torque" | "inertia" | "omega" => self.group_function(name, args),
+            "sum" | "min" | "max" | "ave" | "trap" | "slope" => self.special(name, args),
+            "gmask" | "rmask" | "grmask" => self.mask_function(name, args),
+            "is_defined" | "is_file" | "is_active" | "is_available" | "extract_setting" => {
+                self.feature(name, args)
+            }
+            _ => Err(ferr(format!(
+                "Invalid math/group/special/feature function '{name}()' in variable formula"
+            ))),
+        }
+    }
+
+    fn group_bit(&self, g: &str) -> Result<u32> {
+        match self.sim.groups.find(g) {
+            Some(k) => Ok(crate::system::Groups::bit(k)),
+            None => Err(ferr(format!(
+                "Group {g} in variable formula does not exist"
+            ))),
+        }
+    }
+
+    fn region(&self, r: &str) -> Result<std::sync::Arc<dyn crate::styles::region::Region>> {
+        self.sim
+            .regions
+            .find(r)
+            .ok_or_else(|| ferr(format!("Region {r} in variable formula does not exist")))
+    }
+
+    /// Local atom indices in the group (and region, if given).
+    fn members(&self, bit: u32, region: Option<&str>) -> Result<Vec<usize>> {
+        let reg = match region {
+            Some(r) => Some(self.region(r)?),
+            None => None,
+        };
+        let a = &self.sim.atoms;
+        Ok((0..a.len())
+            .filter(|&i| a.mask[i] & bit != 0)
+            .filter(|&i| reg.as_ref().map(|r| r.matches(&a.x[i])).unwrap_or(true))
+            .collect())
+    }
+
+    fn check_mass(&self) -> Result<()> {
+        let a = &self.sim.atoms;
+        if (1..=a.ntypes).any(|t| !a.mass_set.get(t).copied().unwrap_or(false)) {
+            return Err(Error::new("Not all per-type masses are set"));
+        }
+        Ok(())
+    }
+
+    fn group_function(&mut self, name: &str, args: &[String]) -> Result<Val> {
+        let bit = self.group_bit(&args[0])?;
+        let errm = || ferr(format!("Invalid {name}() function in variable formula"));
+        // Number of leading non-region arguments.
+        let fixed = match name {
+            "count" | "mass" | "charge" | "gyration" | "ke" => 1,
+            _ => 2,
+        };
+        if args.len() != fixed && args.len() != fixed + 1 {
+            return Err(errm());
+        }
+        let region = if args.len() == fixed + 1 {
+            Some(args[fixed].as_str())
+        } else {
+            None
+        };
+        let m = self.members(bit, region)?;
+        let a = &self.sim.atoms;
+        let dom = &self.sim.domain;
+        let masstotal: f64 = m.iter().map(|&i| a.mass_of(i)).sum();
+        let dim = |s: &str| match s {
+            "x" => Ok(0),
+            "y" => Ok(1),
+            "z" => Ok(2),
+            _ => Err(errm()),
+        };
+        let xcm = || -> Vec3 {
+            let mut c = Vec3::zeros();
+            for &i in &m {
+                c += dom.unmap(&a.x[i], &a.image[i]) * a.mass_of(i);
+            }
+            if masstotal > 0.0 {
+                c /= masstotal;
+            }
+            c
+        };
+        let value = match name {
+            "count" => m.len() as f64,
+            "mass" => masstotal,
+            "charge" => 0.0,
+            "xcm" => {
+                self.check_mass()?;
+                xcm()[dim(&args[1])?]
+            }
+            "vcm" => {
+                self.check_mass()?;
+                let d = dim(&args[1])?;
+                let mut p: f64 = m.iter().map(|&i| a.v[i][d] * a.mass_of(i)).sum();
+                if masstotal > 0.0 {
+                    p /= masstotal;
+                }
+                p
+            }
+            "fcm" => {
+                let d = dim(&args[1])?;
+                m.iter().map(|&i| a.f[i][d]).sum()
+            }
+            "bound" => {
+                let (d, upper) = match args[1].as_str() {
+                    "xmin" => (0, false),
+                    "xmax" => (0, true),
+                    "ymin" => (1, false),
+                    "ymax" => (1, true),
+                    "zmin" => (2, false),
+                    "zmax" => (2, true),
+                    _ => return Err(errm()),
+                };
+                if upper {
+                    m.iter().map(|&i| a.x[i][d]).fold(-BIG, f64::max)
+                } else {
+                    m.iter().map(|&i| a.x[i][d]).fold(BIG, f64::min)
+                }
+            }
+            "gyration" => {
+                self.check_mass()?;
+                let c = xcm();
+                let rg: f64 = m
+                    .iter()
+                    .map(|&i| (dom.unmap(&a.x[i], &a.image[i]) - c).norm_squared() * a.mass_of(i))
+                    .sum();
+                if masstotal > 0.0 {
+                    (rg / masstotal).sqrt()
+                } else {
+                    0.0
+                }
+            }
+            "ke" => {
+                let s: f64 = m
+                    .iter()
+                    .map(|&i| a.v[i].norm_squared() * a.mass_of(i))
+                    .sum();
+                0.5 * self.sim.units.mvv2e * s
+            }
+            _ => {
+                return Err(Error::new(format!(
+                    "Group function {name}() in variable formula is not supported by rlmp"
+                )))
+            }
+        };
+        Ok(Val::S(value))
+    }
+
+    fn special(&mut self, name: &str, args: &[String]) -> Result<Val> {
+        if args.len() != 1 {
+            return Err(ferr(format!(
+                "Invalid special function {name}() in variable formula"
+            )));
+        }
+        let arg = args[0].as_str();
+        let vec: Vec<f64> = if let Some(id) = arg.strip_prefix("c_") {
+            if id.contains('[') {
+                return Err(Error::new(format!(
+                    "Special function {name}() of a compute array column is not supported by rlmp"
+                )));
+            }
+            let k = match self.sim.modify.find_compute(id) {
+                Some(k) => k,
+                None => {
+                    return Err(ferr(format!(
+                        "Invalid compute ID '{id}' in variable formula"
+                    )))
+                }
+            };
+            let n = with_compute(self.sim, k, |c, _| Ok(c.size_vector()))?;
+            if n == 0 {
+                return Err(ferr("Mismatched compute in variable formula"));
+            }
+            let mut v = Vec::with_capacity(n);
+            for i in 0..n {
+                v.push(with_compute(self.sim, k, |c, s| c.vector(s, i))?);
+            }
+            v
+        } else if let Some(id) = arg.strip_prefix("f_") {
+            if id.contains('[') {
+                return Err(Error::new(format!(
+                    "Special function {name}() of a fix array column is not supported by rlmp"
+                )));
+            }
+            let k = match self.sim.modify.find_fix(id) {
+                Some(k) => k,
+                None => return Err(ferr(format!("Invalid fix ID '{id}' in variable formula"))),
+            };
+            let n = with_fix(self.sim, k, |f, _| Ok(f.size_vector()))?;
+            if n == 0 {
+                return Err(ferr("Mismatched fix in variable formula"));
+            }
+            let mut v = Vec::with_capacity(n);
+            for i in 0..n {
+                v.push(with_fix(self.sim, k, |f, s| f.compute_vector(s, i))?);
+            }
+            v
+        } else {
+            return Err(ferr(format!(
+                "Invalid special function {name}() in variable formula"
+            )));
+        };
+        let n = vec.len();
+        let value = match name {
+            "sum" => vec.iter().sum(),
+            "min" => vec.iter().copied().fold(BIG, f64::min),
+            "max" => vec.iter().copied().fold(-BIG, f64::max),
+            "ave" => vec.iter().sum::<f64>() / n as f64,
+            "trap" => vec
+                .iter()
+                .enumerate()
+                .map(|(i, &x)| if i == 0 || i == n - 1 { 0.5 * x } else { x })
+                .sum(),
+            _ => {
+                // slope: least-squares slope against the index
+                let nf = n as f64;
+                let (mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0);
+                for (i, &y) in vec.iter().enumerate() {
+                    let x = i as f64;
+                    sx += x;
+                    sy += y;
+                    sxx += x * x;
+                    sxy += x * y;
+                }
+                let denom = nf * sxx - sx * sx;
+                if denom == 0.0 {
+                    0.0
+                } else {
+                    (nf * sxy - sx * sy) / denom
+                }
+            }
+        };
+        Ok(Val::S(value))
+    }
+
+    fn mask_function(&mut self, name: &str, args: &[String]) -> Result<Val> {
+        if !self.atom {
+            let cap = format!("{}{}", name[..1].to_uppercase(), &name[1..]);
+            return Err(ferr(format!(
+                "{cap} function in equal-style variable formula"
+            )));
+        }
+        let want = if name == "grmask" { 2 } else { 1 };
+        if args.len() != want {
+            return Err(ferr("Invalid special function in variable formula"));
+        }
+        let (bit, reg) = match name {
+            "gmask" => (Some(self.group_bit(&args[0])?), None),
+            "rmask" => (None, Some(self.region(&args[0])?)),
+            _ => (
+                Some(self.group_bit(&args[0])?),
+                Some(self.region(&args[1])?),
+            ),
+        };
+        let a = &self.sim.atoms;
+        Ok(Val::V(
+            (0..a.len())
+                .map(|i| {
+                    let g = bit.map(|b| a.mask[i] & b != 0).unwrap_or(true);
+                    let r = reg.as_ref().map(|r| r.matches(&a.x[i])).unwrap_or(true);
+                    truth(g && r)
+                })
+                .collect(),
+        ))
+    }
+
+    fn feature(&mut self, name: &str, args: &[String]) -> Result<Val> {
+        match name {
+            "is_file" => {
+                if args.len() != 1 {
+                    return Err(ferr("Invalid is_file() function in variable formula"));
+                }
+                Ok(Val::S(truth(std::fs::File::open(&args[0]).is_ok())))
+            }
+            "is_defined" => {
+                if args.len() != 2 {
+                    return Err(ferr("Invalid is_defined() function in variable formula"));
+                }
+                let id = args[1].as_str();
+                let s = &*self.sim;
+                let yes = match args[0].as_str() {
+                    "compute" => s.modify.find_compute(id).is_some(),
+                    "fix" => s.modify.find_fix(id).is_some(),
+                    "group" => s.groups.find(id).is_some(),
+                    "region" => s.regions.find(id).is_some(),
+                    "variable" => s.vars.find(id).is_some(),
+                    other => {
+                        return Err(Error::new(format!(
+                            "is_defined({other},...) in variable formula is not supported by rlmp"
+                        )))
+                    }
+                };
+                Ok(Val::S(truth(yes)))
+            }
+            _ => Err(Error::new(format!(
+                "Feature function {name}() in variable formula is not supported by rlmp"
+            ))),
+        }
+    }
+}
+
+/// Pad or cut a per-atom column to the number of local atoms.
+fn fit(mut v: Vec<f64>, n: usize) -> Vec<f64> {
+    v.resize(n, 0.0);
+    v
+}
+
+/// Names usable as per-atom values (`x`, `vx[3]`, ...).
+pub fn is_atom_vector(w: &str) -> bool {
+    matches!(
+        w,
+        "id" | "mass"
+            | "type"
+            | "mol"
+            | "radius"
+            | "q"
+            | "x"
+            | "y"
+            | "z"
+            | "vx"
+            | "vy"
+            | "vz"
+            | "fx"
+            | "fy"
+            | "fz"
+    )
+}
+
+/// LAMMPS `utils::is_double`: an optional sign, digits with at most one dot, an optional
+/// exponent (also accepts inf/nan as printed by `%g`).
+pub fn is_double(s: &str) -> bool {
+    let t = s.trim();
+    if t.is_empty() {
+        return false;
+    }
+    let lower = t.to_ascii_lowercase();
+    let body = lower.trim_start_matches(['+', '-']);
+    if body == "inf" || body == "nan" {
+        return true;
+    }
+    t.parse::<f64>().is_ok()
+        && t.chars()
+            .all(|c| c.is_ascii_digit() || matches!(c, '+' | '-' | '.' | 'e' | 'E'))
+}

@@ -1,0 +1,201 @@
+//! Deck-level tests of the input language (expected output checked against LAMMPS
+//! 22 Jul 2025 on the same decks).
+
+use super::variable::{evaluate_atom, evaluate_equal, kind, VarKind};
+use super::*;
+use crate::output::console::Console;
+use crate::output::Output;
+use crate::system::atoms::NewAtom;
+use crate::system::Vec3;
+use std::sync::{Arc, Mutex};
+
+/// A writer into a shared buffer, to capture screen output.
+#[derive(Clone, Default)]
+struct Buf(Arc<Mutex<Vec<u8>>>);
+
+impl std::io::Write for Buf {
+    fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+        self.0
+            .lock()
+            .map_err(|_| std::io::ErrorKind::Other)?
+            .extend_from_slice(b);
+        Ok(b.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+fn sim_with_screen() -> (Sim, Buf) {
+    let buf = Buf::default();
+    let mut c = Console::silent();
+    c.screen = Some(Box::new(buf.clone()));
+    (Sim::new(Output::new(c)), buf)
+}
+
+/// Run a deck; return (result, screen text).
+fn run(deck: &str) -> (Sim, Result<()>, String) {
+    let (mut sim, buf) = sim_with_screen();
+    let r = run_string(&mut sim, "test.in", deck);
+    sim.output.console.flush_all();
+    let text = String::from_utf8_lossy(&buf.0.lock().unwrap()).into_owned();
+    (sim, r, text)
+}
+
+#[test]
+fn precision_and_precedence() {
+    let (mut sim, r, out) = run("variable a equal 1/3\nvariable b equal v_a*3\n\
+         print \"$(v_b) ${b} $(-2^2) $(2^3^2) $(1/3*3)\"\n");
+    r.unwrap();
+    assert_eq!(out, "0.9999999999999990008 0.999999999999999 4 64 1\n");
+    // fixes read equal-style variables at full precision, v_ inside at 15 digits
+    assert_eq!(
+        evaluate_equal(&mut sim, "b").unwrap(),
+        0.333333333333333 * 3.0
+    );
+    assert_eq!(evaluate_equal(&mut sim, "a").unwrap(), 1.0 / 3.0);
+    assert_eq!(kind(&sim, "a"), Some(VarKind::Equal));
+    assert_eq!(kind(&sim, "zz"), None);
+}
+
+#[test]
+fn quoted_substitution_is_a_syntax_error() {
+    let (_, r, _) = run("variable a equal 2\nvariable b equal \"2*${a}\"\nprint \"$(v_b)\"\n");
+    assert_eq!(
+        r.unwrap_err().msg,
+        "Variable b: Invalid syntax in variable formula"
+    );
+    let (_, r, out) = run("variable a equal 2\nvariable b equal 2*${a}\nprint \"${b}\"\n");
+    r.unwrap();
+    assert_eq!(out, "4\n");
+}
+
+#[test]
+fn loops_jump_and_next() {
+    let (sim, r, out) = run(
+        "variable a index 1 2 3\nvariable b index p q r\nlabel l\nprint \"$a $b\"\n\
+         next a b\njump SELF l\nprint end\n",
+    );
+    r.unwrap();
+    assert_eq!(out, "1 p\n2 q\n3 r\nend\n");
+    assert!(sim.vars.find("a").is_none());
+    assert!(sim.vars.find("b").is_none());
+    let (_, r, out) = run("variable i loop 3 12 pad\nprint $i\nnext i\nprint $i\n");
+    r.unwrap();
+    assert_eq!(out, "03\n04\n");
+}
+
+#[test]
+fn if_elif_else_and_strings() {
+    let (_, r, out) = run(
+        "variable s string abc\nif \"${s} == abc\" then \"print yes\" else \"print no\"\n\
+         if \"$s != abc\" then \"print y2\" elif \"1>0\" \"print e1\" \"print e2\" else \"print no\"\n",
+    );
+    r.unwrap();
+    assert_eq!(out, "yes\ne1\ne2\n");
+    let (_, r, _) = run("if \"1 == abc\" then \"print b3\"\n");
+    assert_eq!(
+        r.unwrap_err().msg,
+        "If command boolean is comparing string to number"
+    );
+}
+
+#[test]
+fn errors_and_quit() {
+    let (sim, r, _) = run("print a\nfoo bar\n");
+    let e = r.unwrap_err();
+    assert_eq!(e.msg, "Unknown command: foo bar");
+    assert_eq!(
+        error_lines(&sim, &e),
+        vec![
+            "ERROR: Unknown command: foo bar (test.in:2)".to_string(),
+            "Last input line: foo bar".to_string()
+        ]
+    );
+    let (_, r, _) = run("variable a equal 1/0\nprint \"$(v_a)\"\n");
+    assert_eq!(
+        r.unwrap_err().msg,
+        "Variable a: Divide by 0 in variable formula"
+    );
+    let (_, r, out) = run("print a\nquit 3\nprint b\n");
+    assert_eq!(r.unwrap_err().quit, Some(3));
+    assert_eq!(out, "a\n");
+    let (_, r, _) = run("label a\njump SELF c\n");
+    assert_eq!(r.unwrap_err().msg, "Label wasn't found in input script");
+    let (_, r, _) = run("variable a equal v_b\nvariable b equal v_a\nprint \"${a}\"\n");
+    assert!(r.unwrap_err().msg.contains("has a circular dependency"));
+}
+
+#[test]
+fn include_recursion_is_an_error() {
+    let dir = std::env::temp_dir().join(format!("rlmp_input_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("rec.in");
+    std::fs::write(&f, format!("include {}\n", f.display())).unwrap();
+    let (_, r, _) = run(&format!("include {}\n", f.display()));
+    assert_eq!(
+        r.unwrap_err().msg,
+        "Too many nested levels of input scripts"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn atoms_sim() -> Sim {
+    let mut sim = Sim::new(Output::new(Console::silent()));
+    sim.domain.box_exist = true;
+    sim.domain.boxlo = Vec3::new(0.0, 0.0, 0.0);
+    sim.domain.boxhi = Vec3::new(10.0, 10.0, 10.0);
+    sim.atoms.set_ntypes(2);
+    sim.atoms.mass[1] = 1.0;
+    sim.atoms.mass[2] = 3.0;
+    sim.atoms.mass_set = vec![true; 3];
+    sim.atoms.map_style = Some("array".into());
+    for (k, (t, x)) in [(1, 1.0), (2, 2.0), (1, 9.5)].iter().enumerate() {
+        sim.atoms.push(NewAtom {
+            tag: k as i64 + 1,
+            typ: *t,
+            x: Vec3::new(*x, 0.5, 0.5),
+            v: Vec3::new(1.0, 0.0, 0.0),
+            image: [if k == 2 { -1 } else { 0 }, 0, 0],
+            ..Default::default()
+        });
+    }
+    sim
+}
+
+#[test]
+fn atom_style_and_group_functions() {
+    let mut sim = atoms_sim();
+    run_string(
+        &mut sim,
+        "t.in",
+        "variable a atom x*2+type\nvariable c equal count(all)\n\
+         variable m equal mass(all)\nvariable xc equal xcm(all,x)\n\
+         variable xb equal bound(all,xmax)\nvariable k equal ke(all)\n\
+         variable x2 equal x[2]+v_a[3]\nvariable g atom gmask(all)*v_a\n",
+    )
+    .unwrap();
+    assert_eq!(
+        evaluate_atom(&mut sim, "a", 1).unwrap(),
+        vec![3.0, 6.0, 20.0]
+    );
+    assert_eq!(
+        evaluate_atom(&mut sim, "g", 1).unwrap(),
+        vec![3.0, 6.0, 20.0]
+    );
+    assert_eq!(evaluate_equal(&mut sim, "c").unwrap(), 3.0);
+    assert_eq!(evaluate_equal(&mut sim, "m").unwrap(), 5.0);
+    // atom 3 is unwrapped to 9.5 - 10 = -0.5
+    assert_eq!(
+        evaluate_equal(&mut sim, "xc").unwrap(),
+        (1.0 + 3.0 * 2.0 - 0.5) / 5.0
+    );
+    assert_eq!(evaluate_equal(&mut sim, "xb").unwrap(), 9.5);
+    assert_eq!(evaluate_equal(&mut sim, "k").unwrap(), 2.5);
+    assert_eq!(evaluate_equal(&mut sim, "x2").unwrap(), 22.0);
+    run_string(&mut sim, "t.in", "variable e equal x\n").unwrap();
+    assert_eq!(
+        evaluate_equal(&mut sim, "e").unwrap_err().msg,
+        "Atom vector in equal-style variable formula"
+    );
+}

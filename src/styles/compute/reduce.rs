@@ -1,0 +1,175 @@
+//! `compute ID group reduce mode input1 input2 ...`: reduce per-atom values over the
+//! group to a scalar (one input) or a vector (several). Modes sum, min, max, ave, sumsq,
+//! avesq, sumabs, aveabs; inputs x y z vx vy vz fx fy fz, c_ID, c_ID[i], f_ID, f_ID[i],
+//! v_name.
+
+use super::refs::Ref;
+use super::{group_count, Compute, ComputeInfo};
+use crate::bail;
+use crate::error::Result;
+use crate::output::peratom::Attr;
+use crate::sim::Sim;
+
+/// Reduction mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    Sum,
+    SumSq,
+    SumAbs,
+    Min,
+    Max,
+    Ave,
+    AveSq,
+    AveAbs,
+}
+
+/// One reduced input.
+enum Input {
+    Attr(Attr),
+    Ref(Ref),
+}
+
+/// The `reduce` compute.
+pub struct ComputeReduce {
+    groupbit: u32,
+    mode: Mode,
+    inputs: Vec<Input>,
+}
+
+const BIG: f64 = 1.0e20;
+
+/// Factory.
+pub fn create(sim: &mut Sim, info: &ComputeInfo, args: &[String]) -> Result<Box<dyn Compute>> {
+    if args.len() < 2 {
+        bail!("Illegal compute reduce command: missing argument(s)");
+    }
+    let mode = match args[0].as_str() {
+        "sum" => Mode::Sum,
+        "sumsq" => Mode::SumSq,
+        "sumabs" => Mode::SumAbs,
+        "min" => Mode::Min,
+        "max" => Mode::Max,
+        "ave" => Mode::Ave,
+        "avesq" => Mode::AveSq,
+        "aveabs" => Mode::AveAbs,
+        m => bail!("Unknown compute reduce mode: {m}"),
+    };
+    let mut inputs = Vec::new();
+    for a in &args[1..] {
+        if a == "replace" || a == "inputs" {
+            bail!("Compute reduce keyword {a} is not supported by rlmp");
+        }
+        match Attr::parse(a) {
+            Some(
+                attr @ (Attr::X
+                | Attr::Y
+                | Attr::Z
+                | Attr::Vx
+                | Attr::Vy
+                | Attr::Vz
+                | Attr::Fx
+                | Attr::Fy
+                | Attr::Fz),
+            ) => inputs.push(Input::Attr(attr)),
+            _ => match Ref::parse(a)? {
+                Some(r) => {
+                    r.check_peratom(sim, "compute reduce")?;
+                    inputs.push(Input::Ref(r));
+                }
+                None => bail!("Unknown compute reduce keyword: {a}"),
+            },
+        }
+    }
+    Ok(Box::new(ComputeReduce {
+        groupbit: info.groupbit,
+        mode,
+        inputs,
+    }))
+}
+
+/// Reduce `values` over the atoms whose mask has `groupbit`.
+pub fn reduce(mode: Mode, values: &[f64], mask: &[u32], groupbit: u32) -> f64 {
+    let mut one = match mode {
+        Mode::Min => BIG,
+        Mode::Max => -BIG,
+        _ => 0.0,
+    };
+    let mut n = 0usize;
+    for (i, &v) in values.iter().enumerate() {
+        if mask.get(i).copied().unwrap_or(0) & groupbit == 0 {
+            continue;
+        }
+        n += 1;
+        match mode {
+            Mode::Sum | Mode::Ave => one += v,
+            Mode::SumSq | Mode::AveSq => one += v * v,
+            Mode::SumAbs | Mode::AveAbs => one += v.abs(),
+            // C's MIN/MAX macros (keep their handling of -0 and ties).
+            Mode::Min => one = if one < v { one } else { v },
+            Mode::Max => one = if one > v { one } else { v },
+        }
+    }
+    let _ = n;
+    one
+}
+
+impl ComputeReduce {
+    fn one(&mut self, sim: &mut Sim, k: usize) -> Result<f64> {
+        let values = match &self.inputs[k] {
+            Input::Attr(a) => a.column(sim),
+            Input::Ref(r) => r.peratom(sim, self.groupbit)?,
+        };
+        let mut v = reduce(self.mode, &values, &sim.atoms.mask, self.groupbit);
+        if matches!(self.mode, Mode::Ave | Mode::AveSq | Mode::AveAbs) {
+            let count = group_count(sim, self.groupbit);
+            if count > 0 {
+                v /= count as f64;
+            }
+        }
+        Ok(v)
+    }
+}
+
+impl Compute for ComputeReduce {
+    fn has_scalar(&self) -> bool {
+        self.inputs.len() == 1
+    }
+    fn scalar(&mut self, sim: &mut Sim) -> Result<f64> {
+        if self.inputs.len() != 1 {
+            bail!("Compute reduce does not compute a scalar");
+        }
+        self.one(sim, 0)
+    }
+    fn size_vector(&self) -> usize {
+        if self.inputs.len() > 1 {
+            self.inputs.len()
+        } else {
+            0
+        }
+    }
+    fn vector(&mut self, sim: &mut Sim, i: usize) -> Result<f64> {
+        if self.inputs.len() < 2 || i >= self.inputs.len() {
+            bail!("Compute reduce vector is accessed out-of-range");
+        }
+        self.one(sim, i)
+    }
+    fn extensive(&self) -> bool {
+        matches!(self.mode, Mode::Sum | Mode::SumSq | Mode::SumAbs)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn modes() {
+        let v = [1.0, -2.0, 3.0];
+        let m = [1, 1, 2];
+        assert_eq!(reduce(Mode::Sum, &v, &m, 1), -1.0);
+        assert_eq!(reduce(Mode::Min, &v, &m, 1), -2.0);
+        assert_eq!(reduce(Mode::Max, &v, &m, 1), 1.0);
+        assert_eq!(reduce(Mode::SumSq, &v, &m, 1), 5.0);
+        assert_eq!(reduce(Mode::SumAbs, &v, &m, 3), 6.0);
+        assert_eq!(reduce(Mode::Min, &v, &m, 4), BIG);
+    }
+}
