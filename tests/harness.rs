@@ -134,6 +134,10 @@ fn manifest_parses_and_references_exist() {
         }
     }
     assert!(parse_manifest("a.in 0 - -\nb.in 1 x\n").is_err());
+    let m = parse_manifest("# c\na.in 0 d/x.data o.dump,p.data -var a 5\n").unwrap();
+    assert_eq!(m[0].needs, vec!["d/x.data"]);
+    assert_eq!(m[0].writes, vec!["o.dump", "p.data"]);
+    assert_eq!(m[0].args, vec!["-var", "a", "5"]);
 }
 
 /// A RunOutput made of a copy of a reference directory (as if the program

@@ -33,6 +33,7 @@ macro_rules! deck_tests {
 
 deck_tests! {
     variables => "variables.in",
+    units_styles => "units_styles.in",
     lattices => "lattices.in",
     regions_groups => "regions_groups.in",
     bonded_lattice => "bonded_lattice.in",
@@ -42,6 +43,7 @@ deck_tests! {
     enforce2d_si => "enforce2d_si.in",
     data_roundtrip => "data_roundtrip.in",
     control => "control.in",
+    cli_vars => "cli_vars.in",
     thermo_run => "thermo_run.in",
     error_unknown_command => "errors/unknown_command.in",
     error_unknown_style => "errors/unknown_style.in",

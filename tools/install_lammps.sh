@@ -29,19 +29,29 @@ fi
 PKGS=("lammps==$LAMMPS_VERSION" "mpich==$MPICH_VERSION")
 PIP_OPTS=(--disable-pip-version-check --quiet)
 
-if [ ! -x "$VENV/bin/python" ]; then
-    if ! python3 -m venv "$VENV" >&2; then
-        # No ensurepip (e.g. Debian without python3-venv): make the venv
-        # without pip and install into it with the system pip.
-        echo "install_lammps.sh: python3 -m venv failed; retrying --without-pip" >&2
-        rm -rf "$VENV"
-        python3 -m venv --without-pip "$VENV" >&2
+install_into_venv() {
+    if [ ! -x "$VENV/bin/python" ]; then
+        if ! python3 -m venv "$VENV" >&2; then
+            # No ensurepip (e.g. Debian without python3-venv): make the venv
+            # without pip and install into it with the system pip.
+            echo "install_lammps.sh: python3 -m venv failed; retrying --without-pip" >&2
+            rm -rf "$VENV"
+            python3 -m venv --without-pip "$VENV" >&2
+        fi
     fi
-fi
-if "$VENV/bin/python" -m pip --version > /dev/null 2>&1; then
-    "$VENV/bin/python" -m pip install "${PIP_OPTS[@]}" "${PKGS[@]}" >&2
-else
-    python3 -m pip --python "$VENV/bin/python" install "${PIP_OPTS[@]}" "${PKGS[@]}" >&2
+    if "$VENV/bin/python" -m pip --version > /dev/null 2>&1; then
+        "$VENV/bin/python" -m pip install "${PIP_OPTS[@]}" "${PKGS[@]}" >&2
+    else
+        python3 -m pip --python "$VENV/bin/python" install "${PIP_OPTS[@]}" "${PKGS[@]}" >&2
+    fi
+}
+
+install_into_venv || true
+if ! lmp_ok; then
+    # A stale or moved .venv (scripts hold absolute paths): start afresh once.
+    echo "install_lammps.sh: $LMP not usable; recreating $VENV" >&2
+    rm -rf "$VENV"
+    install_into_venv
 fi
 
 if ! lmp_ok; then

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerate reference/ from the reference LAMMPS.
 #
-# For every deck listed in inputs/MANIFEST: run `$LMP -in <deck>` in a fresh
+# For every deck listed in inputs/MANIFEST: run `$LMP -in <deck> [args]` in a fresh
 # scratch directory (holding a copy of the deck and of its `needs`), check the
 # exit status against the manifest and that every listed output exists, then
 # store into reference/<deck without .in>/:
@@ -34,9 +34,10 @@ strip_timing() {
     grep -v -E '^(Loop time|Performance:|[0-9.]+% CPU use|Total wall time|Per MPI rank memory| +[a-zA-Z_/ ]+ CPU = |Section \||-{20}|(Pair|Bond|Neigh|Comm|Output|Modify|Other) +\|)' "$1" || true
 }
 
-# run_deck DECK DIR: run DECK in the fresh directory DIR; prints the exit status.
+# run_deck DECK DIR NEEDS ARGS: run DECK (with the extra command-line ARGS)
+# in the fresh directory DIR; prints the exit status.
 run_deck() {
-    local deck="$1" dir="$2" needs="$3"
+    local deck="$1" dir="$2" needs="$3" args="$4"
     mkdir -p "$dir"
     cp "$ROOT/inputs/$deck" "$dir/"
     if [ "$needs" != "-" ]; then
@@ -47,7 +48,8 @@ run_deck() {
         done
     fi
     local rc=0
-    (cd "$dir" && timeout "$TIMEOUT" "$LMP" -in "$(basename "$deck")" > screen.txt 2>&1) || rc=$?
+    # shellcheck disable=SC2086 # ARGS is a word list
+    (cd "$dir" && timeout "$TIMEOUT" "$LMP" -in "$(basename "$deck")" $args > screen.txt 2>&1) || rc=$?
     echo "$rc"
 }
 
@@ -62,8 +64,8 @@ while read -r deck status needs writes rest; do
     fi
     name="${deck%.in}"
     a="$SCRATCH/$name/a"; b="$SCRATCH/$name/b"
-    rc_a="$(run_deck "$deck" "$a" "$needs")"
-    rc_b="$(run_deck "$deck" "$b" "$needs")"
+    rc_a="$(run_deck "$deck" "$a" "$needs" "$rest")"
+    rc_b="$(run_deck "$deck" "$b" "$needs" "$rest")"
     ok=1
     if [ "$rc_a" != "$status" ] || [ "$rc_b" != "$status" ]; then
         echo "FAIL $deck: exit status $rc_a/$rc_b, manifest says $status" >&2

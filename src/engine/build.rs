@@ -23,6 +23,12 @@ pub fn init(sim: &mut Sim) -> Result<()> {
 /// [`init`] for a command that also requests an occasional full list (`extra` names
 /// it in the `Neighbor list info` block, e.g. `create_bonds`).
 pub fn init_with(sim: &mut Sim, extra: &[&str]) -> Result<()> {
+    init_full(sim, extra, false)
+}
+
+/// [`init_with`]; `run_setup` is true when called by `run` (LAMMPS prints the
+/// `Communication cutoff adjusted` warning only then).
+pub fn init_full(sim: &mut Sim, extra: &[&str], run_setup: bool) -> Result<()> {
     let ntypes = sim.atoms.ntypes;
     let skin = sim.neighbor.skin.unwrap_or(sim.units.skin);
     sim.neighbor.skin_used = skin;
@@ -57,7 +63,33 @@ pub fn init_with(sim: &mut Sim, extra: &[&str]) -> Result<()> {
     }
     sim.neighbor.cutneighsq = cutneighsq;
     sim.neighbor.cutneighmax = cutneighmax;
-    sim.neighbor.cutghost = cutneighmax.max(sim.neighbor.comm_cutoff);
+    // Comm::get_comm_cutoff(): a bond-length estimate when there is no pair style
+    let user = sim.neighbor.comm_cutoff;
+    let mut cutghost = cutneighmax.max(user);
+    if let Some(b) = sim.force.bond.as_ref() {
+        let mut maxbond: f64 = 0.0;
+        for t in 1..=sim.atoms.nbondtypes {
+            maxbond = maxbond.max(b.equilibrium_distance(t));
+        }
+        maxbond *= if sim.force.newton_bond { 1.5 } else { 1.0 };
+        maxbond += skin;
+        if sim.force.pair.is_none() && user == 0.0 {
+            cutghost = cutghost.max(maxbond);
+        } else if maxbond > cutghost {
+            sim.warning(&format!(
+                "Communication cutoff {} is shorter than a bond length based estimate of {}. This may lead to errors.",
+                super::special::short(cutghost),
+                super::special::short(maxbond)
+            ));
+        }
+    }
+    if run_setup && user > 0.0 && cutghost > user {
+        sim.warning(&format!(
+            "Communication cutoff adjusted to {}",
+            super::special::short(cutghost)
+        ));
+    }
+    sim.neighbor.cutghost = cutghost;
     sim.neighbor.boxcheck = sim.domain.nonperiodic_shrink();
     sim.neighbor.cutneighmin = if ntypes > 0 {
         let mut m = f64::INFINITY;
@@ -133,15 +165,20 @@ pub fn print_info(sim: &mut Sim, extra: &[&str]) {
         k += 1;
     }
     let style = sim.force.pair_style.clone();
+    let atomonly = if sim.atoms.style.molecular {
+        ""
+    } else {
+        "atomonly/"
+    };
     if !has_pair {
         s.pop();
     } else if newton {
         s += &format!(
-            "  ({k}) pair {style}, perpetual\n      attributes: half, newton on\n      pair build: half/bin/newton\n      stencil: half/bin/{dim}d\n      bin: standard"
+            "  ({k}) pair {style}, perpetual\n      attributes: half, newton on\n      pair build: half/bin/{atomonly}newton\n      stencil: half/bin/{dim}d\n      bin: standard"
         );
     } else {
         s += &format!(
-            "  ({k}) pair {style}, perpetual\n      attributes: half, newton off\n      pair build: half/bin/newtoff\n      stencil: full/bin/{dim}d\n      bin: standard"
+            "  ({k}) pair {style}, perpetual\n      attributes: half, newton off\n      pair build: half/bin/{atomonly}newtoff\n      stencil: full/bin/{dim}d\n      bin: standard"
         );
     }
     if sim.neighbor.info_printed.as_deref() != Some(s.as_str()) {
@@ -191,6 +228,10 @@ pub fn pbc(sim: &mut Sim) -> Result<()> {
 pub fn reset_box(sim: &mut Sim) -> Result<()> {
     if !sim.domain.nonperiodic_shrink() || sim.atoms.is_empty() {
         return Ok(());
+    }
+    if sim.domain.small != crate::system::Vec3::zeros() {
+        // the box creator recorded LAMMPS's `small` and the `m` minimum bounds
+        return sim.domain.reset_box(&sim.atoms.x);
     }
     let mut lo = sim.atoms.x[0];
     let mut hi = sim.atoms.x[0];
@@ -334,7 +375,11 @@ pub fn bond_list(sim: &mut Sim) -> Result<Vec<BondEntry>> {
 /// distance check. `count` adds the build to the `nbuild` tally.
 pub fn build_lists(sim: &mut Sim, count: bool) -> Result<()> {
     let ghosts = nlist::make_ghosts(&sim.atoms, &sim.domain, sim.neighbor.cutghost);
-    sim.neighbor.nghost = ghosts.x.len();
+    // LAMMPS's ghost count (its slabs are inclusive, so it differs from ours)
+    sim.neighbor.nghost =
+        super::lmplist::comm_ghosts(&sim.atoms, &sim.domain, sim.neighbor.cutghost)
+            .x
+            .len();
     if sim.force.pair.is_some() {
         let list = nlist::build_half(
             &sim.atoms,

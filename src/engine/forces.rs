@@ -41,6 +41,7 @@ fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()>
     }
     let halfsq = half * half;
     let mut ebond = 0.0;
+    let mut v = [0.0f64; 6];
     let list = std::mem::take(&mut sim.neighbor.bondlist);
     let mut result = Ok(());
     for b in &list {
@@ -62,7 +63,15 @@ fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()>
         sim.atoms.f[b.i] += f;
         sim.atoms.f[b.j] -= f;
         ebond += e;
-        sim.force.virial_tally(&del, fbond);
+        v[0] += del.x * del.x * fbond;
+        v[1] += del.y * del.y * fbond;
+        v[2] += del.z * del.z * fbond;
+        v[3] += del.x * del.y * fbond;
+        v[4] += del.x * del.z * fbond;
+        v[5] += del.y * del.z * fbond;
+    }
+    for k in 0..6 {
+        sim.force.virial[k] += v[k];
     }
     sim.neighbor.bondlist = list;
     sim.force.eng_bond = ebond;

@@ -12,6 +12,7 @@
 pub mod build;
 pub mod force;
 pub mod forces;
+pub mod lmplist;
 pub mod neighbor;
 pub mod nlist;
 pub mod run;

@@ -27,7 +27,7 @@ pub fn make_ghosts(atoms: &Atoms, domain: &Domain, cutghost: f64) -> Ghosts {
     let mut n = [0i32; 3];
     if cutghost > 0.0 {
         for d in 0..3 {
-            if domain.periodic(d) && prd[d] > 0.0 {
+            if domain.periodic(d) && prd[d] > 0.0 && !(d == 2 && domain.dimension == 2) {
                 n[d] = (cutghost / prd[d]).ceil() as i32;
             }
         }
@@ -62,7 +62,7 @@ pub fn make_ghosts(atoms: &Atoms, domain: &Domain, cutghost: f64) -> Ghosts {
     for (i, xi) in atoms.x.iter().enumerate() {
         for (k, s) in g.shifts.iter().enumerate().skip(1) {
             let p = xi + s;
-            if (0..3).all(|d| !domain.periodic(d) || (p[d] >= lo[d] && p[d] < hi[d])) {
+            if (0..3).all(|d| n[d] == 0 || (p[d] >= lo[d] && p[d] < hi[d])) {
                 g.owner.push(i as u32);
                 g.shift.push(k as u16);
                 g.x.push(p);

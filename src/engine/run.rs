@@ -14,7 +14,15 @@ pub fn init(sim: &mut Sim) -> Result<()> {
     if !sim.domain.box_exist {
         crate::bail!("Run command before simulation box is defined");
     }
-    build::init(sim)?;
+    let integrates = sim
+        .modify
+        .fixes
+        .iter()
+        .any(|s| s.fix.as_ref().is_some_and(|f| f.time_integrate()));
+    if !integrates {
+        sim.warning("No fixes with time integration, atoms won't move");
+    }
+    build::init_full(sim, &[], true)?;
     call_fixes(sim, 0, |f, s| f.init(s))?;
     Ok(())
 }
@@ -197,6 +205,8 @@ pub fn run(sim: &mut Sim, o: &RunOptions) -> Result<()> {
             }
         };
         cleanup(sim)?;
+        // LAMMPS: the full summary after the last chunk or with `post yes`
+        sim.output.post = o.post || nleft <= n;
         crate::output::finish_run(sim, secs, n)?;
         sim.update.running = false;
         nleft -= n;

@@ -190,3 +190,72 @@ fn rebuilds_and_pair_counts_match_lammps() {
     assert_eq!(sim.neighbor.list.total(), 748);
     assert!((sim.force.eng_bond / 64.0 - 0.767957844154267).abs() < 1e-12);
 }
+
+/// `create_bonds single/bond` stores the bond on its first atom; `delete_bonds`
+/// turns bonds off (negative type), `undo` turns them back on, `remove` deletes the
+/// turned-off ones (as lmp: 193 → 1 on/192 off → 0 total).
+#[test]
+fn create_and_delete_bonds() {
+    let mut sim = sc_box(4);
+    sim.atoms.nbondtypes = 2;
+    sim.atoms.extra_bond_per_atom = 8;
+    for l in [
+        "pair_style zero 1.2",
+        "pair_coeff * *",
+        "create_bonds many all all 1 0.9 1.1",
+        "create_bonds single/bond 2 3 1",
+    ] {
+        cmd(&mut sim, l).unwrap();
+    }
+    assert_eq!(sim.atoms.nbonds(), 193);
+    let i3 = sim.atoms.index_of(3).unwrap();
+    assert_eq!(sim.atoms.bonds[i3].last(), Some(&(2, 1)));
+    let i1 = sim.atoms.index_of(1).unwrap();
+    assert_eq!(sim.atoms.nspecial[i1][0], 7);
+    cmd(&mut sim, "delete_bonds all bond 1").unwrap();
+    let off = sim.atoms.bonds.iter().flatten().filter(|b| b.0 < 0).count();
+    assert_eq!(off, 192);
+    cmd(&mut sim, "delete_bonds all bond 1 undo").unwrap();
+    let off = sim.atoms.bonds.iter().flatten().filter(|b| b.0 < 0).count();
+    assert_eq!(off, 0);
+    cmd(&mut sim, "delete_bonds all atom 1").unwrap();
+    cmd(&mut sim, "delete_bonds all bond 2 remove special").unwrap();
+    assert_eq!(sim.atoms.nbonds(), 0);
+    assert!(sim.atoms.nspecial.iter().all(|n| *n == [0, 0, 0]));
+    // errors with LAMMPS's wording
+    let e = cmd(&mut sim, "create_bonds many all all 3 0.9 1.1").unwrap_err();
+    assert_eq!(e.msg, "Invalid bond type in create_bonds command");
+    let e = cmd(&mut sim, "create_bonds many all all 1 0.9 1.6").unwrap_err();
+    assert_eq!(e.msg, "Create_bonds max distance > neighbor cutoff");
+    cmd(&mut sim, "special_bonds lj 1 1 1").unwrap();
+    let e = cmd(&mut sim, "create_bonds many all all 1 0.9 1.1").unwrap_err();
+    assert_eq!(
+        e.msg,
+        "Create_bonds command requires special_bonds 1-2 weights be 0.0"
+    );
+}
+
+/// A bond partner that no longer exists stops the run at the next bond-list build.
+#[test]
+fn missing_bond_partner_is_an_error() {
+    let mut sim = sc_box(2);
+    sim.atoms.bonds[0].push((1, 99));
+    cmd(&mut sim, "bond_style harmonic").unwrap();
+    cmd(&mut sim, "bond_coeff 1 1.0 1.0").unwrap();
+    let e = cmd(&mut sim, "run 0").unwrap_err();
+    assert_eq!(e.msg, "Bond atoms 1 99 missing on proc 0 at step 0");
+}
+
+/// Atoms leaving through a fixed boundary are dropped at the next rebuild and reported
+/// to the thermo check.
+#[test]
+fn lost_atoms_through_fixed_boundary() {
+    let mut sim = sc_box(2);
+    sim.domain.boundary[0] = [crate::system::domain::Bound::Fixed; 2];
+    add_nve(&mut sim);
+    let i = sim.atoms.index_of(2).unwrap();
+    sim.atoms.v[i] = Vec3::new(50.0, 0.0, 0.0);
+    cmd(&mut sim, "run 20").unwrap_or(());
+    assert_eq!(sim.atoms.len(), 7);
+    assert_eq!(sim.neighbor.nlost_total, 1);
+}

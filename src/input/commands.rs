@@ -119,8 +119,8 @@ fn if_command(sim: &mut Sim, args: &[String]) -> Result<()> {
             if cmds.iter().any(|c| c.is_empty()) {
                 bail!("Illegal {what} command: execute command is empty");
             }
-            for c in cmds.to_vec() {
-                super::execute(sim, &c)?;
+            for c in cmds {
+                super::execute(sim, c)?;
             }
             return Ok(());
         }
@@ -129,7 +129,7 @@ fn if_command(sim: &mut Sim, args: &[String]) -> Result<()> {
         }
         what = "if elif/else";
         if iarg + 2 > args.len() {
-            bail!("Illegal if elif/else command: missing argument(s)");
+            bail!("Illegal if then command: missing argument(s)");
         }
         if args[iarg] == "elif" {
             let c = lexer::substitute(sim, &args[iarg + 1], false)?;

@@ -327,9 +327,17 @@ impl<'a> Ctx<'a> {
                 )))
             }
         };
+        if self.sim.update.setup_count == 0 {
+            return Err(ferr(
+                "Variable formula compute cannot be invoked before initialization by a run",
+            ));
+        }
         match (upper, ids.len()) {
             (false, 0) => {
-                if atom && ncols == 1 {
+                if atom {
+                    if ncols != 1 {
+                        return Err(mismatch());
+                    }
                     let v = with_compute(self.sim, k, |c, s| c.peratom(s, 0))?;
                     return Ok(Val::V(fit(v, nlocal)));
                 }
@@ -340,7 +348,10 @@ impl<'a> Ctx<'a> {
             }
             (false, 1) => {
                 let i = ids[0] as usize;
-                if atom && ncols > 1 {
+                if atom {
+                    if ncols < 2 {
+                        return Err(mismatch());
+                    }
                     if i > ncols {
                         return Err(ferr(
                             "Variable formula compute array is accessed out-of-range",
@@ -397,7 +408,10 @@ impl<'a> Ctx<'a> {
         };
         match (upper, ids.len()) {
             (false, 0) => {
-                if atom && ncols == 1 {
+                if atom {
+                    if ncols != 1 {
+                        return Err(mismatch());
+                    }
                     let v = with_fix(self.sim, k, |f, s| f.peratom(s, 0))?;
                     return Ok(Val::V(fit(v, nlocal)));
                 }
@@ -408,7 +422,10 @@ impl<'a> Ctx<'a> {
             }
             (false, 1) => {
                 let i = ids[0] as usize;
-                if atom && ncols > 1 {
+                if atom {
+                    if ncols < 2 {
+                        return Err(mismatch());
+                    }
                     if i > ncols {
                         return Err(ferr("Variable formula fix array is accessed out-of-range"));
                     }
@@ -457,7 +474,7 @@ impl<'a> Ctx<'a> {
 
     fn var_ref(&mut self, name: &str, idx: Option<&Index>) -> Result<Val> {
         let kind = match self.sim.vars.find(name) {
-            Some(k) => self.sim.vars.list[k].style.clone(),
+            Some(k) => self.sim.vars.list[k].style,
             None => {
                 return Err(Error::new(format!(
                     "Invalid variable reference v_{name} in variable formula"
@@ -729,8 +746,8 @@ impl<'a> Ctx<'a> {
                     return Ok(Val::S(a as f64));
                 }
                 let mut lower = a;
-                while step >= c * lower {
-                    lower *= c;
+                while let Some(next) = c.checked_mul(lower).filter(|&n| step >= n) {
+                    lower = next;
                 }
                 let multiple = step / lower;
                 Ok(Val::S(if multiple < b {
@@ -750,6 +767,9 @@ impl<'a> Ctx<'a> {
                 }
                 let mut value = a as f64;
                 let mut delta = a as f64 * (c as f64 - 1.0) / b as f64;
+                if delta <= 0.0 {
+                    return Err(bad());
+                }
                 let mut count = 0i64;
                 while step as f64 >= value {
                     value += delta;

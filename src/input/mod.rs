@@ -107,6 +107,8 @@ pub struct InputState {
     pub last_line: String,
     /// Location of the first error (set by the file reader).
     pub error_place: Option<ErrorPlace>,
+    /// Nesting of [`execute`] calls (an `if` running an `if` ...), bounded.
+    pub exec_depth: usize,
 }
 
 impl Default for InputState {
@@ -120,6 +122,7 @@ impl Default for InputState {
             echo_log: true,
             last_line: String::new(),
             error_place: None,
+            exec_depth: 0,
         }
     }
 }
@@ -153,6 +156,19 @@ impl InputState {
 /// Execute one command line (as if it were read from the deck): substitution, word
 /// splitting, dispatch. Used by `if`, `run every`, and `-var`-driven code paths.
 pub fn execute(sim: &mut Sim, line: &str) -> Result<()> {
+    if sim.input.exec_depth >= MAX_EXEC_DEPTH {
+        bail!("Too many nested commands (if/include/jump) in input");
+    }
+    sim.input.exec_depth += 1;
+    let r = execute_one(sim, line);
+    sim.input.exec_depth -= 1;
+    r
+}
+
+/// Most nested [`execute`] calls (protects the stack from self-invoking `if` commands).
+pub const MAX_EXEC_DEPTH: usize = 256;
+
+fn execute_one(sim: &mut Sim, line: &str) -> Result<()> {
     if !sim.input.label_active {
         let st = &sim.input;
         st.echo_text(&mut sim.output.console, line);

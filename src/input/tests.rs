@@ -199,3 +199,12 @@ fn atom_style_and_group_functions() {
         "Atom vector in equal-style variable formula"
     );
 }
+
+#[test]
+fn self_invoking_if_is_an_error_not_a_crash() {
+    let (_, r, _) = run("variable r index \"if 1 then '${r}'\"\nif 1 then \"${r}\"\n");
+    assert_eq!(
+        r.unwrap_err().msg,
+        "Too many nested commands (if/include/jump) in input"
+    );
+}

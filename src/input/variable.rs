@@ -71,6 +71,8 @@ pub struct Variables {
     pub random_equal: Option<Marsaglia>,
     /// RNG of `random()`/`normal()` in atom-style formulas.
     pub random_atom: Option<Marsaglia>,
+    /// Next value index handed out to universe/uloop variables by `next`.
+    pub uloop_next: usize,
 }
 
 impl Variables {
@@ -82,6 +84,23 @@ impl Variables {
     /// The variable called `name`.
     pub fn get(&self, name: &str) -> Option<&Var> {
         self.list.iter().find(|v| v.name == name)
+    }
+
+    /// Add a universe/uloop variable: all of them must have the same number of values,
+    /// and the shared "next available value" counter restarts (LAMMPS rewrites its
+    /// `tmp.lammps.variable` file; one partition here, so the counter is kept in memory).
+    fn add_universe(&mut self, v: Var) -> Result<()> {
+        let same = self
+            .list
+            .iter()
+            .filter(|o| matches!(o.style, Style::Universe | Style::ULoop))
+            .all(|o| o.num == v.num);
+        if !same {
+            bail!("All universe/uloop variables must have same # of values");
+        }
+        self.uloop_next = 1;
+        self.list.push(v);
+        Ok(())
     }
 
     fn remove(&mut self, k: usize) {
@@ -185,7 +204,12 @@ pub fn set(sim: &mut Sim, args: &[String]) -> Result<()> {
                 "world" => Style::World,
                 _ => Style::Universe,
             };
-            sim.vars.list.push(Var::new(name, st, args[2..].to_vec()));
+            let v = Var::new(name, st, args[2..].to_vec());
+            if st == Style::Universe {
+                sim.vars.add_universe(v)?;
+            } else {
+                sim.vars.list.push(v);
+            }
         }
         "loop" | "uloop" => {
             if args.len() < 3 {
@@ -228,7 +252,11 @@ pub fn set(sim: &mut Sim, args: &[String]) -> Result<()> {
             v.num = last as usize;
             v.which = (first - 1).max(0) as usize;
             v.pad = if has_pad { last.to_string().len() } else { 0 };
-            sim.vars.list.push(v);
+            if v.style == Style::ULoop {
+                sim.vars.add_universe(v)?;
+            } else {
+                sim.vars.list.push(v);
+            }
         }
         "string" => {
             expect_args(args, 3)?;
@@ -310,19 +338,21 @@ pub fn set(sim: &mut Sim, args: &[String]) -> Result<()> {
             }
         }
         "equal" | "atom" => {
-            expect_args(args, 3)?;
+            // LAMMPS 2025 joins extra words into one formula
+            if args.len() < 3 {
+                bail!("Illegal variable {style} command: missing argument(s)");
+            }
+            let text = args[2..].join(" ");
             let st = if style == "equal" {
                 Style::Equal
             } else {
                 Style::Atom
             };
             match redefine(st)? {
-                Some(k) => sim.vars.list[k].data = vec![args[2].clone()],
+                Some(k) => sim.vars.list[k].data = vec![text],
                 None => {
                     check_name(name)?;
-                    sim.vars
-                        .list
-                        .push(Var::new(name, st, vec![args[2].clone()]));
+                    sim.vars.list.push(Var::new(name, st, vec![text]));
                 }
             }
         }
@@ -343,9 +373,27 @@ pub fn set(sim: &mut Sim, args: &[String]) -> Result<()> {
         "atomfile" | "python" | "timer" | "vector" => {
             bail!("Variable style {style} is not supported by rlmp")
         }
-        _ => bail!("Unknown variable keyword: {style}"),
+        _ => bail!("Unknown variable style: {style}"),
     }
     Ok(())
+}
+
+/// LAMMPS's name of a style.
+pub fn style_name(s: Style) -> &'static str {
+    match s {
+        Style::Index => "index",
+        Style::Loop => "loop",
+        Style::World => "world",
+        Style::Universe => "universe",
+        Style::ULoop => "uloop",
+        Style::String => "string",
+        Style::Getenv => "getenv",
+        Style::File => "file",
+        Style::Format => "format",
+        Style::Equal => "equal",
+        Style::Atom => "atom",
+        Style::Internal => "internal",
+    }
 }
 
 /// The `next` command: advance the listed variables. Returns true when any of them was
@@ -371,7 +419,39 @@ pub fn next(sim: &mut Sim, args: &[String]) -> Result<bool> {
         st,
         Style::Index | Style::Loop | Style::File | Style::Universe | Style::ULoop
     ) {
-        bail!("Invalid variable style with next command");
+        bail!(
+            "Variable {} has invalid style {} for next command",
+            args[0],
+            style_name(st)
+        );
+    }
+    if matches!(st, Style::Universe | Style::ULoop) {
+        let listed = sim
+            .vars
+            .list
+            .iter()
+            .filter(|v| matches!(v.style, Style::Universe | Style::ULoop))
+            .all(|v| args.contains(&v.name));
+        if !listed {
+            bail!("Next command must list all universe and uloop variables");
+        }
+        let next = sim.vars.uloop_next;
+        sim.vars.uloop_next += 1;
+        sim.message(&format!(
+            "Increment via next: value {} on partition 0",
+            next + 1
+        ));
+        let mut flag = false;
+        for a in args {
+            if let Some(k) = sim.vars.find(a) {
+                sim.vars.list[k].which = next;
+                if next >= sim.vars.list[k].num {
+                    flag = true;
+                    sim.vars.remove(k);
+                }
+            }
+        }
+        return Ok(flag);
     }
     let mut flag = false;
     for a in args {

@@ -374,7 +374,7 @@ mod tests {
         assert_eq!(f("% -14.8g", Arg::Float(-1.4444444444)), "-1.4444444    ");
         assert_eq!(f("% -14.8g", Arg::Float(6.6064122e-24)), " 6.6064122e-24");
         assert_eq!(
-            f("%15.10f", Arg::Float(275922406.53563052)),
+            f("%15.10f", Arg::Float(275_922_406.535_630_5)),
             "275922406.5356305242"
         );
         assert_eq!(f("%15.10f", Arg::Float(3.3333e-6)), "   0.0000033333");
@@ -391,7 +391,7 @@ mod tests {
         assert_eq!(f("%x", Arg::Int(255)), "ff");
         assert_eq!(f("%.2f%%", Arg::Float(2.345)), "2.35%");
         assert_eq!(f("%ld", Arg::Int(7)), "7");
-        assert_eq!(f("%08.3f", Arg::Float(-3.14159)), "-003.142");
+        assert_eq!(f("%08.3f", Arg::Float(-1.23456)), "-001.235");
         assert_eq!(f("%g", Arg::Float(f64::INFINITY)), "inf");
         assert_eq!(
             printf(

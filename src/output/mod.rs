@@ -23,6 +23,12 @@ pub struct Output {
     pub dumps: Vec<dump::Dump>,
     /// Wall-clock start of the current run's loop (after setup), for `cpu` keywords.
     pub run_start: Option<Instant>,
+    /// Print the memory line at the next [`setup`] (the run loop sets it false for a
+    /// `pre no` setup, LAMMPS's `setup_minimal`); reset to true by [`setup`].
+    pub memflag: bool,
+    /// Print the full statistics in the next [`finish_run`] (the run loop sets it false
+    /// for `run ... post no`); reset to true by [`finish_run`].
+    pub post: bool,
 }
 
 impl Output {
@@ -32,6 +38,8 @@ impl Output {
             thermo: thermo::Thermo::default(),
             dumps: Vec::new(),
             run_start: None,
+            memflag: true,
+            post: true,
         }
     }
 
@@ -81,6 +89,12 @@ fn next_thermo(sim: &mut Sim, step: i64, at_setup: bool) -> Result<i64> {
 /// (LAMMPS `Output::setup`). Called by the run loop after the setup force evaluation.
 pub fn setup(sim: &mut Sim) -> Result<()> {
     crate::styles::compute::ensure_defaults(sim)?;
+    // LAMMPS's Modify::init/setup of the computes (temperature dof is counted here).
+    for k in 0..sim.modify.computes.len() {
+        if sim.modify.computes[k].compute.is_some() {
+            crate::styles::modify::with_compute(sim, k, |c, s| c.init(s))?;
+        }
+    }
     let kw = sim.output.thermo.keywords.clone();
     thermo::check_keywords(sim, &kw)?;
     let step = sim.update.ntimestep;
@@ -100,11 +114,14 @@ pub fn setup(sim: &mut Sim) -> Result<()> {
             Ok(())
         })?;
     }
-    let mb = 2.3 + sim.atoms.len() as f64 * 400.0 / 1048576.0;
-    let m = format::format_g(mb, 4, false);
-    sim.message(&format!(
-        "Per MPI rank memory allocation (min/avg/max) = {m} | {m} | {m} Mbytes"
-    ));
+    if sim.output.memflag {
+        let mb = 2.3 + sim.atoms.len() as f64 * 400.0 / 1048576.0;
+        let m = format::format_g(mb, 4, false);
+        sim.message(&format!(
+            "Per MPI rank memory allocation (min/avg/max) = {m} | {m} | {m} Mbytes"
+        ));
+    }
+    sim.output.memflag = true;
     sim.output.thermo.initialized = true;
     let hdr = thermo::header(sim);
     sim.message(&hdr);
@@ -151,6 +168,14 @@ pub fn finish_run(sim: &mut Sim, loop_seconds: f64, nsteps: i64) -> Result<()> {
         "Loop time of {} on 1 procs for {nsteps} steps with {natoms} atoms\n",
         format::format_g(loop_seconds, 6, false)
     );
+    let post = sim.output.post;
+    sim.output.post = true;
+    if !post {
+        text.push('\n');
+        sim.message(&text);
+        sim.output.console.flush_all();
+        return Ok(());
+    }
     if nsteps > 0 && loop_seconds > 0.0 {
         let t_step = loop_seconds / nsteps as f64;
         let step_t = 1.0 / t_step;
@@ -184,7 +209,7 @@ pub fn finish_run(sim: &mut Sim, loop_seconds: f64, nsteps: i64) -> Result<()> {
         text.push('\n');
     }
     text.push_str("100.0% CPU use with 1 MPI tasks x 1 OpenMP threads\n");
-    text.push_str(&timing_table(loop_seconds));
+    text.push_str(&timing_table(loop_seconds, sim.atoms.style.molecular));
     text.push_str(&neighbor_stats(sim));
     sim.message(&text);
     for d in sim.output.dumps.iter_mut() {
@@ -207,12 +232,17 @@ fn atom_steps(rate: f64) -> String {
 
 /// LAMMPS's "MPI task timing breakdown" table; rlmp does not time sections, so the whole
 /// loop time is reported as "Other".
-fn timing_table(total: f64) -> String {
+fn timing_table(total: f64, molecular: bool) -> String {
     let g = |v: f64| format::format_g(v, 5, false);
     let mut t = String::from(
         "\nMPI task timing breakdown:\nSection |  min time  |  avg time  |  max time  |%varavg| %total\n---------------------------------------------------------------\n",
     );
-    for sec in ["Pair", "Neigh", "Comm", "Output", "Modify"] {
+    let secs: &[&str] = if molecular {
+        &["Pair", "Bond", "Neigh", "Comm", "Output", "Modify"]
+    } else {
+        &["Pair", "Neigh", "Comm", "Output", "Modify"]
+    };
+    for sec in secs {
         t.push_str(&format!(
             "{sec:<8}| {:<10} | {:<10} | {:<10} |   0.0 |  0.00\n",
             "0", "0", "0"
@@ -255,6 +285,18 @@ fn neighbor_stats(sim: &Sim) -> String {
         "Ave neighs/atom = {}\n",
         format::format_g(ave, 8, false)
     ));
+    if sim.atoms.style.molecular {
+        let nspec: usize = sim.atoms.nspecial.iter().map(|n| n[2]).sum();
+        let ave = if nlocal > 0.0 {
+            nspec as f64 / nlocal
+        } else {
+            0.0
+        };
+        t.push_str(&format!(
+            "Ave special neighs/atom = {}\n",
+            format::format_g(ave, 8, false)
+        ));
+    }
     t.push_str(&format!("Neighbor list builds = {}\n", sim.neighbor.nbuild));
     if sim.neighbor.check {
         t.push_str(&format!("Dangerous builds = {}\n", sim.neighbor.ndanger));
@@ -263,3 +305,6 @@ fn neighbor_stats(sim: &Sim) -> String {
     }
     t
 }
+
+#[cfg(test)]
+mod tests;

@@ -90,6 +90,12 @@ impl Attr {
         matches!(self, Id | Mol | Proc | ProcP1 | Type | Ix | Iy | Iz)
     }
 
+    /// The SPH fields (rho drho esph desph cv): compute property/atom only.
+    pub fn is_sph(self) -> bool {
+        use Attr::*;
+        matches!(self, Rho | Drho | Esph | Desph | Cv)
+    }
+
     /// Check that the current atom style stores this attribute.
     pub fn check(self, sim: &Sim) -> Result<()> {
         use Attr::*;

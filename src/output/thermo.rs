@@ -464,16 +464,27 @@ pub fn norm_flag(sim: &Sim) -> bool {
     n && !sim.atoms.is_empty()
 }
 
+/// The printed fields: the style's keywords, plus `vol` for non-custom styles when the
+/// box can change (shrink-wrapped boundaries), as LAMMPS's `Thermo::init` adds Volume.
+pub fn fields(sim: &Sim) -> Vec<String> {
+    let th = &sim.output.thermo;
+    let mut f = th.keywords.clone();
+    if th.style != "custom" && sim.domain.nonperiodic_shrink() {
+        f.push("vol".into());
+    }
+    f
+}
+
 /// The header line (no trailing newline).
 pub fn header(sim: &Sim) -> String {
     let th = &sim.output.thermo;
     let mut hdr = String::new();
-    for (k, w) in th.keywords.iter().enumerate() {
+    for (k, w) in fields(sim).iter().enumerate() {
         let (name, kind) = match builtin(w) {
             Some((n, k, _)) => (n.to_string(), k),
             None => (w.clone(), Kind::Float),
         };
-        let name = th.colname[k].clone().unwrap_or(name);
+        let name = th.colname.get(k).cloned().flatten().unwrap_or(name);
         let width = if kind == Kind::Float { 14 } else { 11 };
         hdr.push_str(&center(&name, width));
         hdr.push(' ');
@@ -501,12 +512,13 @@ fn field_formats(sim: &Sim) -> Result<Vec<Format>> {
         .as_deref()
         .map(|l| l.split_whitespace().map(String::from).collect())
         .unwrap_or_default();
-    let n = th.keywords.len();
+    let fields = fields(sim);
+    let n = fields.len();
     let mut out = Vec::with_capacity(n);
-    for (k, w) in th.keywords.iter().enumerate() {
+    for (k, w) in fields.iter().enumerate() {
         let kind = builtin(w).map(|b| b.1).unwrap_or(Kind::Float);
         let line_def = line.get(k).cloned();
-        let this = if let Some(c) = &th.format_column[k] {
+        let this = if let Some(c) = th.format_column.get(k).cloned().flatten() {
             c.clone()
         } else if kind == Kind::Float {
             th.format_float
@@ -542,7 +554,7 @@ pub fn compute_line(sim: &mut Sim, firststep: bool) -> Result<()> {
     sim.output.thermo.firststep = firststep;
     let formats = field_formats(sim)?;
     let norm = norm_flag(sim);
-    let keywords = sim.output.thermo.keywords.clone();
+    let keywords = fields(sim);
     sim.output.thermo.cache = Cache {
         step: Some(sim.update.ntimestep),
         ..Cache::default()

@@ -136,6 +136,34 @@ pub fn data_text(sim: &Sim, coeffs: bool, pair_ij: bool) -> Result<String> {
     Ok(s)
 }
 
+/// LAMMPS's `Comm::get_comm_cutoff()` (serial): the larger of the neighbour cutoff and
+/// `comm_modify cutoff`, raised to a bond-length estimate (1.5 x the longest bond
+/// equilibrium length + skin with newton bond on, 2.25 x with it off) when there is no
+/// pair style and no user cutoff; warns when that estimate exceeds the cutoff in use.
+pub fn comm_cutoff(sim: &mut Sim) -> f64 {
+    let skin = sim.neighbor.skin_used;
+    let mut maxbond: f64 = 0.0;
+    if let Some(b) = sim.force.bond.as_ref() {
+        for t in 1..=sim.atoms.nbondtypes {
+            maxbond = maxbond.max(b.equilibrium_distance(t));
+        }
+        maxbond *= if sim.force.newton_bond { 1.5 } else { 2.25 };
+        maxbond += skin;
+    }
+    let user = sim.neighbor.comm_cutoff;
+    let mut cut = user.max(sim.neighbor.cutneighmax);
+    if sim.force.pair.is_none() && user == 0.0 {
+        cut = cut.max(maxbond);
+    } else if maxbond > cut {
+        sim.warning(&format!(
+            "Communication cutoff {} is shorter than a bond length based estimate of {}. This may lead to errors.",
+            fmt_shortest(cut),
+            fmt_shortest(maxbond)
+        ));
+    }
+    cut
+}
+
 /// The `write_data` command.
 pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
     if args.is_empty() {
@@ -172,7 +200,9 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
         }
     }
     sim.message("System init for write_data ...");
-    crate::engine::run::init(sim)?;
+    // lmp->init() without the integrator (LAMMPS skips update->init outside a run).
+    crate::engine::build::init(sim)?;
+    crate::styles::modify::call_fixes(sim, 0, |f, s| f.init(s))?;
     crate::engine::build::pbc(sim)?;
     let x = std::mem::take(&mut sim.atoms.x);
     let r = sim.domain.reset_box(&x);
@@ -183,10 +213,24 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
     if prd.x < skin || prd.y < skin || (sim.domain.dimension == 3 && prd.z < skin) {
         sim.warning("Proc sub-domain size < neighbor skin, could lead to lost atoms");
     }
-    if sim.neighbor.cutghost == 0.0 {
+    if comm_cutoff(sim) == 0.0 {
         sim.warning("Communication cutoff is 0.0. No ghost atoms will be generated. Energies and forces may be wrong and atoms may get lost.");
     }
     crate::engine::build::remove_lost(sim);
+    if coeffs && !pair_ij {
+        if let Some(mut pair) = sim.force.pair.take() {
+            let writes = pair.write_data(sim).is_some();
+            let mixed = if writes {
+                pair.init(sim).ok().and_then(|pi| pi.mixed)
+            } else {
+                None
+            };
+            sim.force.pair = Some(pair);
+            if matches!(mixed, Some((m, t)) if m < t) {
+                sim.warning("Not all mixed pair coeffs generated from mixing. Use write_data with 'pair ij' option to store all pair coeffs.");
+            }
+        }
+    }
     let text = data_text(sim, coeffs, pair_ij)?;
     let file = args[0].replace('*', &sim.update.ntimestep.to_string());
     if let Err(e) = std::fs::write(&file, text) {

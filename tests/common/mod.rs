@@ -77,6 +77,8 @@ pub struct Deck {
     pub needs: Vec<String>,
     /// Files the deck writes besides log.lammps.
     pub writes: Vec<String>,
+    /// Extra command-line arguments, given after `-in <deck>`.
+    pub args: Vec<String>,
 }
 
 impl Deck {
@@ -105,9 +107,9 @@ pub fn parse_manifest(text: &str) -> Result<Vec<Deck>, String> {
             continue;
         }
         let f: Vec<&str> = line.split_whitespace().collect();
-        if f.len() != 4 {
+        if f.len() < 4 {
             return Err(format!(
-                "MANIFEST line {}: expected 4 fields: {line}",
+                "MANIFEST line {}: expected at least 4 fields: {line}",
                 n + 1
             ));
         }
@@ -126,6 +128,7 @@ pub fn parse_manifest(text: &str) -> Result<Vec<Deck>, String> {
             status,
             needs: list(f[2]),
             writes: list(f[3]),
+            args: f[4..].iter().map(|s| s.to_string()).collect(),
         });
     }
     Ok(decks)
@@ -222,8 +225,8 @@ pub fn lammps_exe() -> Option<PathBuf> {
     }
 }
 
-/// Run `exe -in <deck>` in a fresh scratch directory holding a copy of the
-/// deck and of the files it needs.
+/// Run `exe -in <deck> [args]` in a fresh scratch directory holding a copy of
+/// the deck and of the files it needs.
 pub fn run_deck(exe: &Path, deck: &Deck, tag: &str) -> RunOutput {
     let dir = Scratch::new(&format!("{tag}-{}", deck.name()));
     let inputs = repo_root().join("inputs");
@@ -238,6 +241,7 @@ pub fn run_deck(exe: &Path, deck: &Deck, tag: &str) -> RunOutput {
     let mut child = Command::new(exe)
         .arg("-in")
         .arg(deck.file_name())
+        .args(&deck.args)
         .current_dir(&dir.path)
         .stdin(Stdio::null())
         .stdout(out)

@@ -2,7 +2,7 @@
 //! `create_bonds single/bond BTYPE A1 A2 [special yes|no]`.
 
 use crate::bail;
-use crate::engine::{build, nlist, special};
+use crate::engine::{build, lmplist, special};
 use crate::error::Result;
 use crate::sim::Sim;
 use crate::util::{inumeric, logical, numeric};
@@ -76,6 +76,8 @@ fn many(sim: &mut Sim, args: &[String]) -> Result<()> {
     let do_special = special_flag(&args[5..])?;
     let (bit1, bit2) = (1u32 << g1, 1u32 << g2);
 
+    // each create_bonds requests a new occasional list: LAMMPS prints the block again
+    sim.neighbor.info_printed = None;
     build::init_with(sim, &["create_bonds"])?;
     if sim.force.pair.is_none() {
         bail!("Create_bonds requires a pair style be defined");
@@ -92,30 +94,27 @@ fn many(sim: &mut Sim, args: &[String]) -> Result<()> {
     build::pbc(sim)?;
     build::reset_box(sim)?;
     build::remove_lost(sim);
-    let ghosts = nlist::make_ghosts(&sim.atoms, &sim.domain, sim.neighbor.cutghost);
-    let list = nlist::build(
+    let list = lmplist::full_list(
         &sim.atoms,
         &sim.domain,
         &sim.force,
         &sim.neighbor.cutneighsq,
         sim.neighbor.cutneighmax,
-        &ghosts,
-        true,
+        sim.neighbor.cutghost,
     );
     let (rminsq, rmaxsq) = (rmin * rmin, rmax * rmax);
     let newton = sim.force.newton_bond;
     let limit = bond_per_atom(sim);
     let mut added = 0usize;
-    for i in 0..sim.atoms.len() {
+    for (i, neighbors) in list.iter().enumerate() {
         let ti = sim.atoms.tag[i];
-        for e in list.neighbors(i) {
-            let j = e.j as usize;
+        for e in neighbors {
+            let j = e.j;
             let tj = sim.atoms.tag[j];
-            let xj = sim.atoms.x[j] + list.shifts[e.shift as usize];
             let del = if ti < tj {
-                sim.atoms.x[i] - xj
+                sim.atoms.x[i] - e.x
             } else {
-                xj - sim.atoms.x[i]
+                e.x - sim.atoms.x[i]
             };
             let rsq = del.norm_squared();
             if rsq < rminsq || rsq > rmaxsq || ti == tj {

@@ -34,7 +34,10 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
     build::init(sim)?;
     sim.message("Deleting bonds ...");
     let Some(g) = sim.groups.find(&args[0]) else {
-        bail!("Cannot find delete_bonds group ID {}", args[0]);
+        bail!(
+            "Group ID {} requested by delete_bonds does not exist",
+            args[0]
+        );
     };
     let bit = 1u32 << g;
     let mut iarg = 2;
@@ -57,7 +60,7 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
         s @ ("angle" | "dihedral" | "improper") => {
             bail!("delete_bonds {s} is not supported by rlmp (no angle styles)")
         }
-        other => bail!("Illegal delete_bonds command: unknown style {other}"),
+        _ => bail!("Illegal delete_bonds command"),
     };
     let (mut any, mut undo, mut remove, mut spec) = (false, false, false, false);
     for a in &args[iarg..] {
@@ -66,7 +69,7 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
             "undo" => undo = true,
             "remove" => remove = true,
             "special" => spec = true,
-            other => bail!("Illegal delete_bonds command: unknown keyword {other}"),
+            _ => bail!("Illegal delete_bonds command"),
         }
     }
     build::pbc(sim)?;
@@ -109,7 +112,7 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
                     let hit = |t: i32| (t as i64) >= lo && (t as i64) <= hi;
                     hit(typ[i]) || hit(typ[j])
                 }
-                Style::Bond(lo, hi) => (bt as i64) >= lo && (bt as i64) <= hi,
+                Style::Bond(lo, hi) => (bt.abs() as i64) >= lo && (bt.abs() as i64) <= hi,
             };
             if flag {
                 let b = &mut sim.atoms.bonds[i][m].0;

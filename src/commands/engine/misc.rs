@@ -51,7 +51,10 @@ pub fn processors(sim: &mut Sim, args: &[String]) -> Result<()> {
     }
     for a in &args[..3] {
         if a != "*" && a != "1" {
-            bail!("processors {a} is not supported by rlmp (serial: use * or 1)");
+            if crate::util::inumeric(a).is_ok() {
+                bail!("Specified processors != physical processors");
+            }
+            bail!("Illegal processors command");
         }
     }
     if args.len() > 3 {

@@ -79,12 +79,15 @@ pub fn parse(ntimestep: i64, args: &[String]) -> Result<RunOptions> {
     }
     if let Some(s) = o.start {
         if s > ntimestep {
-            bail!("Run command start value is after start of run");
+            bail!("Run command start value {s} is after start of run at step {ntimestep}");
         }
     }
     if let Some(s) = o.stop {
         if s < ntimestep + o.nsteps {
-            bail!("Run command stop value is before end of run");
+            bail!(
+                "Run command stop value {s} is before end of run at step {}",
+                ntimestep + o.nsteps
+            );
         }
     }
     Ok(o)

@@ -65,7 +65,7 @@ pub fn parse(args: &[String]) -> Result<([f64; 4], [f64; 4])> {
                 }
                 i += 2;
             }
-            other => bail!("Illegal special_bonds command: unknown keyword {other}"),
+            _ => bail!("Illegal special_bonds command"),
         }
     }
     for m in 1..4 {

@@ -106,3 +106,48 @@ fn post_force_in_definition_order() {
     // setforce zeroes what came before it; the later addforce still adds
     assert_eq!(sim.atoms.f[0], Vec3::new(0.0, 2.0, 5.0));
 }
+
+#[test]
+fn variable_driven_forces() {
+    let mut sim = sim_with(&[(1, [1.0, 1.0, 1.0]), (2, [3.0, 1.0, 1.0])]);
+    for line in [
+        "variable fx atom 2*x",
+        "variable e atom -x",
+        "variable fz equal 0.5",
+    ] {
+        crate::input::execute(&mut sim, line).unwrap();
+    }
+    run(&mut sim, fix, "a all addforce v_fx 0 v_fz energy v_e");
+    run(&mut sim, fix, "s all setforce NULL v_fz NULL");
+    call_fixes(&mut sim, 0, |f, s| f.init(s)).unwrap();
+    call_fixes(&mut sim, mask::POST_FORCE, |f, s| f.post_force(s)).unwrap();
+    assert_eq!(sim.atoms.f[0], Vec3::new(2.0, 0.5, 0.5));
+    assert_eq!(sim.atoms.f[1], Vec3::new(6.0, 0.5, 0.5));
+    let e = crate::styles::modify::with_fix(&mut sim, 0, |f, s| f.compute_scalar(s)).unwrap();
+    assert_eq!(e, -4.0);
+}
+
+#[test]
+fn move_variable_mode() {
+    let mut sim = sim_with(&[(1, [1.0, 1.0, 1.0]), (1, [2.0, 1.0, 1.0])]);
+    sim.update.dt = 0.5;
+    for line in ["variable dx equal 0.1*step", "variable vy atom 2*x"] {
+        crate::input::execute(&mut sim, line).unwrap();
+    }
+    run(
+        &mut sim,
+        fix,
+        "m all move variable v_dx NULL NULL NULL v_vy NULL",
+    );
+    call_fixes(&mut sim, 0, |f, s| f.init(s)).unwrap();
+    sim.update.ntimestep = 2;
+    call_fixes(&mut sim, mask::INITIAL_INTEGRATE, |f, s| {
+        f.initial_integrate(s)
+    })
+    .unwrap();
+    // x = x0 + dx (v unchanged); y: v = vy, x += dt v; z: nve with f = 0
+    assert!((sim.atoms.x[1] - Vec3::new(2.2, 3.0, 1.0)).norm() < 1e-12);
+    assert_eq!(sim.atoms.v[1], Vec3::new(0.0, 4.0, 0.0));
+    let x0 = crate::styles::modify::with_fix(&mut sim, 0, |f, s| f.peratom(s, 0)).unwrap();
+    assert_eq!(x0, vec![1.0, 2.0]);
+}

@@ -85,6 +85,7 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
         let mols: HashSet<i64> = (0..n)
             .filter(|&i| dlist[i])
             .map(|i| sim.atoms.molecule[i])
+            .filter(|&m| m != 0)
             .collect();
         for i in 0..n {
             if mols.contains(&sim.atoms.molecule[i]) {

@@ -221,6 +221,7 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
             let mols: std::collections::HashSet<i64> = (0..n)
                 .filter(|&i| sim.atoms.mask[i] & bit != 0)
                 .map(|i| sim.atoms.molecule[i])
+                .filter(|&m| m != 0)
                 .collect();
             (0..n)
                 .map(|i| sim.atoms.mask[i] & bit != 0 || mols.contains(&sim.atoms.molecule[i]))

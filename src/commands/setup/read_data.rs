@@ -522,12 +522,12 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
                         if w.is_empty() {
                             bail!("Unexpected empty line in {kw_norm} section");
                         }
-                        let cmd = if ij {
-                            format!("pair_coeff {}", w.join(" "))
-                        } else {
-                            format!("pair_coeff {} {} {}", w[0], w[0], w[1..].join(" "))
-                        };
-                        crate::input::execute(sim, &cmd)?;
+                        let mut cargs: Vec<String> = Vec::with_capacity(w.len() + 1);
+                        if !ij {
+                            cargs.push(w[0].to_string());
+                        }
+                        cargs.extend(w.iter().map(|x| x.to_string()));
+                        run_command(sim, "pair_coeff", &cargs)?;
                     }
                 }
             }
@@ -543,7 +543,8 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
                 let data = lines.take(h.nbondtypes)?;
                 if !o.nocoeff {
                     for l in &data {
-                        crate::input::execute(sim, &format!("bond_coeff {l}"))?;
+                        let cargs: Vec<String> = l.split_whitespace().map(String::from).collect();
+                        run_command(sim, "bond_coeff", &cargs)?;
                     }
                 }
             }
@@ -597,6 +598,15 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
         start.elapsed().as_secs_f64()
     ));
     Ok(())
+}
+
+/// Run a coefficient command on data-file words (no substitution, and the input
+/// driver's "last input line" stays the read_data line).
+fn run_command(sim: &mut Sim, name: &str, args: &[String]) -> Result<()> {
+    match crate::commands::lookup(name) {
+        Some(f) => f(sim, args),
+        None => bail!("Unknown command: {name}"),
+    }
 }
 
 /// LAMMPS's "... style in data file differs from currently defined ... style" warning

@@ -134,6 +134,15 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
         if i + nargs >= args.len() {
             bail!("Illegal set {kw} command: missing argument(s)");
         }
+        for a in &args[i + 1..i + 1 + nargs] {
+            if let Some(name) = a.strip_prefix("v_") {
+                match variable::kind(sim, name) {
+                    None => bail!("Variable name {a} for set command does not exist"),
+                    Some(VarKind::Atom) => {}
+                    Some(_) => bail!("Variable {a} for set command is invalid style"),
+                }
+            }
+        }
         actions.push((kw, &args[i + 1..i + 1 + nargs]));
         i += 1 + nargs;
     }

@@ -1,5 +1,6 @@
-//! `units style`: sets the physical constants and, unless `timestep` was given, the
-//! default timestep. Must come before the box exists.
+//! `units style`: sets the physical constants and resets the timestep and neighbour
+//! skin to the style's defaults (warning when a `timestep` is overridden). Must come
+//! before the box exists.
 
 use crate::bail;
 use crate::error::Result;
@@ -18,9 +19,20 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
         bail!("Units command after simulation box is defined\nFor more information see https://docs.lammps.org/err0034");
     }
     let u = Units::new(&args[0])?;
-    if sim.update.dt_default {
-        sim.update.dt = u.dt;
+    // LAMMPS's Update::set_units resets the timestep and the skin every time.
+    let dt_old = sim.update.dt;
+    sim.update.dt = u.dt;
+    sim.neighbor.skin = None;
+    if !sim.update.dt_default {
+        let f = crate::output::write_data::fmt_shortest;
+        sim.warning(&format!(
+            "Changing timestep from {} to {} due to changing units to {}",
+            f(dt_old),
+            f(u.dt),
+            u.style
+        ));
     }
+    sim.update.dt_default = true;
     sim.units = u;
     Ok(())
 }

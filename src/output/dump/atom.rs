@@ -78,7 +78,7 @@ impl AtomStyle {
             .iter()
             .enumerate()
             .map(|(k, col)| {
-                if k < 2 || k >= 5 {
+                if !(2..5).contains(&k) {
                     Arg::Int(col[i] as i64)
                 } else {
                     Arg::Float(col[i])

@@ -1,6 +1,7 @@
 //! `dump ID group custom N file col1 col2 ...`: any per-atom attribute (see
 //! [`crate::output::peratom::Attr`]), `element`, and `c_ID`, `c_ID[i]`, `f_ID`,
-//! `f_ID[i]`, `v_name`. Default formats `%d` for integers and `%g` for floats, one blank
+//! `f_ID[i]`, `v_name` (the SPH fields need `compute property/atom`, as in LAMMPS).
+//! Default formats `%d` for integers and `%g` for floats, one blank
 //! apart, no trailing blank.
 
 use super::Dump;
@@ -45,7 +46,7 @@ impl CustomStyle {
         for a in args {
             let kind = if a == "element" {
                 ColKind::Element
-            } else if let Some(attr) = Attr::parse(a) {
+            } else if let Some(attr) = Attr::parse(a).filter(|t| !t.is_sph()) {
                 attr.check(sim)?;
                 ColKind::Attr(attr)
             } else if let Some(r) = Ref::parse(a)? {

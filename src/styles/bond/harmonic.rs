@@ -59,7 +59,7 @@ impl Bond for BondHarmonic {
     fn init(&mut self, nbondtypes: usize) -> Result<()> {
         self.allocate(nbondtypes);
         if (1..=nbondtypes).any(|t| !self.setflag[t]) {
-            bail!("All bond coeffs are not set");
+            bail!("{}", super::coeff_status(&self.setflag, nbondtypes));
         }
         Ok(())
     }

@@ -8,7 +8,6 @@
 pub mod harmonic;
 pub mod zero;
 
-use crate::bail;
 use crate::error::Result;
 
 /// A bond style.
@@ -52,11 +51,18 @@ pub fn names() -> Vec<&'static str> {
     v
 }
 
+/// LAMMPS's `All bond coeffs are not set. Status:` message.
+pub fn coeff_status(setflag: &[bool], n: usize) -> String {
+    let mut s = String::from("All bond coeffs are not set. Status:\n");
+    for t in 1..=n {
+        let set = setflag.get(t).copied().unwrap_or(false);
+        s += &format!("{t:>6}: {}\n", if set { "is set" } else { "is not set" });
+    }
+    s
+}
+
 /// The bond types addressed by the first `bond_coeff` argument (wildcards allowed).
 pub fn type_list(nbondtypes: usize, s: &str) -> Result<std::ops::RangeInclusive<usize>> {
-    if nbondtypes == 0 {
-        bail!("Bond_coeff command before simulation box is defined");
-    }
     let (lo, hi) = crate::util::bounds(s, 1, nbondtypes as i64)?;
     Ok(lo as usize..=hi as usize)
 }

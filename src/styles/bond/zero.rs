@@ -59,7 +59,7 @@ impl Bond for BondZero {
             self.setflag.resize(n + 1, false);
         }
         if (1..=n).any(|t| !self.setflag[t]) {
-            bail!("All bond coeffs are not set");
+            bail!("{}", super::coeff_status(&self.setflag, n));
         }
         Ok(())
     }

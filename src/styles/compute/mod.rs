@@ -153,18 +153,14 @@ pub fn ensure_defaults(sim: &mut Sim) -> Result<()> {
         ("thermo_press", &["all", "pressure", "thermo_temp"]),
         ("thermo_pe", &["all", "pe"]),
     ];
-    for (pos, (id, rest)) in defaults.iter().enumerate() {
+    // Appended (never inserted) so that compute indices held elsewhere stay valid.
+    for (id, rest) in defaults.iter() {
         if sim.modify.find_compute(id).is_some() {
             continue;
         }
         let mut args = vec![id.to_string()];
         args.extend(rest.iter().map(|s| s.to_string()));
         add_compute(sim, &args)?;
-        let slot = sim.modify.computes.pop();
-        if let Some(slot) = slot {
-            let at = pos.min(sim.modify.computes.len());
-            sim.modify.computes.insert(at, slot);
-        }
     }
     Ok(())
 }

@@ -15,6 +15,9 @@ pub struct ComputeTemp {
     /// `compute_modify dynamic/dof` (accepted; dof is recounted at every evaluation).
     dynamic: bool,
     dof: f64,
+    /// dof was counted at this run's init (LAMMPS counts it once per run unless
+    /// `dynamic/dof yes`; atoms lost during the run keep their share).
+    dof_set: bool,
 }
 
 /// Factory.
@@ -25,6 +28,7 @@ pub fn create(_sim: &mut Sim, info: &ComputeInfo, args: &[String]) -> Result<Box
         extra_dof: None,
         dynamic: false,
         dof: 0.0,
+        dof_set: false,
     }))
 }
 
@@ -81,12 +85,18 @@ impl ComputeTemp {
 }
 
 impl Compute for ComputeTemp {
+    fn init(&mut self, sim: &mut Sim) -> Result<()> {
+        self.dof = dof_of(sim, self.groupbit, self.extra(sim));
+        self.dof_set = true;
+        Ok(())
+    }
     fn has_scalar(&self) -> bool {
         true
     }
     fn scalar(&mut self, sim: &mut Sim) -> Result<f64> {
-        self.dof = dof_of(sim, self.groupbit, self.extra(sim));
-        let _ = self.dynamic;
+        if self.dynamic || !self.dof_set || !sim.update.running {
+            self.dof = dof_of(sim, self.groupbit, self.extra(sim));
+        }
         let tfactor = if self.dof > 0.0 {
             sim.units.mvv2e / (self.dof * sim.units.boltz)
         } else {

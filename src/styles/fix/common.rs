@@ -189,20 +189,31 @@ impl<T: Clone> PerAtom<T> {
         }
     }
 
-    /// Make the values match the current atoms: unchanged when the IDs agree, else
-    /// re-matched by atom ID; atoms without a value get `fill(i)`.
+    /// Make the values match the current atoms. Storage permutations arrive through
+    /// [`PerAtom::reorder`], so existing values stay where they are (atom IDs may have
+    /// been renumbered, e.g. by `delete_atoms compress yes`) and atoms appended at the
+    /// end get `fill(i)`. Only when atoms vanished without a `reorder` call are the
+    /// values re-matched by atom ID.
     pub fn sync(&mut self, atoms: &Atoms, mut fill: impl FnMut(usize) -> T) {
         if self.tags == atoms.tag {
             return;
         }
-        let old: std::collections::HashMap<i64, T> =
-            self.tags.iter().copied().zip(self.vals.drain(..)).collect();
-        self.vals = (0..atoms.len())
-            .map(|i| match old.get(&atoms.tag[i]) {
-                Some(v) => v.clone(),
-                None => fill(i),
-            })
-            .collect();
+        let n = atoms.len();
+        if n >= self.vals.len() {
+            for i in self.vals.len()..n {
+                let v = fill(i);
+                self.vals.push(v);
+            }
+        } else {
+            let old: std::collections::HashMap<i64, T> =
+                self.tags.iter().copied().zip(self.vals.drain(..)).collect();
+            self.vals = (0..n)
+                .map(|i| match old.get(&atoms.tag[i]) {
+                    Some(v) => v.clone(),
+                    None => fill(i),
+                })
+                .collect();
+        }
         self.tags = atoms.tag.clone();
     }
 }
@@ -283,16 +294,20 @@ mod tests {
         sim.atoms.permute(&[1, 0]);
         p.reorder(&[1, 0]);
         assert_eq!(p.vals, vec![2.0, 1.0]);
-        // out-of-band permutation is re-matched by tag
-        sim.atoms.permute(&[1, 0]);
+        // renumbered IDs keep the values in place
+        sim.atoms.tag = vec![10, 20];
         p.sync(&sim.atoms, |_| -1.0);
-        assert_eq!(p.vals, vec![1.0, 2.0]);
+        assert_eq!(p.vals, vec![2.0, 1.0]);
+        // atoms deleted without a reorder call are re-matched by ID
+        sim.atoms.retain(&[false, true]);
+        p.sync(&sim.atoms, |_| -1.0);
+        assert_eq!(p.vals, vec![1.0]);
         sim.atoms.push(crate::system::atoms::NewAtom {
             tag: 3,
             typ: 1,
             ..Default::default()
         });
         p.sync(&sim.atoms, |_| -1.0);
-        assert_eq!(p.vals, vec![1.0, 2.0, -1.0]);
+        assert_eq!(p.vals, vec![1.0, -1.0]);
     }
 }

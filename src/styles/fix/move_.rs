@@ -118,7 +118,14 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
             )
         }
         "transrot" => {
-            need(args, 11, "transrot")?;
+            // LAMMPS checks for 8 words but reads 11
+            need(args, 8, "transrot")?;
+            if args.len() < 11 {
+                bail!(
+                    "Expected floating point parameter instead of NULL or empty string in \
+                     input script or data file"
+                );
+            }
             let vel = vec3(&args[1..4])?;
             let point = vec3(&args[4..7])?;
             let axis = vec3(&args[7..10])?;

@@ -105,6 +105,26 @@ pub fn type_range(s: &str, ntypes: i64) -> Result<(i64, i64)> {
     crate::util::bounds(s, 1, ntypes)
 }
 
+/// LAMMPS's `All pair coeffs are not set. Status:` message with one line per type
+/// pair (`setflag[i][j]`, i <= j).
+pub fn coeff_status(setflag: &[Vec<bool>], n: usize) -> String {
+    let mut s = String::from("All pair coeffs are not set. Status:\n");
+    for i in 1..=n {
+        for j in i..=n {
+            let set = setflag
+                .get(i)
+                .and_then(|r| r.get(j))
+                .copied()
+                .unwrap_or(false);
+            s += &format!(
+                "{i:>6} {j:>6}: {}\n",
+                if set { "is set" } else { "is not set" }
+            );
+        }
+    }
+    s
+}
+
 /// Geometric mixing of a distance (`sqrt(a*b)`), LAMMPS's default `mix_distance`.
 pub fn mix_distance(a: f64, b: f64) -> f64 {
     (a * b).sqrt()

@@ -37,16 +37,16 @@ impl Pair for PairZero {
     }
 
     fn settings(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
-        if args.is_empty() || args.len() > 2 {
-            bail!("Illegal pair_style command");
+        if args.is_empty() {
+            bail!("Illegal pair_style zero command: missing argument(s)");
         }
         self.cut_global = numeric(&args[0])?;
         self.nocoeff = false;
-        if args.len() == 2 {
-            if args[1] == "nocoeff" {
+        for a in &args[1..] {
+            if a == "nocoeff" {
                 self.nocoeff = true;
             } else {
-                bail!("Illegal pair_style command");
+                bail!("Unknown pair style zero option {a}");
             }
         }
         // reset the cutoffs that were explicitly set (LAMMPS does the same)
@@ -82,10 +82,8 @@ impl Pair for PairZero {
     fn init(&mut self, sim: &Sim) -> Result<PairInit> {
         let n = sim.atoms.ntypes;
         self.allocate(n);
-        for i in 1..=n {
-            if !self.setflag[i][i] {
-                bail!("All pair coeffs are not set");
-            }
+        if (1..=n).any(|i| !self.setflag[i][i]) {
+            bail!("{}", super::coeff_status(&self.setflag, n));
         }
         let mut out = vec![vec![0.0; n + 1]; n + 1];
         let mut mixed = 0;
@@ -112,18 +110,8 @@ impl Pair for PairZero {
     }
 
     fn write_data(&self, sim: &Sim) -> Option<Vec<String>> {
-        let n = sim.atoms.ntypes;
-        Some(
-            (1..=n)
-                .map(|i| {
-                    format!(
-                        "{} {}",
-                        i,
-                        crate::util::fmt_g(self.cut.get(i).map_or(0.0, |r| r[i]), 6)
-                    )
-                })
-                .collect(),
-        )
+        // LAMMPS's PairZero::write_data writes the type number only
+        Some((1..=sim.atoms.ntypes).map(|i| i.to_string()).collect())
     }
 }
 

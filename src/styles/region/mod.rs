@@ -188,7 +188,47 @@ pub fn names() -> Vec<&'static str> {
 /// Check that a style got at least `n` geometry arguments.
 pub fn need(args: &[String], n: usize, style: &str) -> Result<()> {
     if args.len() < n {
-        bail!("Illegal region {style} command: missing argument(s)");
+        let _ = style;
+        bail!("Illegal region command: missing argument(s)");
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::output::{console::Console, Output};
+    use crate::sim::Sim;
+    use crate::system::Vec3;
+
+    fn region(sim: &mut Sim, line: &str) {
+        let w: Vec<String> = line.split_whitespace().map(String::from).collect();
+        crate::commands::setup::region::command(sim, &w).unwrap();
+    }
+
+    #[test]
+    fn side_union_intersect_and_lattice_units() {
+        let mut sim = Sim::new(Output::new(Console::silent()));
+        sim.lattice =
+            crate::system::Lattice::from_args(&["sc".into(), "2".into()], 3, false).unwrap();
+        region(&mut sim, "a block 0 1 0 1 0 1");
+        region(&mut sim, "b sphere 0 0 0 1 units box side out");
+        region(&mut sim, "u union 2 a b");
+        region(&mut sim, "i intersect 2 a b");
+        region(&mut sim, "c cylinder z 0 0 1 -1e9 1e9 units box");
+        let a = sim.regions.find("a").unwrap();
+        assert!(a.matches(&Vec3::new(2.0, 2.0, 2.0)));
+        assert!(!a.matches(&Vec3::new(2.1, 0.0, 0.0)));
+        assert_eq!(a.bbox().unwrap().1, Vec3::new(2.0, 2.0, 2.0));
+        let i = sim.regions.find("i").unwrap();
+        assert!(i.matches(&Vec3::new(1.5, 1.5, 0.0)));
+        assert!(!i.matches(&Vec3::new(0.5, 0.0, 0.0)));
+        let u = sim.regions.find("u").unwrap();
+        assert!(u.matches(&Vec3::new(5.0, 5.0, 5.0)));
+        assert!(u.bbox().is_none());
+        let c = sim.regions.find("c").unwrap();
+        assert!(c.matches(&Vec3::new(0.9, 0.0, 1e8)));
+        assert!(!c.matches(&Vec3::new(1.1, 0.0, 0.0)));
+        let w: Vec<String> = "a block 0 1 0 1 0 1".split(' ').map(String::from).collect();
+        assert!(crate::commands::setup::region::command(&mut sim, &w).is_err());
+    }
 }

@@ -1,0 +1,244 @@
+//! A full neighbour list in LAMMPS's exact order (serial): ghosts created in
+//! `CommBrick::borders` order, atoms binned as `NBinStandard`, neighbours of each atom
+//! visited in stencil (bin index) order, owned atoms before ghosts within a bin.
+//! `create_bonds many` uses it so that bonds are stored in LAMMPS's order (which is the
+//! order `write_data` lists them in).
+
+use crate::engine::force::Force;
+use crate::system::{Atoms, Domain, Vec3};
+
+const BIG: f64 = 1.0e20;
+const SMALL: f64 = 1.0e-6;
+
+/// Ghost atoms in LAMMPS's creation order: positions and owners.
+pub struct CommGhosts {
+    pub x: Vec<Vec3>,
+    pub owner: Vec<usize>,
+}
+
+/// `CommBrick::setup` + `borders` for one process: for each dimension, `2*maxneed`
+/// swaps; even swaps send atoms with `x <= lo + cutghost` (shifted +L), odd swaps
+/// atoms with `x >= hi - cutghost` (shifted -L); later swap pairs only resend newly
+/// arrived ghosts and use the box midpoint as the other slab bound.
+pub fn comm_ghosts(atoms: &Atoms, domain: &Domain, cutghost: f64) -> CommGhosts {
+    let nlocal = atoms.len();
+    let mut x: Vec<Vec3> = atoms.x.clone();
+    let mut owner: Vec<usize> = (0..nlocal).collect();
+    let prd = domain.prd();
+    for dim in 0..3 {
+        if !domain.periodic(dim) || (dim == 2 && domain.dimension == 2) || prd[dim] <= 0.0 {
+            continue;
+        }
+        let maxneed = (cutghost / prd[dim]) as usize + 1;
+        let (sublo, subhi) = (domain.boxlo[dim], domain.boxhi[dim]);
+        let mut nfirst = 0;
+        let mut nlast = 0;
+        for ineed in 0..2 * maxneed {
+            let (lo, hi, shift) = if ineed % 2 == 0 {
+                let lo = if ineed < 2 {
+                    -BIG
+                } else {
+                    0.5 * (sublo + subhi)
+                };
+                (lo, sublo + cutghost, prd[dim])
+            } else {
+                let hi = if ineed < 2 {
+                    BIG
+                } else {
+                    0.5 * (sublo + subhi)
+                };
+                (subhi - cutghost, hi, -prd[dim])
+            };
+            if ineed % 2 == 0 {
+                nfirst = nlast;
+                nlast = x.len();
+            }
+            let mut new_x = Vec::new();
+            let mut new_o = Vec::new();
+            for i in nfirst..nlast {
+                if x[i][dim] >= lo && x[i][dim] <= hi {
+                    let mut p = x[i];
+                    p[dim] += shift;
+                    new_x.push(p);
+                    new_o.push(owner[i]);
+                }
+            }
+            x.extend(new_x);
+            owner.extend(new_o);
+        }
+    }
+    CommGhosts {
+        x: x.split_off(nlocal),
+        owner: owner.split_off(nlocal),
+    }
+}
+
+/// `NBinStandard` bin coordinates.
+struct Bins {
+    lo: Vec3,
+    hi: Vec3,
+    nbin: [i64; 3],
+    bininv: Vec3,
+}
+
+impl Bins {
+    fn new(domain: &Domain, cutneighmax: f64) -> Bins {
+        let bbox = domain.prd();
+        let mut binsize = 0.5 * cutneighmax;
+        if binsize == 0.0 {
+            binsize = bbox.x;
+        }
+        let inv = 1.0 / binsize;
+        let mut nbin = [1i64; 3];
+        let mut bininv = Vec3::zeros();
+        for d in 0..3 {
+            let mut n = (bbox[d] * inv) as i64;
+            if d == 2 && domain.dimension == 2 {
+                n = 1;
+            }
+            nbin[d] = n.max(1);
+            bininv[d] = 1.0 / (bbox[d] / nbin[d] as f64);
+        }
+        Bins {
+            lo: domain.boxlo,
+            hi: domain.boxhi,
+            nbin,
+            bininv,
+        }
+    }
+
+    /// Global bin coordinates of a point (`NBinStandard::coord2bin`).
+    fn coord(&self, p: &Vec3) -> [i64; 3] {
+        let mut c = [0i64; 3];
+        for d in 0..3 {
+            c[d] = if p[d] >= self.hi[d] {
+                ((p[d] - self.hi[d]) * self.bininv[d]) as i64 + self.nbin[d]
+            } else if p[d] >= self.lo[d] {
+                (((p[d] - self.lo[d]) * self.bininv[d]) as i64).min(self.nbin[d] - 1)
+            } else {
+                ((p[d] - self.lo[d]) * self.bininv[d]) as i64 - 1
+            };
+        }
+        c
+    }
+}
+
+/// One full-list neighbour: the owning local atom and the image position.
+pub struct FullNeighbor {
+    pub j: usize,
+    pub x: Vec3,
+}
+
+/// The full list in LAMMPS order for every local atom. Pairs are kept when
+/// `rsq <= cutneighsq[ti][tj]` and not excluded by special_bonds weights of 0.
+pub fn full_list(
+    atoms: &Atoms,
+    domain: &Domain,
+    force: &Force,
+    cutneighsq: &[Vec<f64>],
+    cutneighmax: f64,
+    cutghost: f64,
+) -> Vec<Vec<FullNeighbor>> {
+    let nlocal = atoms.len();
+    let g = comm_ghosts(atoms, domain, cutghost);
+    let bins = Bins::new(domain, cutneighmax);
+    let nall = nlocal + g.x.len();
+    let pos = |k: usize| {
+        if k < nlocal {
+            atoms.x[k]
+        } else {
+            g.x[k - nlocal]
+        }
+    };
+    let own = |k: usize| if k < nlocal { k } else { g.owner[k - nlocal] };
+    // sort all atoms by (bin z, y, x, index): within a bin, owned atoms (lower
+    // indices) come before ghosts, as in LAMMPS's linked bin lists
+    let coords: Vec<[i64; 3]> = (0..nall).map(|k| bins.coord(&pos(k))).collect();
+    let mut order: Vec<usize> = (0..nall).collect();
+    order.sort_by_key(|&k| (coords[k][2], coords[k][1], coords[k][0], k));
+    // bin lookup: key -> range in `order`
+    let mut starts: std::collections::HashMap<[i64; 3], (usize, usize)> =
+        std::collections::HashMap::new();
+    let mut s = 0;
+    while s < order.len() {
+        let c = coords[order[s]];
+        let mut e = s;
+        while e < order.len() && coords[order[e]] == c {
+            e += 1;
+        }
+        starts.insert(c, (s, e));
+        s = e;
+    }
+    let mut sten = [0i64; 3];
+    for d in 0..3 {
+        let binsize = 1.0 / bins.bininv[d];
+        let mut sx = (cutneighmax * bins.bininv[d]) as i64;
+        if (sx as f64) * binsize < cutneighmax {
+            sx += 1;
+        }
+        sten[d] = sx;
+    }
+    if domain.dimension == 2 {
+        sten[2] = 0;
+    }
+    let flags = [
+        1u8,
+        force.special_flag(1),
+        force.special_flag(2),
+        force.special_flag(3),
+    ];
+    let mut out = Vec::with_capacity(nlocal);
+    for i in 0..nlocal {
+        let xi = atoms.x[i];
+        let ti = atoms.typ[i] as usize;
+        let c = coords[i];
+        let mut list = Vec::new();
+        for dz in -sten[2]..=sten[2] {
+            for dy in -sten[1]..=sten[1] {
+                for dx in -sten[0]..=sten[0] {
+                    let key = [c[0] + dx, c[1] + dy, c[2] + dz];
+                    let Some(&(s, e)) = starts.get(&key) else {
+                        continue;
+                    };
+                    for &k in &order[s..e] {
+                        if k == i {
+                            continue;
+                        }
+                        let j = own(k);
+                        let xj = pos(k);
+                        let tj = atoms.typ[j] as usize;
+                        let cut = cutneighsq
+                            .get(ti)
+                            .and_then(|r| r.get(tj))
+                            .copied()
+                            .unwrap_or(0.0);
+                        if (xi - xj).norm_squared() > cut {
+                            continue;
+                        }
+                        let lvl = special_level(atoms, i, atoms.tag[j]);
+                        if flags[lvl] == 0 {
+                            continue;
+                        }
+                        list.push(FullNeighbor { j, x: xj });
+                    }
+                }
+            }
+        }
+        out.push(list);
+    }
+    let _ = SMALL;
+    out
+}
+
+fn special_level(atoms: &Atoms, i: usize, tag_j: i64) -> usize {
+    let Some(sp) = atoms.special.get(i) else {
+        return 0;
+    };
+    let ns = atoms.nspecial[i];
+    match sp.iter().position(|&t| t == tag_j) {
+        None => 0,
+        Some(p) if p < ns[0] => 1,
+        Some(p) if p < ns[1] => 2,
+        Some(_) => 3,
+    }
+}
