@@ -334,6 +334,14 @@ pub fn bond_list(sim: &mut Sim) -> Result<Vec<BondEntry>> {
                 if bt <= 0 {
                     continue;
                 }
+                if bt as usize > a.nbondtypes {
+                    bail!(
+                        "Bond atom {} has invalid bond type {} (bond/types = {})",
+                        a.tag[i],
+                        bt,
+                        a.nbondtypes
+                    );
+                }
                 let Some(j) = a.index_of(partner) else {
                     match sim.neighbor.lostbond_policy {
                         LostPolicy::Error => bail!(

@@ -40,13 +40,26 @@ fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()>
         }
     }
     let halfsq = half * half;
+    let periodic = [
+        sim.domain.periodic(0),
+        sim.domain.periodic(1),
+        sim.domain.periodic(2),
+    ];
     let mut ebond = 0.0;
     let mut v = [0.0f64; 6];
     let list = std::mem::take(&mut sim.neighbor.bondlist);
     let mut result = Ok(());
     for b in &list {
-        let mut del = sim.atoms.x[b.i] - sim.atoms.x[b.j];
-        sim.domain.minimum_image(&mut del);
+        let (xi, xj) = (sim.atoms.x[b.i], sim.atoms.x[b.j]);
+        let mut del = xi - xj;
+        // closest image, with LAMMPS's arithmetic: the image sits at x_j + k*L
+        // (a ghost coordinate), and del = x_i - image
+        for d in 0..3 {
+            if periodic[d] && del[d].abs() > 0.5 * prd[d] && del[d].is_finite() {
+                let k = (del[d] / prd[d]).round();
+                del[d] = xi[d] - (xj[d] + k * prd[d]);
+            }
+        }
         let rsq = del.norm_squared();
         if !rsq.is_finite() || rsq > halfsq {
             result = Err(crate::err!(

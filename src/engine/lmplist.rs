@@ -8,7 +8,6 @@ use crate::engine::force::Force;
 use crate::system::{Atoms, Domain, Vec3};
 
 const BIG: f64 = 1.0e20;
-const SMALL: f64 = 1.0e-6;
 
 /// Ghost atoms in LAMMPS's creation order: positions and owners.
 pub struct CommGhosts {
@@ -226,7 +225,6 @@ pub fn full_list(
         }
         out.push(list);
     }
-    let _ = SMALL;
     out
 }
 

@@ -206,7 +206,7 @@ pub fn run(sim: &mut Sim, o: &RunOptions) -> Result<()> {
         };
         cleanup(sim)?;
         // LAMMPS: the full summary after the last chunk or with `post yes`
-        sim.output.post = o.post || nleft <= n;
+        sim.output.post = o.post || (o.every > 0 && nleft <= n);
         crate::output::finish_run(sim, secs, n)?;
         sim.update.running = false;
         nleft -= n;

@@ -683,7 +683,7 @@ impl<'a> Ctx<'a> {
                     if seed <= 0 {
                         return Err(bad());
                     }
-                    *slot = Some(super::ranmars::Marsaglia::new(seed)?);
+                    *slot = Some(crate::system::random::RanMars::new(seed)?);
                 }
                 let rng = slot.as_mut().ok_or_else(bad)?;
                 let mut draw = |i: usize| {

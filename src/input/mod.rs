@@ -16,7 +16,6 @@ pub mod eval;
 pub mod formula;
 pub mod lexer;
 pub mod printf;
-pub mod ranmars;
 pub mod variable;
 
 use crate::bail;

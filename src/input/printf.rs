@@ -3,116 +3,23 @@
 
 use crate::bail;
 use crate::error::Result;
-use crate::output::format::{format_e, format_g};
+use crate::err;
+use crate::output::format::{Arg, Format};
 
-/// Format `v` with a C format string holding exactly one floating-point conversion.
+/// Format `v` with a C format string holding at most one floating-point conversion
+/// (`%f %e %g` and upper-case forms), as LAMMPS's format-style variables and
+/// `$(expr:fmt)` allow.
 pub fn cformat(fmt: &str, v: f64) -> Result<String> {
-    let b = fmt.as_bytes();
-    let mut out = String::new();
-    let mut i = 0;
-    let mut done = false;
-    while i < b.len() {
-        if b[i] != b'%' {
-            let mut e = i + 1;
-            while e < b.len() && !fmt.is_char_boundary(e) {
-                e += 1;
-            }
-            out.push_str(&fmt[i..e]);
-            i = e;
-            continue;
-        }
-        if i + 1 < b.len() && b[i + 1] == b'%' {
-            out.push('%');
-            i += 2;
-            continue;
-        }
-        if done {
-            bail!("Incorrect conversion in format string");
-        }
-        i += 1;
-        let (mut left, mut plus, mut space, mut zero, mut alt) =
-            (false, false, false, false, false);
-        while i < b.len() {
-            match b[i] {
-                b'-' => left = true,
-                b'+' => plus = true,
-                b' ' => space = true,
-                b'0' => zero = true,
-                b'#' => alt = true,
-                _ => break,
-            }
-            i += 1;
-        }
-        let mut width = 0usize;
-        while i < b.len() && b[i].is_ascii_digit() {
-            width = width * 10 + (b[i] - b'0') as usize;
-            i += 1;
-        }
-        let mut prec = 6usize;
-        if i < b.len() && b[i] == b'.' {
-            i += 1;
-            prec = 0;
-            while i < b.len() && b[i].is_ascii_digit() {
-                prec = prec * 10 + (b[i] - b'0') as usize;
-                i += 1;
-            }
-        }
-        if i >= b.len() {
-            bail!("Incorrect conversion in format string");
-        }
-        let conv = b[i];
-        i += 1;
-        let mag = v.abs();
-        let body = match conv.to_ascii_lowercase() {
-            b'f' => {
-                if mag.is_finite() {
-                    let mut s = format!("{:.*}", prec, mag);
-                    if alt && prec == 0 {
-                        s.push('.');
-                    }
-                    s
-                } else {
-                    format_g(mag, 6, false)
-                }
-            }
-            b'e' => format_e(mag, prec),
-            b'g' => format_g(mag, prec, alt),
-            _ => bail!("Incorrect conversion in format string"),
-        };
-        let body = if conv.is_ascii_uppercase() {
-            body.to_ascii_uppercase()
-        } else {
-            body
-        };
-        let sign = if v.is_sign_negative() && !v.is_nan() {
-            "-"
-        } else if plus {
-            "+"
-        } else if space {
-            " "
-        } else {
-            ""
-        };
-        let len = sign.len() + body.len();
-        if len >= width {
-            out.push_str(sign);
-            out.push_str(&body);
-        } else if left {
-            out.push_str(sign);
-            out.push_str(&body);
-            out.push_str(&" ".repeat(width - len));
-        } else if zero && v.is_finite() {
-            out.push_str(sign);
-            out.push_str(&"0".repeat(width - len));
-            out.push_str(&body);
-        } else {
-            out.push_str(&" ".repeat(width - len));
-            out.push_str(sign);
-            out.push_str(&body);
-        }
-        done = true;
+    let f = Format::parse(fmt).map_err(|_| err!("Incorrect conversion in format string"))?;
+    if f.nconv() > 1
+        || f
+            .specs()
+            .iter()
+            .any(|s| !matches!(s.conv, 'f' | 'F' | 'e' | 'E' | 'g' | 'G'))
+    {
+        bail!("Incorrect conversion in format string");
     }
-    Ok(out)
+    f.apply(&[Arg::Float(v)])
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@
 
 use super::eval::{finish_error, Ctx, Val};
 use super::formula;
-use super::ranmars::Marsaglia;
+use crate::system::random::RanMars;
 use crate::bail;
 use crate::error::{Error, Result};
 use crate::sim::Sim;
@@ -68,9 +68,9 @@ impl Var {
 pub struct Variables {
     pub list: Vec<Var>,
     /// RNG of `random()`/`normal()` in equal-style formulas (seeded on first use).
-    pub random_equal: Option<Marsaglia>,
+    pub random_equal: Option<RanMars>,
     /// RNG of `random()`/`normal()` in atom-style formulas.
-    pub random_atom: Option<Marsaglia>,
+    pub random_atom: Option<RanMars>,
     /// Next value index handed out to universe/uloop variables by `next`.
     pub uloop_next: usize,
 }

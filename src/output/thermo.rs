@@ -348,7 +348,7 @@ pub fn modify_params(sim: &mut Sim, args: &[String]) -> Result<()> {
             }
             "warn" => {
                 need(i, 2, key)?;
-                i += 2;
+                bail!("thermo_modify warn is not supported by rlmp");
             }
             "line" => {
                 need(i, 2, key)?;

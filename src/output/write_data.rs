@@ -259,3 +259,47 @@ mod tests {
         assert_eq!(fmt_shortest(1e15), "1000000000000000");
     }
 }
+
+#[cfg(test)]
+mod roundtrip {
+    use crate::output::{console::Console, Output};
+    use crate::sim::Sim;
+
+    fn run(sim: &mut Sim, line: &str) {
+        let w: Vec<String> = line.split_whitespace().map(String::from).collect();
+        let f = crate::commands::lookup(&w[0]).unwrap();
+        f(sim, &w[1..]).unwrap();
+    }
+
+    #[test]
+    fn hybrid_sph_bond_round_trip() {
+        let dir = std::env::temp_dir().join(format!("rlmp_wd_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let a = dir.join("a.data").to_string_lossy().into_owned();
+        let mut sim = Sim::new(Output::new(Console::silent()));
+        for l in [
+            "units si",
+            "atom_style hybrid sph bond",
+            "lattice sc 1e-5",
+            "region b block 0 3 0 3 0 3",
+            "create_box 2 b",
+            "create_atoms 1 box",
+            "mass * 1e-12",
+            "set atom 2*4 mol 3 sph/rho 1000",
+            "set atom 5 image 1 -1 0",
+            "displace_atoms all move 0.1 0 0",
+        ] {
+            run(&mut sim, l);
+        }
+        let text = super::data_text(&sim, true, false).unwrap();
+        std::fs::write(&a, &text).unwrap();
+        let mut sim2 = Sim::new(Output::new(Console::silent()));
+        run(&mut sim2, "units si");
+        run(&mut sim2, "atom_style hybrid sph bond");
+        run(&mut sim2, &format!("read_data {a}"));
+        let text2 = super::data_text(&sim2, true, false).unwrap();
+        assert_eq!(text, text2);
+        assert!(text.contains("\nAtoms # hybrid\n\n1 1 1.0000000000000002e-06 0 0 0 0 1 0 0 0 0\n"));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

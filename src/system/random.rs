@@ -169,9 +169,8 @@ impl RanMars {
             save: false,
             second: 0.0,
         };
-        for _ in 0..97 {
-            r.uniform();
-        }
+        // LAMMPS's constructor draws once to warm up.
+        r.uniform();
         Ok(r)
     }
 
@@ -258,5 +257,14 @@ mod tests {
         a.reset(42, &[0.5, 1.0, 2.0]);
         b.reset(42, &[0.5, 1.0, 2.0]);
         assert_eq!(a.uniform(), b.uniform());
+    }
+
+    #[test]
+    fn marsaglia_matches_lammps() {
+        // $(random(0,1,12345)) in lmp 22 Jul 2025 prints these with %.15g.
+        let mut r = RanMars::new(12345).unwrap();
+        assert_eq!(crate::util::fmt_g15(r.uniform()), "0.869953095912933");
+        assert_eq!(crate::util::fmt_g15(r.uniform()), "0.0104259252548218");
+        assert!(RanMars::new(0).is_err());
     }
 }

@@ -81,18 +81,14 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
             | "extra/angle/per/atom"
             | "extra/dihedral/per/atom"
             | "extra/improper/per/atom" => {
-                if !molecular {
-                    let what = kw.split(['/']).next().unwrap_or(kw);
-                    let what = what.trim_start_matches("extra");
-                    bail!(
-                        "No {}s allowed with atom style {}",
-                        if what.is_empty() { kw } else { what },
-                        sim.atoms.style.name
-                    );
-                }
-                if n > 0 {
-                    bail!("Create_box keyword {kw} is not supported by rlmp (atom style bond has no angles/dihedrals/impropers)");
-                }
+                let what = if kw.contains("angle") {
+                    "angles"
+                } else if kw.contains("dihedral") {
+                    "dihedrals"
+                } else {
+                    "impropers"
+                };
+                bail!("No {what} allowed with atom style {}", sim.atoms.style.name);
             }
             "extra/special/per/atom" => {
                 if !molecular {

@@ -123,6 +123,12 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
                     style_name(sim)
                 )
             }
+            "type/ratio" | "type/subset" | "theta/random" | "quat/random" | "bond" | "angle"
+            | "dihedral" | "improper" | "spin/atom" | "spin/atom/random" | "epsilon"
+            | "edpd/temp" | "edpd/cv" | "cc" | "dpd/theta" | "smd/mass/density"
+            | "smd/contact/radius" | "radius/electron" => {
+                bail!("Set keyword {kw} is not supported by rlmp")
+            }
             _ => bail!("Unrecognized set or fix set command keyword {kw}"),
         };
         if kw == "mol" && !sim.atoms.style.molecular {

@@ -343,7 +343,11 @@ impl Dump {
         };
         match f {
             Ok(f) => self.writer = Some(BufWriter::new(f)),
-            Err(e) => bail!("Cannot open dump file {name}: {e}"),
+            Err(e) => {
+                let msg = e.to_string();
+                let msg = msg.split(" (os error").next().unwrap_or("");
+                bail!("Cannot open dump file {name}:{msg}")
+            }
         }
         Ok(())
     }
