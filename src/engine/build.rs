@@ -295,8 +295,9 @@ pub fn reset_box(sim: &mut Sim) -> Result<()> {
     Ok(())
 }
 
-/// Drop local atoms outside the box in non-periodic dimensions (LAMMPS's serial
-/// `Comm::exchange` loses them). Returns how many were dropped; they are added to
+/// Drop local atoms outside the box (LAMMPS's serial `Comm::exchange` loses them:
+/// atoms beyond fixed faces, and atoms still outside a periodic dimension after one
+/// wrap). Returns how many were dropped; they are added to
 /// `sim.neighbor.nlost_pending` for thermo's lost-atom check.
 pub fn remove_lost(sim: &mut Sim) -> usize {
     let dom = &sim.domain;
@@ -304,7 +305,7 @@ pub fn remove_lost(sim: &mut Sim) -> usize {
         .atoms
         .x
         .iter()
-        .map(|p| (0..3).all(|d| dom.periodic(d) || (p[d] >= dom.boxlo[d] && p[d] < dom.boxhi[d])))
+        .map(|p| (0..3).all(|d| p[d] >= dom.boxlo[d] && p[d] < dom.boxhi[d]))
         .collect();
     let nlost = keep.iter().filter(|k| !**k).count();
     if nlost > 0 {
@@ -366,7 +367,7 @@ pub fn bond_list(sim: &mut Sim) -> Result<Vec<BondEntry>> {
                 }
                 list.push(BondEntry {
                     i,
-                    j,
+                    j: sim.neighbor.comm.closest_image(a, i, j),
                     btype: bt as usize,
                 });
             }
@@ -383,11 +384,10 @@ pub fn bond_list(sim: &mut Sim) -> Result<Vec<BondEntry>> {
 /// distance check. `count` adds the build to the `nbuild` tally.
 pub fn build_lists(sim: &mut Sim, count: bool) -> Result<()> {
     let ghosts = nlist::make_ghosts(&sim.atoms, &sim.domain, sim.neighbor.cutghost);
-    // LAMMPS's ghost count (its slabs are inclusive, so it differs from ours)
-    sim.neighbor.nghost =
-        super::lmplist::comm_ghosts(&sim.atoms, &sim.domain, sim.neighbor.cutghost)
-            .x
-            .len();
+    // LAMMPS's ghosts (its slabs are inclusive, so the count differs from ours)
+    let comm = super::comm::Comm::borders(&sim.atoms, &sim.domain, sim.neighbor.cutghost);
+    sim.neighbor.nghost = comm.nghost();
+    sim.neighbor.comm = comm;
     if sim.force.pair.is_some() {
         let list = nlist::build_half(
             &sim.atoms,

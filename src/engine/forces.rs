@@ -4,6 +4,7 @@
 use crate::bail;
 use crate::error::Result;
 use crate::sim::Sim;
+use crate::system::Vec3;
 
 /// Pair then bond forces, energies and virial of the current configuration.
 pub fn compute(sim: &mut Sim) -> Result<()> {
@@ -48,9 +49,39 @@ fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()>
     let mut ebond = 0.0;
     let mut v = [0.0f64; 6];
     let list = std::mem::take(&mut sim.neighbor.bondlist);
+    let nlocal = sim.atoms.len();
+    let uses_ghosts = list.iter().any(|b| b.j >= nlocal);
+    if uses_ghosts {
+        // forward_comm(): ghost positions follow their sources
+        let mut comm = std::mem::take(&mut sim.neighbor.comm);
+        comm.forward(&sim.atoms, &sim.domain);
+        sim.neighbor.comm = comm;
+    }
+    let mut fg = vec![
+        Vec3::zeros();
+        if uses_ghosts {
+            sim.neighbor.comm.nghost()
+        } else {
+            0
+        }
+    ];
     let mut result = Ok(());
     for b in &list {
-        let (xi, xj) = (sim.atoms.x[b.i], sim.atoms.x[b.j]);
+        let xi = sim.atoms.x[b.i];
+        let xj = if b.j < nlocal {
+            sim.atoms.x[b.j]
+        } else {
+            match sim.neighbor.comm.x.get(b.j - nlocal) {
+                Some(p) => *p,
+                None => {
+                    result = Err(crate::err!(
+                        "Bond list is out of date at step {}",
+                        sim.update.ntimestep
+                    ));
+                    break;
+                }
+            }
+        };
         let mut del = xi - xj;
         // closest image, with LAMMPS's arithmetic: the image sits at x_j + k*L
         // (a ghost coordinate), and del = x_i - image
@@ -74,7 +105,11 @@ fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()>
         let (e, fbond) = bond.single(b.btype, rsq);
         let f = del * fbond;
         sim.atoms.f[b.i] += f;
-        sim.atoms.f[b.j] -= f;
+        if b.j < nlocal {
+            sim.atoms.f[b.j] -= f;
+        } else {
+            fg[b.j - nlocal] -= f;
+        }
         ebond += e;
         v[0] += del.x * del.x * fbond;
         v[1] += del.y * del.y * fbond;
@@ -85,6 +120,10 @@ fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()>
     }
     for k in 0..6 {
         sim.force.virial[k] += v[k];
+    }
+    if uses_ghosts && result.is_ok() {
+        // reverse_comm(): ghost forces back to their owners, LAMMPS's order
+        sim.neighbor.comm.reverse(&mut sim.atoms.f, &mut fg);
     }
     sim.neighbor.bondlist = list;
     sim.force.eng_bond = ebond;

@@ -1,76 +1,11 @@
 //! A full neighbour list in LAMMPS's exact order (serial): ghosts created in
-//! `CommBrick::borders` order, atoms binned as `NBinStandard`, neighbours of each atom
+//! `CommBrick::borders` order ([`super::comm::Comm`]), atoms binned as `NBinStandard`, neighbours of each atom
 //! visited in stencil (bin index) order, owned atoms before ghosts within a bin.
 //! `create_bonds many` uses it so that bonds are stored in LAMMPS's order (which is the
 //! order `write_data` lists them in).
 
 use crate::engine::force::Force;
 use crate::system::{Atoms, Domain, Vec3};
-
-const BIG: f64 = 1.0e20;
-
-/// Ghost atoms in LAMMPS's creation order: positions and owners.
-pub struct CommGhosts {
-    pub x: Vec<Vec3>,
-    pub owner: Vec<usize>,
-}
-
-/// `CommBrick::setup` + `borders` for one process: for each dimension, `2*maxneed`
-/// swaps; even swaps send atoms with `x <= lo + cutghost` (shifted +L), odd swaps
-/// atoms with `x >= hi - cutghost` (shifted -L); later swap pairs only resend newly
-/// arrived ghosts and use the box midpoint as the other slab bound.
-pub fn comm_ghosts(atoms: &Atoms, domain: &Domain, cutghost: f64) -> CommGhosts {
-    let nlocal = atoms.len();
-    let mut x: Vec<Vec3> = atoms.x.clone();
-    let mut owner: Vec<usize> = (0..nlocal).collect();
-    let prd = domain.prd();
-    for dim in 0..3 {
-        if !domain.periodic(dim) || (dim == 2 && domain.dimension == 2) || prd[dim] <= 0.0 {
-            continue;
-        }
-        let maxneed = (cutghost / prd[dim]) as usize + 1;
-        let (sublo, subhi) = (domain.boxlo[dim], domain.boxhi[dim]);
-        let mut nfirst = 0;
-        let mut nlast = 0;
-        for ineed in 0..2 * maxneed {
-            let (lo, hi, shift) = if ineed % 2 == 0 {
-                let lo = if ineed < 2 {
-                    -BIG
-                } else {
-                    0.5 * (sublo + subhi)
-                };
-                (lo, sublo + cutghost, prd[dim])
-            } else {
-                let hi = if ineed < 2 {
-                    BIG
-                } else {
-                    0.5 * (sublo + subhi)
-                };
-                (subhi - cutghost, hi, -prd[dim])
-            };
-            if ineed % 2 == 0 {
-                nfirst = nlast;
-                nlast = x.len();
-            }
-            let mut new_x = Vec::new();
-            let mut new_o = Vec::new();
-            for i in nfirst..nlast {
-                if x[i][dim] >= lo && x[i][dim] <= hi {
-                    let mut p = x[i];
-                    p[dim] += shift;
-                    new_x.push(p);
-                    new_o.push(owner[i]);
-                }
-            }
-            x.extend(new_x);
-            owner.extend(new_o);
-        }
-    }
-    CommGhosts {
-        x: x.split_off(nlocal),
-        owner: owner.split_off(nlocal),
-    }
-}
 
 /// `NBinStandard` bin coordinates.
 struct Bins {
@@ -139,7 +74,7 @@ pub fn full_list(
     cutghost: f64,
 ) -> Vec<Vec<FullNeighbor>> {
     let nlocal = atoms.len();
-    let g = comm_ghosts(atoms, domain, cutghost);
+    let g = super::comm::Comm::borders(atoms, domain, cutghost);
     let bins = Bins::new(domain, cutneighmax);
     let nall = nlocal + g.x.len();
     let pos = |k: usize| {

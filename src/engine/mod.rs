@@ -10,6 +10,7 @@
 //! * [`run`]: `run` setup and the Verlet loop.
 
 pub mod build;
+pub mod comm;
 pub mod force;
 pub mod forces;
 pub mod lmplist;

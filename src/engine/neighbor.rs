@@ -63,7 +63,9 @@ impl NeighList {
     }
 }
 
-/// One active bond of the bond list: storage indices and the (positive) bond type.
+/// One active bond of the bond list: the owning local atom `i`, the partner's
+/// closest image `j` (a local index, or `nlocal + g` for ghost `g` of
+/// [`crate::engine::comm::Comm`]) and the (positive) bond type.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct BondEntry {
     pub i: usize,
@@ -123,6 +125,8 @@ pub struct Neighbor {
     pub bondlist: Vec<BondEntry>,
     /// Number of ghost (periodic image) atoms of the last build.
     pub nghost: usize,
+    /// LAMMPS-order ghosts of the last build (used by the bond compute).
+    pub comm: super::comm::Comm,
 
     /// `thermo_modify lost` policy (set by the output layer).
     pub lost_policy: LostPolicy,
@@ -174,6 +178,7 @@ impl Default for Neighbor {
             list: NeighList::default(),
             bondlist: Vec::new(),
             nghost: 0,
+            comm: Default::default(),
             lost_policy: LostPolicy::Error,
             lostbond_policy: LostPolicy::Error,
             nlost_pending: 0,

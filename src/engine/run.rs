@@ -14,14 +14,7 @@ pub fn init(sim: &mut Sim) -> Result<()> {
     if !sim.domain.box_exist {
         crate::bail!("Run command before simulation box is defined");
     }
-    let integrates = sim
-        .modify
-        .fixes
-        .iter()
-        .any(|s| s.fix.as_ref().is_some_and(|f| f.time_integrate()));
-    if !integrates {
-        sim.warning("No fixes with time integration, atoms won't move");
-    }
+    crate::styles::fix::integrate_warnings(sim);
     build::init_full(sim, &[], true)?;
     call_fixes(sim, 0, |f, s| f.init(s))?;
     Ok(())
@@ -177,10 +170,10 @@ pub fn run(sim: &mut Sim, o: &RunOptions) -> Result<()> {
         {
             let u = &mut sim.update;
             u.firststep = u.ntimestep;
-            u.laststep = u.ntimestep + n;
-            if u.laststep < u.firststep {
+            let Some(last) = u.ntimestep.checked_add(n) else {
                 crate::bail!("Too many timesteps");
-            }
+            };
+            u.laststep = last;
             u.beginstep = o.start.unwrap_or(u.firststep);
             u.endstep = o.stop.unwrap_or(u.laststep);
         }

@@ -259,3 +259,46 @@ fn lost_atoms_through_fixed_boundary() {
     assert_eq!(sim.atoms.len(), 7);
     assert_eq!(sim.neighbor.nlost_total, 1);
 }
+
+/// special_bonds weights decide the list: weight 0 (lj and coul) drops the pair,
+/// 1 keeps it as an ordinary pair, anything else keeps it with its special level.
+#[test]
+fn special_weights_shape_the_pair_list() {
+    let mut sim = sc_box(1);
+    sim.domain.boxhi = Vec3::new(10.0, 10.0, 10.0);
+    sim.atoms.extra_special_per_atom = 0;
+    for t in 2..=4 {
+        sim.atoms.push(NewAtom {
+            tag: t,
+            typ: 1,
+            x: Vec3::new(t as f64 - 1.0, 0.0, 0.0),
+            ..Default::default()
+        });
+    }
+    // chain 1-2-3-4 along x, spacing 1
+    for t in 1..4 {
+        let i = sim.atoms.index_of(t).unwrap();
+        sim.atoms.bonds[i].push((1, t + 1));
+    }
+    for l in [
+        "pair_style zero 3.2",
+        "pair_coeff * *",
+        "special_bonds lj/coul 0 0.5 1",
+    ] {
+        cmd(&mut sim, l).unwrap();
+    }
+    cmd(&mut sim, "run 0").unwrap();
+    let l = &sim.neighbor.list;
+    let mut pairs: Vec<(i64, i64, u8)> = Vec::new();
+    for i in 0..sim.atoms.len() {
+        for e in l.neighbors(i) {
+            let (a, b) = (sim.atoms.tag[i], sim.atoms.tag[e.j as usize]);
+            pairs.push((a.min(b), a.max(b), e.special));
+        }
+    }
+    pairs.sort();
+    // 1-2 pairs (1,2) (2,3) (3,4) dropped; 1-3 pairs (1,3) (2,4) kept at level 2;
+    // the 1-4 pair (1,4) kept as an ordinary pair
+    assert_eq!(pairs, vec![(1, 3, 2), (1, 4, 0), (2, 4, 2)]);
+    // the images across the 10-long periodic box are out of range
+}

@@ -2,8 +2,8 @@
 //! `%%`), used by `$(expr:%fmt)` and format-style variables.
 
 use crate::bail;
-use crate::error::Result;
 use crate::err;
+use crate::error::Result;
 use crate::output::format::{Arg, Format};
 
 /// Format `v` with a C format string holding at most one floating-point conversion
@@ -12,8 +12,7 @@ use crate::output::format::{Arg, Format};
 pub fn cformat(fmt: &str, v: f64) -> Result<String> {
     let f = Format::parse(fmt).map_err(|_| err!("Incorrect conversion in format string"))?;
     if f.nconv() > 1
-        || f
-            .specs()
+        || f.specs()
             .iter()
             .any(|s| !matches!(s.conv, 'f' | 'F' | 'e' | 'E' | 'g' | 'G'))
     {

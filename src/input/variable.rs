@@ -6,10 +6,10 @@
 
 use super::eval::{finish_error, Ctx, Val};
 use super::formula;
-use crate::system::random::RanMars;
 use crate::bail;
 use crate::error::{Error, Result};
 use crate::sim::Sim;
+use crate::system::random::RanMars;
 
 /// Variable styles (data lives in [`Var`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

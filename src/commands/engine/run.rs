@@ -82,6 +82,9 @@ pub fn parse(ntimestep: i64, args: &[String]) -> Result<RunOptions> {
             bail!("Run command start value {s} is after start of run at step {ntimestep}");
         }
     }
+    if ntimestep.checked_add(o.nsteps).is_none() {
+        bail!("Too many timesteps");
+    }
     if let Some(s) = o.stop {
         if s < ntimestep + o.nsteps {
             bail!(

@@ -112,5 +112,7 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
     sim.atoms.nbondtypes = nbondtypes;
     sim.atoms.extra_bond_per_atom = extra_bond;
     sim.atoms.extra_special_per_atom = extra_special;
+    // LAMMPS's default computes exist once there is a box to compute on.
+    crate::styles::compute::ensure_defaults(sim)?;
     Ok(())
 }

@@ -401,6 +401,7 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
         sim.atoms.nbondtypes = h.nbondtypes + o.extra_bond_types;
         sim.atoms.extra_bond_per_atom = o.extra_bond_per_atom.unwrap_or(h.extra_bond);
         sim.atoms.extra_special_per_atom = o.extra_special_per_atom.unwrap_or(h.extra_special);
+        crate::styles::compute::ensure_defaults(sim)?;
     } else {
         if h.ntypes as i64 + o.toff > sim.atoms.ntypes as i64 {
             bail!("Read_data header atom types exceed the defined atom types");

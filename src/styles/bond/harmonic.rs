@@ -76,6 +76,7 @@ impl Bond for BondHarmonic {
         self.r0.get(t).copied().unwrap_or(0.0)
     }
 
+    /// LAMMPS writes `%d %g %g`.
     fn write_data(&self, n: usize) -> Option<Vec<String>> {
         Some(
             (1..=n)
@@ -83,8 +84,8 @@ impl Bond for BondHarmonic {
                     format!(
                         "{} {} {}",
                         t,
-                        crate::util::fmt_g(self.k.get(t).copied().unwrap_or(0.0), 17),
-                        crate::util::fmt_g(self.r0.get(t).copied().unwrap_or(0.0), 17)
+                        crate::util::fmt_g(self.k.get(t).copied().unwrap_or(0.0), 6),
+                        crate::util::fmt_g(self.r0.get(t).copied().unwrap_or(0.0), 6)
                     )
                 })
                 .collect(),

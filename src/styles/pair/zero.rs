@@ -101,7 +101,7 @@ impl Pair for PairZero {
         }
         Ok(PairInit {
             cut: out,
-            mixed: Some((mixed, n * (n - 1) / 2)),
+            mixed: Some((mixed, n * n.saturating_sub(1) / 2)),
         })
     }
 

@@ -1,0 +1,193 @@
+//! Ghost atoms exactly as LAMMPS's serial `CommBrick` makes them: `borders()` (which
+//! atoms are copied, in which order, with which periodic shift), `forward_comm()`
+//! (ghost positions refreshed from their sources each step) and `reverse_comm()`
+//! (forces on ghosts added back to their sources, last swap first). The bond compute
+//! uses it so that bond forces are summed in LAMMPS's order.
+
+use crate::system::{Atoms, Domain, Vec3};
+
+const BIG: f64 = 1.0e20;
+
+/// The ghosts of one build. Atom index `k < nlocal` is a local atom; `k >= nlocal` is
+/// ghost `k - nlocal`.
+#[derive(Debug, Clone, Default)]
+pub struct Comm {
+    pub nlocal: usize,
+    /// Atom index each ghost was copied from (a local atom or an earlier ghost).
+    pub src: Vec<usize>,
+    /// Periodic shift of the copy, in box lengths per dimension.
+    pub pbc: Vec<[i8; 3]>,
+    /// The local atom each ghost is an image of.
+    pub owner: Vec<usize>,
+    /// Ghost index ranges of each swap, in swap order.
+    pub swaps: Vec<(usize, usize)>,
+    /// Ghost positions (refreshed by [`Comm::forward`]).
+    pub x: Vec<Vec3>,
+    /// Ghosts of each local atom, in creation order (LAMMPS's `sametag` chain).
+    pub images: Vec<Vec<usize>>,
+}
+
+impl Comm {
+    /// `CommBrick::setup` + `borders` for one process: per periodic dimension,
+    /// `2*maxneed` swaps; even swaps copy atoms with `x <= lo + cutghost` shifted by +L,
+    /// odd swaps atoms with `x >= hi - cutghost` shifted by -L; later swap pairs only
+    /// copy ghosts that arrived in the previous pair, up to the box midpoint.
+    pub fn borders(atoms: &Atoms, domain: &Domain, cutghost: f64) -> Comm {
+        let nlocal = atoms.len();
+        let mut c = Comm {
+            nlocal,
+            images: vec![Vec::new(); nlocal],
+            ..Default::default()
+        };
+        let prd = domain.prd();
+        for dim in 0..3 {
+            if !domain.periodic(dim) || (dim == 2 && domain.dimension == 2) || prd[dim] <= 0.0 {
+                continue;
+            }
+            let maxneed = ((cutghost / prd[dim]) as usize + 1).min(1000);
+            let (sublo, subhi) = (domain.boxlo[dim], domain.boxhi[dim]);
+            let mid = 0.5 * (sublo + subhi);
+            let mut nfirst = 0;
+            let mut nlast = 0;
+            for ineed in 0..2 * maxneed {
+                let (lo, hi, sh) = if ineed % 2 == 0 {
+                    (if ineed < 2 { -BIG } else { mid }, sublo + cutghost, 1i8)
+                } else {
+                    (subhi - cutghost, if ineed < 2 { BIG } else { mid }, -1i8)
+                };
+                if ineed % 2 == 0 {
+                    nfirst = nlast;
+                    nlast = nlocal + c.x.len();
+                }
+                let start = c.x.len();
+                for k in nfirst..nlast {
+                    let p = c.pos(atoms, k);
+                    if p[dim] >= lo && p[dim] <= hi {
+                        let mut q = p;
+                        q[dim] += sh as f64 * prd[dim];
+                        let mut pbc = [0i8; 3];
+                        pbc[dim] = sh;
+                        let owner = if k < nlocal { k } else { c.owner[k - nlocal] };
+                        c.images[owner].push(c.x.len());
+                        c.src.push(k);
+                        c.pbc.push(pbc);
+                        c.owner.push(owner);
+                        c.x.push(q);
+                    }
+                }
+                c.swaps.push((start, c.x.len()));
+            }
+        }
+        c
+    }
+
+    /// Position of atom index `k` (local or ghost).
+    #[inline]
+    pub fn pos(&self, atoms: &Atoms, k: usize) -> Vec3 {
+        if k < self.nlocal {
+            atoms.x[k]
+        } else {
+            self.x[k - self.nlocal]
+        }
+    }
+
+    /// Number of ghosts.
+    pub fn nghost(&self) -> usize {
+        self.x.len()
+    }
+
+    /// `forward_comm()`: ghost positions from their sources, `x_src + pbc * L`.
+    pub fn forward(&mut self, atoms: &Atoms, domain: &Domain) {
+        if self.nlocal != atoms.len() {
+            return;
+        }
+        let prd = domain.prd();
+        for g in 0..self.x.len() {
+            let s = self.src[g];
+            let p = if s < self.nlocal {
+                atoms.x[s]
+            } else {
+                self.x[s - self.nlocal]
+            };
+            let b = self.pbc[g];
+            self.x[g] = Vec3::new(
+                p.x + b[0] as f64 * prd.x,
+                p.y + b[1] as f64 * prd.y,
+                p.z + b[2] as f64 * prd.z,
+            );
+        }
+    }
+
+    /// `reverse_comm()`: add ghost forces `fg` to their sources, last swap first
+    /// (ghosts of ghosts reach their owner through the chain).
+    pub fn reverse(&self, f: &mut [Vec3], fg: &mut [Vec3]) {
+        for &(a, b) in self.swaps.iter().rev() {
+            for g in a..b {
+                let v = fg[g];
+                let s = self.src[g];
+                if s < self.nlocal {
+                    f[s] += v;
+                } else {
+                    fg[s - self.nlocal] += v;
+                }
+            }
+        }
+    }
+
+    /// LAMMPS's `Domain::closest_image(i, j)`: among local atom `j` and its ghosts
+    /// (in `sametag` order), the first one nearest to local atom `i`.
+    pub fn closest_image(&self, atoms: &Atoms, i: usize, j: usize) -> usize {
+        let xi = atoms.x[i];
+        let d = xi - atoms.x[j];
+        let mut best = j;
+        let mut rmin = d.x * d.x + d.y * d.y + d.z * d.z;
+        if let Some(imgs) = self.images.get(j) {
+            for &g in imgs {
+                let d = xi - self.x[g];
+                let r = d.x * d.x + d.y * d.y + d.z * d.z;
+                if r < rmin {
+                    rmin = r;
+                    best = self.nlocal + g;
+                }
+            }
+        }
+        best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::system::atoms::NewAtom;
+
+    #[test]
+    fn borders_images_and_reverse() {
+        let mut atoms = Atoms::new();
+        atoms.set_ntypes(1);
+        for (t, x) in [(1, 0.5), (2, 3.5)] {
+            atoms.push(NewAtom {
+                tag: t,
+                typ: 1,
+                x: Vec3::new(x, 0.0, 0.0),
+                ..Default::default()
+            });
+        }
+        let mut d = Domain::default();
+        d.boxlo = Vec3::zeros();
+        d.boxhi = Vec3::new(4.0, 4.0, 4.0);
+        let c = Comm::borders(&atoms, &d, 1.0);
+        // x: 2 ghosts; y: all 4 atoms have y <= 1; z: all 8 have z <= 1
+        assert_eq!(c.nghost(), 14);
+        assert_eq!(c.x[0], Vec3::new(4.5, 0.0, 0.0));
+        assert_eq!(c.x[1], Vec3::new(-0.5, 0.0, 0.0));
+        assert_eq!(c.closest_image(&atoms, 1, 0), 2);
+        assert_eq!(c.closest_image(&atoms, 0, 1), 3);
+        // a force on the ghost of a ghost reaches its owner
+        let mut f = vec![Vec3::zeros(); 2];
+        let mut fg = vec![Vec3::zeros(); c.nghost()];
+        fg[13] = Vec3::new(1.0, 2.0, 3.0);
+        c.reverse(&mut f, &mut fg);
+        let owner = c.owner[13];
+        assert_eq!(f[owner], Vec3::new(1.0, 2.0, 3.0));
+    }
+}
