@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Regenerate reference/ from the reference LAMMPS.
 #
-# For every deck listed in inputs/MANIFEST: run `$LMP -in <deck> [args]` in a fresh
+# For every deck listed in inputs/MANIFEST and then in inputs/sph/MANIFEST (the
+# SPH decks; their paths are relative to inputs/ too): run `$LMP -in <deck> [args]` in a fresh
 # scratch directory (holding a copy of the deck and of its `needs`), check the
 # exit status against the manifest and that every listed output exists, then
 # store into reference/<deck without .in>/:
@@ -19,6 +20,7 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 LMP="${LMP:-$ROOT/.venv/bin/lmp}"
 MANIFEST="$ROOT/inputs/MANIFEST"
+SPH_MANIFEST="$ROOT/inputs/sph/MANIFEST"
 TIMEOUT="${TIMEOUT:-120}"
 
 if [ ! -x "$LMP" ]; then
@@ -110,6 +112,6 @@ while read -r deck status needs writes rest; do
             echo "FAIL $deck: no ERROR line on screen" >&2; failed=1; }
     fi
     echo "ok   $deck -> reference/$name"
-done < "$MANIFEST"
+done < <(cat "$MANIFEST" "$SPH_MANIFEST")
 
 exit $failed

@@ -8,7 +8,7 @@ use crate::engine::force::Force;
 use crate::system::{Atoms, Domain, Vec3};
 
 /// `NBinStandard` bin coordinates.
-struct Bins {
+pub struct Bins {
     lo: Vec3,
     hi: Vec3,
     nbin: [i64; 3],
@@ -16,7 +16,8 @@ struct Bins {
 }
 
 impl Bins {
-    fn new(domain: &Domain, cutneighmax: f64) -> Bins {
+    /// LAMMPS's bins for the neighbour cutoff `cutneighmax` (binsize = half of it).
+    pub fn new(domain: &Domain, cutneighmax: f64) -> Bins {
         let bbox = domain.prd();
         let mut binsize = 0.5 * cutneighmax;
         if binsize == 0.0 {
@@ -42,7 +43,7 @@ impl Bins {
     }
 
     /// Global bin coordinates of a point (`NBinStandard::coord2bin`).
-    fn coord(&self, p: &Vec3) -> [i64; 3] {
+    pub fn coord(&self, p: &Vec3) -> [i64; 3] {
         let mut c = [0i64; 3];
         for d in 0..3 {
             c[d] = if p[d] >= self.hi[d] {

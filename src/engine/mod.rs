@@ -7,6 +7,7 @@
 //! * [`sort`]: spatial sort of atom storage (LAMMPS's `Atom::sort`);
 //! * [`build`]: wrap, box reset, lost atoms, sort, pair and bond lists (one rebuild);
 //! * [`forces`]: one force evaluation (pair, then bonds);
+//! * [`pairloop`]: the parallel half-list loop the pair styles run their kernels in;
 //! * [`run`]: `run` setup and the Verlet loop.
 
 pub mod build;
@@ -16,6 +17,7 @@ pub mod forces;
 pub mod lmplist;
 pub mod neighbor;
 pub mod nlist;
+pub mod pairloop;
 pub mod run;
 pub mod sort;
 pub mod special;

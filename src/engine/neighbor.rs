@@ -127,6 +127,15 @@ pub struct Neighbor {
     pub nghost: usize,
     /// LAMMPS-order ghosts of the last build (used by the bond compute).
     pub comm: super::comm::Comm,
+    /// vest as the ghosts (periodic images) carry it, when it differs from the owners'
+    /// current vest: at run setup LAMMPS's ghosts hold the vest copied by `borders()`,
+    /// before fix sph's `setup_pre_force` sets vest = v. `None`: images see `atoms.vest`.
+    pub vest_ghost: Option<Vec<Vec3>>,
+    /// The pair style's half list is derived from a full list (sph/rhosum under
+    /// hybrid): LAMMPS then keeps a pair with a periodic image on the side where the
+    /// image lies above (z, y, x) the owned atom; otherwise the half/bin/newton stencil
+    /// rule decides (see [`Neighbor::ghost_is_j`]).
+    pub halffull: bool,
 
     /// `thermo_modify lost` policy (set by the output layer).
     pub lost_policy: LostPolicy,
@@ -179,6 +188,8 @@ impl Default for Neighbor {
             bondlist: Vec::new(),
             nghost: 0,
             comm: Default::default(),
+            vest_ghost: None,
+            halffull: false,
             lost_policy: LostPolicy::Error,
             lostbond_policy: LostPolicy::Error,
             nlost_pending: 0,
@@ -189,6 +200,32 @@ impl Default for Neighbor {
             info_printed: None,
         }
     }
+}
+
+/// Coordinates `b` lie above `a` in LAMMPS's (z, y, x) order (x equal counts).
+fn above(a: &Vec3, b: &Vec3) -> bool {
+    if b.z != a.z {
+        return b.z > a.z;
+    }
+    if b.y != a.y {
+        return b.y > a.y;
+    }
+    b.x >= a.x
+}
+
+/// For a pair of owned atom at `xi` and the periodic image at `xj`: true when LAMMPS's
+/// half list stores it as (i, ghost j), false when as (j, ghost i). `bins` is
+/// `Some` for the half/bin/newton stencil rule, `None` for the half-from-full rule.
+pub fn ghost_is_j(bins: Option<&super::lmplist::Bins>, xi: &Vec3, xj: &Vec3) -> bool {
+    if let Some(b) = bins {
+        let (ci, cj) = (b.coord(xi), b.coord(xj));
+        let ki = [ci[2], ci[1], ci[0]];
+        let kj = [cj[2], cj[1], cj[0]];
+        if ki != kj {
+            return kj > ki;
+        }
+    }
+    above(xi, xj)
 }
 
 impl Neighbor {

@@ -79,8 +79,16 @@ pub fn setup(sim: &mut Sim) -> Result<()> {
     sim.neighbor.nbuild = 0;
     sim.neighbor.ndanger = 0;
     sim.atoms.force_clear();
-    call_fixes(sim, mask::PRE_FORCE, |f, s| f.setup_pre_force(s))?;
-    forces::compute(sim)?;
+    // the ghosts keep the vest that borders() copied (P3)
+    sim.neighbor.vest_ghost = if sim.atoms.style.sph {
+        Some(sim.atoms.vest.clone())
+    } else {
+        None
+    };
+    let r = call_fixes(sim, mask::PRE_FORCE, |f, s| f.setup_pre_force(s))
+        .and_then(|_| forces::compute(sim));
+    sim.neighbor.vest_ghost = None;
+    r?;
     call_fixes(sim, 0, |f, s| f.setup(s))?;
     build::check_finite(sim)?;
     crate::output::setup(sim)?;

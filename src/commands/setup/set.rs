@@ -106,7 +106,8 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
             "type/fraction" => 3,
             "image" => 3,
             "type" | "mol" | "x" | "y" | "z" | "vx" | "vy" | "vz" => 1,
-            k if k.starts_with("sph/") || k.starts_with("meso") => {
+            "sph/rho" | "sph/e" | "sph/cv" | "meso/rho" | "meso/e" | "meso/cv" | "meso_rho"
+            | "meso_e" | "meso_cv" => {
                 if !sim.atoms.style.sph {
                     bail!(
                         "Cannot set attribute {kw} for atom style {}",
@@ -149,6 +150,9 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
                 }
             }
         }
+        if let Some(new) = sph_alias(kw) {
+            sim.message(&crate::styles::fix::sph::alias_note("set keyword", kw, new));
+        }
         actions.push((kw, &args[i + 1..i + 1 + nargs]));
         i += 1 + nargs;
     }
@@ -158,6 +162,18 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
         sim.message(&format!("  {count} settings made for {kw}"));
     }
     Ok(())
+}
+
+/// The current name of a pre-2020 SPH `set` keyword (`meso/rho`, `meso_rho` → `sph/rho`
+/// ...), or `None` for any other keyword. rlmp accepts the old names with a NOTE (LAMMPS
+/// 22 Jul 2025 rejects them; old DMP decks use them).
+pub fn sph_alias(kw: &str) -> Option<&'static str> {
+    Some(match kw {
+        "meso/rho" | "meso_rho" => "sph/rho",
+        "meso/e" | "meso_e" => "sph/e",
+        "meso/cv" | "meso_cv" => "sph/cv",
+        _ => return None,
+    })
 }
 
 fn style_name(sim: &Sim) -> String {
@@ -270,20 +286,15 @@ fn apply(sim: &mut Sim, sel: &[bool], kw: &str, v: &[String]) -> Result<usize> {
                     style_name(sim)
                 );
             }
-            if kw.starts_with("meso") {
-                sim.warning(&format!(
-                    "Set keyword {kw} is an old (pre-2020) alias; LAMMPS 22 Jul 2025 only accepts the sph/* names"
-                ));
-            }
             let val = value(sim, &v[0])?;
-            let field = &kw[kw.len() - 3..];
+            let a = &mut sim.atoms;
+            let field = match sph_alias(kw).unwrap_or(kw) {
+                "sph/rho" => &mut a.rho,
+                "sph/e" => &mut a.esph,
+                _ => &mut a.cv,
+            };
             for &i in &chosen {
-                let x = val.at(i);
-                match field {
-                    "rho" => sim.atoms.rho[i] = x,
-                    "/cv" | "_cv" => sim.atoms.cv[i] = x,
-                    _ => sim.atoms.esph[i] = x,
-                }
+                field[i] = val.at(i);
             }
         }
         "mass" | "density" | "density/disc" | "diameter" => {
@@ -295,4 +306,71 @@ fn apply(sim: &mut Sim, sel: &[bool], kw: &str, v: &[String]) -> Result<usize> {
         _ => bail!("Unrecognized set or fix set command keyword {kw}"),
     }
     Ok(count)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sph_alias;
+    use crate::output::{console::Console, Output};
+    use crate::sim::Sim;
+
+    fn deck(lines: &[&str]) -> Sim {
+        let mut sim = Sim::new(Output::new(Console::silent()));
+        for l in lines {
+            crate::input::execute(&mut sim, l).unwrap();
+        }
+        sim
+    }
+
+    #[test]
+    fn sph_keywords_and_old_names() {
+        let mut sim = deck(&[
+            "atom_style sph",
+            "lattice sc 1",
+            "region b block 0 2 0 2 0 1",
+            "create_box 1 b",
+            "create_atoms 1 box",
+            "variable r atom 1000+id",
+        ]);
+        assert_eq!(sim.atoms.cv, vec![1.0; 4]);
+        assert_eq!(sim.atoms.rho, vec![0.0; 4]);
+        for l in [
+            "set group all sph/rho v_r",
+            "set atom 1 meso/e 2.5 meso_cv 3",
+            "set atom 2 meso_rho 7 sph/e 1.5 sph/cv 4",
+        ] {
+            crate::input::execute(&mut sim, l).unwrap();
+        }
+        let a = &sim.atoms;
+        let i1 = a.index_of(1).unwrap();
+        let i2 = a.index_of(2).unwrap();
+        let i3 = a.index_of(3).unwrap();
+        assert_eq!(a.rho[i1], 1001.0);
+        assert_eq!(a.rho[i2], 7.0);
+        assert_eq!(a.rho[i3], 1003.0);
+        assert_eq!((a.esph[i1], a.cv[i1]), (2.5, 3.0));
+        assert_eq!((a.esph[i2], a.cv[i2]), (1.5, 4.0));
+        assert_eq!(a.cv[i3], 1.0);
+        // an unknown sph keyword fails before anything is set
+        assert!(crate::input::execute(&mut sim, "set atom 1 sph/rho 5 sph/bogus 1").is_err());
+        assert_eq!(sim.atoms.rho[i1], 1001.0);
+        assert_eq!(sph_alias("meso/cv"), Some("sph/cv"));
+        assert_eq!(sph_alias("sph/cv"), None);
+    }
+
+    #[test]
+    fn sph_keywords_need_sph_style() {
+        let mut sim = deck(&[
+            "lattice sc 1",
+            "region b block 0 1 0 1 0 1",
+            "create_box 1 b",
+            "create_atoms 1 box",
+        ]);
+        let e = crate::input::execute(&mut sim, "set group all sph/rho 1")
+            .err()
+            .unwrap();
+        assert!(e
+            .to_string()
+            .contains("Cannot set attribute sph/rho for atom style atomic"));
+    }
 }

@@ -11,6 +11,9 @@ pub mod pressure;
 pub mod property_atom;
 pub mod reduce;
 pub mod refs;
+pub mod sph_e_atom;
+pub mod sph_rho_atom;
+pub mod sph_t_atom;
 pub mod temp;
 
 use crate::bail;
@@ -94,6 +97,15 @@ pub const REGISTRY: &[(&str, ComputeFactory)] = &[
     ("pressure", pressure::create),
     ("property/atom", property_atom::create),
     ("reduce", reduce::create),
+    ("sph/e/atom", sph_e_atom::create),
+    ("sph/rho/atom", sph_rho_atom::create),
+    ("sph/t/atom", sph_t_atom::create),
+    ("meso/e/atom", sph_e_atom::create),
+    ("meso/rho/atom", sph_rho_atom::create),
+    ("meso/t/atom", sph_t_atom::create),
+    ("meso_e/atom", sph_e_atom::create),
+    ("meso_rho/atom", sph_rho_atom::create),
+    ("meso_t/atom", sph_t_atom::create),
     ("temp", temp::create),
 ];
 

@@ -5,6 +5,7 @@ use crate::bail;
 use crate::error::Result;
 use crate::sim::Sim;
 
+pub mod adapt;
 pub mod addforce;
 pub mod common;
 pub mod enforce2d;
@@ -12,6 +13,8 @@ pub mod gravity;
 pub mod move_;
 pub mod nve;
 pub mod setforce;
+pub mod sph;
+pub mod sph_stationary;
 pub mod spring_self;
 pub mod viscous;
 
@@ -159,6 +162,7 @@ pub type FixFactory = fn(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Resu
 
 /// Fix styles by LAMMPS name.
 pub const REGISTRY: &[(&str, FixFactory)] = &[
+    ("adapt", adapt::create),
     ("addforce", addforce::create),
     ("enforce2d", enforce2d::create),
     ("gravity", gravity::create),
@@ -166,6 +170,10 @@ pub const REGISTRY: &[(&str, FixFactory)] = &[
     ("nve", nve::create),
     ("setforce", setforce::create),
     ("spring/self", spring_self::create),
+    ("sph", sph::create),
+    ("sph/stationary", sph_stationary::create),
+    ("meso", sph::create_meso),
+    ("meso/stationary", sph_stationary::create_meso),
     ("viscous", viscous::create),
 ];
 

@@ -20,6 +20,15 @@
 //! style tallies its energy into `sim.force.eng_vdwl`/`eng_coul` and its virial with
 //! [`crate::engine::force::Force::virial_tally`].
 
+pub mod hybrid;
+pub mod soft;
+pub mod sph_common;
+pub mod sph_heatconduction;
+pub mod sph_idealgas;
+pub mod sph_lj;
+pub mod sph_rhosum;
+pub mod sph_taitwater;
+pub mod sph_taitwater_morris;
 pub mod zero;
 
 use crate::bail;
@@ -57,13 +66,60 @@ pub trait Pair: Send {
     /// Atoms were reordered or deleted: new index `k` was old index `order[k]` (for
     /// styles with per-atom state).
     fn reorder(&mut self, _order: &[usize]) {}
+
+    /// [`Pair::init`] as a sub-style of `pair_style hybrid[/overlay]`: only the type
+    /// pairs with `assigned[i][j]` (i <= j) belong to this style; the others must not
+    /// interact (cutoff 0) and its atom list only holds types that take part.
+    fn init_sub(&mut self, _sim: &Sim, _assigned: &[Vec<bool>]) -> Result<PairInit> {
+        bail!(
+            "Pair style {} cannot be used as a hybrid sub-style",
+            self.style()
+        )
+    }
+
+    /// LAMMPS's `Pair::extract` for `fix adapt`: true when the style has a per-type-
+    /// pair parameter called `name`.
+    fn has_param(&self, _name: &str) -> bool {
+        false
+    }
+
+    /// Value of parameter `name` for types (i, j).
+    fn get_param(&self, _name: &str, _i: usize, _j: usize) -> Option<f64> {
+        None
+    }
+
+    /// Set parameter `name` for types (i, j), i <= j (call [`Pair::reinit`] after).
+    fn set_param(&mut self, name: &str, _i: usize, _j: usize, _value: f64) -> Result<()> {
+        bail!("Fix adapt pair style param {name} not supported")
+    }
+
+    /// LAMMPS's `Pair::reinit`: redo the per-type-pair setup (mixing) after
+    /// parameters changed.
+    fn reinit(&mut self, sim: &Sim) -> Result<()> {
+        self.init(sim).map(|_| ())
+    }
+
+    /// The sub-style called `name` (`soft`, `soft:2`) of a hybrid style; a plain style
+    /// returns itself when `name` is its own style.
+    fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair>;
 }
 
 /// Creates a pair style (before `settings` is called).
 pub type PairFactory = fn() -> Box<dyn Pair>;
 
 /// Pair styles by LAMMPS name (`none` is handled by the `pair_style` command itself).
-pub const REGISTRY: &[(&str, PairFactory)] = &[("zero", zero::create)];
+pub const REGISTRY: &[(&str, PairFactory)] = &[
+    ("hybrid", hybrid::create_hybrid),
+    ("hybrid/overlay", hybrid::create_overlay),
+    ("soft", soft::create),
+    ("sph/heatconduction", sph_heatconduction::create),
+    ("sph/idealgas", sph_idealgas::create),
+    ("sph/lj", sph_lj::create),
+    ("sph/rhosum", sph_rhosum::create),
+    ("sph/taitwater", sph_taitwater::create),
+    ("sph/taitwater/morris", sph_taitwater_morris::create),
+    ("zero", zero::create),
+];
 
 /// Look up a pair style.
 pub fn factory(style: &str) -> Option<PairFactory> {

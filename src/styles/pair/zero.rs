@@ -109,6 +109,34 @@ impl Pair for PairZero {
         Ok(())
     }
 
+    fn init_sub(&mut self, sim: &Sim, assigned: &[Vec<bool>]) -> Result<PairInit> {
+        let n = sim.atoms.ntypes;
+        self.allocate(n);
+        let mut out = vec![vec![0.0; n + 1]; n + 1];
+        for i in 1..=n {
+            for j in i..=n {
+                if !assigned[i][j] {
+                    continue;
+                }
+                let c = if self.setflag[i][j] {
+                    self.cut[i][j]
+                } else {
+                    mix_distance(self.cut[i][i], self.cut[j][j])
+                };
+                out[i][j] = c;
+                out[j][i] = c;
+            }
+        }
+        Ok(PairInit {
+            cut: out,
+            mixed: None,
+        })
+    }
+
+    fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair> {
+        (name == self.style()).then_some(self as &mut dyn Pair)
+    }
+
     fn write_data(&self, sim: &Sim) -> Option<Vec<String>> {
         // LAMMPS's PairZero::write_data writes the type number only
         Some((1..=sim.atoms.ntypes).map(|i| i.to_string()).collect())

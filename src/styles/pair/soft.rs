@@ -1,0 +1,243 @@
+//! `pair_style soft Rc`: `E = A [1 + cos(π r/rc)]` (semantics §5.1), with geometric
+//! mixing of A and `mix_distance` of rc, special_bonds lj weights, and the `a`
+//! parameter for `fix adapt`.
+
+use super::{mix_distance, type_pairs, Pair, PairInit};
+use crate::bail;
+use crate::engine::pairloop::{half_loop, Outputs, PairKernel, PairOut};
+use crate::error::Result;
+use crate::sim::Sim;
+use crate::system::Vec3;
+use crate::util::numeric;
+use std::f64::consts::PI;
+
+/// Pair style soft.
+#[derive(Debug, Default)]
+pub struct PairSoft {
+    cut_global: f64,
+    n: usize,
+    setflag: Vec<Vec<bool>>,
+    prefactor: Vec<Vec<f64>>,
+    cut: Vec<Vec<f64>>,
+    assigned: Option<Vec<Vec<bool>>>,
+    /// Flattened `(cutsq, prefactor, cut)` per type pair, built at init.
+    tab: Vec<(f64, f64, f64)>,
+}
+
+/// Factory for the registry.
+pub fn create() -> Box<dyn Pair> {
+    Box::new(PairSoft::default())
+}
+
+struct SoftKernel<'a> {
+    n: usize,
+    tab: &'a [(f64, f64, f64)],
+    typ: &'a [i32],
+    special_lj: [f64; 4],
+}
+
+impl PairKernel for SoftKernel<'_> {
+    const FORCE: bool = true;
+    const A: bool = false;
+    const B: bool = false;
+    #[inline(always)]
+    fn pair(&self, i: usize, j: usize, _im: bool, s: u8, del: &Vec3, rsq: f64) -> Option<PairOut> {
+        let ti = self.typ[i] as usize;
+        let tj = self.typ[j] as usize;
+        let (cutsq, pre, cut) = self.tab[ti * (self.n + 1) + tj];
+        if !(rsq < cutsq) {
+            return None;
+        }
+        let factor = if s == 0 {
+            1.0
+        } else {
+            self.special_lj[s as usize]
+        };
+        let r = rsq.sqrt();
+        let arg = PI * r / cut;
+        let fpair = if r > 0.0 {
+            factor * pre * arg.sin() * PI / cut / r
+        } else {
+            0.0
+        };
+        Some(PairOut {
+            f: del * fpair,
+            fpair,
+            e: factor * pre * (1.0 + arg.cos()),
+            ..Default::default()
+        })
+    }
+}
+
+impl PairSoft {
+    fn allocate(&mut self, n: usize) {
+        if self.n != n || self.setflag.len() != n + 1 {
+            self.n = n;
+            self.setflag = vec![vec![false; n + 1]; n + 1];
+            self.prefactor = vec![vec![0.0; n + 1]; n + 1];
+            self.cut = vec![vec![0.0; n + 1]; n + 1];
+        }
+    }
+
+    fn is_assigned(&self, i: usize, j: usize) -> bool {
+        self.assigned.as_ref().map_or(true, |m| m[i][j])
+    }
+
+    /// `init_one` for every (assigned) pair: mixing, symmetric copies, table.
+    fn init_pairs(&mut self, sim: &Sim) -> Result<PairInit> {
+        let n = sim.atoms.ntypes;
+        self.allocate(n);
+        let mut out = vec![vec![0.0; n + 1]; n + 1];
+        let mut mixed = 0;
+        self.tab = vec![(0.0, 0.0, 0.0); (n + 1) * (n + 1)];
+        for i in 1..=n {
+            for j in i..=n {
+                if !self.is_assigned(i, j) {
+                    continue;
+                }
+                if !self.setflag[i][j] {
+                    self.prefactor[i][j] = (self.prefactor[i][i] * self.prefactor[j][j]).sqrt();
+                    self.cut[i][j] = mix_distance(self.cut[i][i], self.cut[j][j]);
+                    if i != j {
+                        mixed += 1;
+                    }
+                }
+                self.prefactor[j][i] = self.prefactor[i][j];
+                self.cut[j][i] = self.cut[i][j];
+                let c = self.cut[i][j];
+                out[i][j] = c;
+                out[j][i] = c;
+                let t = (c * c, self.prefactor[i][j], c);
+                self.tab[i * (n + 1) + j] = t;
+                self.tab[j * (n + 1) + i] = t;
+            }
+        }
+        Ok(PairInit {
+            cut: out,
+            mixed: Some((mixed, n * n.saturating_sub(1) / 2)),
+        })
+    }
+}
+
+impl Pair for PairSoft {
+    fn style(&self) -> &str {
+        "soft"
+    }
+    fn settings(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
+        if args.len() != 1 {
+            bail!("Illegal pair_style command");
+        }
+        self.cut_global = numeric(&args[0])?;
+        // reset the cutoffs of the pairs set so far
+        let n = sim.atoms.ntypes;
+        if self.setflag.len() == n + 1 {
+            for i in 1..=n {
+                for j in i..=n {
+                    if self.setflag[i][j] {
+                        self.cut[i][j] = self.cut_global;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+    fn coeff(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
+        if args.len() < 3 || args.len() > 4 {
+            bail!("Incorrect args for pair coefficients");
+        }
+        self.allocate(sim.atoms.ntypes);
+        let pairs = type_pairs(sim, &args[0], &args[1])?;
+        let a = numeric(&args[2])?;
+        let cut = if args.len() == 4 {
+            numeric(&args[3])?
+        } else {
+            self.cut_global
+        };
+        for (i, j) in pairs {
+            self.prefactor[i][j] = a;
+            self.cut[i][j] = cut;
+            self.setflag[i][j] = true;
+        }
+        Ok(())
+    }
+    fn init(&mut self, sim: &Sim) -> Result<PairInit> {
+        let n = sim.atoms.ntypes;
+        self.allocate(n);
+        self.assigned = None;
+        if (1..=n).any(|i| !self.setflag[i][i]) {
+            bail!("{}", super::coeff_status(&self.setflag, n));
+        }
+        self.init_pairs(sim)
+    }
+    fn init_sub(&mut self, sim: &Sim, assigned: &[Vec<bool>]) -> Result<PairInit> {
+        self.assigned = Some(assigned.to_vec());
+        let mut r = self.init_pairs(sim)?;
+        r.mixed = None;
+        Ok(r)
+    }
+    fn compute(&mut self, sim: &mut Sim) -> Result<()> {
+        let mut f = std::mem::take(&mut sim.atoms.f);
+        let t = {
+            let k = SoftKernel {
+                n: self.n,
+                tab: &self.tab,
+                typ: &sim.atoms.typ,
+                special_lj: sim.force.special_lj,
+            };
+            half_loop(
+                &sim.atoms.x,
+                &sim.neighbor.list,
+                &k,
+                Outputs {
+                    f: &mut f,
+                    a: &mut [],
+                    b: &mut [],
+                },
+                true,
+            )
+        };
+        sim.atoms.f = f;
+        super::sph_common::add_tallies(sim, &t);
+        Ok(())
+    }
+    fn write_data(&self, sim: &Sim) -> Option<Vec<String>> {
+        let n = sim.atoms.ntypes.min(self.n);
+        Some(
+            (1..=n)
+                .map(|i| {
+                    format!(
+                        "{} {} {}",
+                        i,
+                        crate::output::format::format_g(self.prefactor[i][i], 6, false),
+                        crate::output::format::format_g(self.cut[i][i], 6, false)
+                    )
+                })
+                .collect(),
+        )
+    }
+    fn has_param(&self, name: &str) -> bool {
+        name == "a"
+    }
+    fn get_param(&self, name: &str, i: usize, j: usize) -> Option<f64> {
+        if name != "a" {
+            return None;
+        }
+        self.prefactor.get(i)?.get(j).copied()
+    }
+    fn set_param(&mut self, name: &str, i: usize, j: usize, value: f64) -> Result<()> {
+        if name != "a" {
+            bail!("Fix adapt pair style param {name} not supported");
+        }
+        if i > self.n || j > self.n {
+            bail!("Fix adapt type pair range is not valid for pair soft");
+        }
+        self.prefactor[i][j] = value;
+        Ok(())
+    }
+    fn reinit(&mut self, sim: &Sim) -> Result<()> {
+        self.init_pairs(sim).map(|_| ())
+    }
+    fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair> {
+        (name == self.style()).then_some(self as &mut dyn Pair)
+    }
+}

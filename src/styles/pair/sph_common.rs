@@ -1,0 +1,447 @@
+//! What the SPH pair styles share: the coefficient table (`pair_coeff I J ... h`, no
+//! mixing, per-type EOS arrays written for every i of the I range), the per-type-pair
+//! kernel constants, the atom-style check and the hybrid skip mask.
+
+use super::{coeff_status, type_pairs, PairInit};
+use crate::bail;
+use crate::engine::pairloop::lucy_coeff;
+use crate::error::Result;
+use crate::sim::Sim;
+use crate::system::Vec3;
+use crate::util::numeric;
+
+/// Constants of one type pair, precomputed at init.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PairTab {
+    /// Cutoff squared (0: the pair does not interact, e.g. not assigned under hybrid).
+    pub cutsq: f64,
+    /// Cutoff h.
+    pub h: f64,
+    /// Lucy constant: `wfd = (h - r)^2 * kw`.
+    pub kw: f64,
+    /// Per-pair coefficient (alpha, mu or D).
+    pub visc: f64,
+    /// `0.01 h^2`, the artificial-viscosity regulariser.
+    pub reg: f64,
+}
+
+/// Coefficients of an SPH style: per-pair `visc` and `cut`, per-type EOS values.
+#[derive(Debug, Clone, Default)]
+pub struct SphCoeffs {
+    pub n: usize,
+    pub setflag: Vec<Vec<bool>>,
+    pub cut: Vec<Vec<f64>>,
+    pub visc: Vec<Vec<f64>>,
+    /// Per-type reference density, sound speed and Tait B (taitwater styles).
+    pub rho0: Vec<f64>,
+    pub c0: Vec<f64>,
+    pub b: Vec<f64>,
+    /// Hybrid skip mask (`None`: every type pair belongs to this style).
+    pub assigned: Option<Vec<Vec<bool>>>,
+    /// Flattened `(n+1)^2` table built by [`SphCoeffs::init`].
+    pub tab: Vec<PairTab>,
+    /// LAMMPS's sph/idealgas `init_one` does not copy `viscosity[i][j]` to `[j][i]`:
+    /// a pair seen from the higher type gets its never-set (zero) viscosity.
+    pub visc_upper_only: bool,
+}
+
+impl SphCoeffs {
+    /// Size the arrays for `n` types (keeps values when the size is unchanged).
+    pub fn allocate(&mut self, n: usize) {
+        if self.n != n || self.setflag.len() != n + 1 {
+            self.n = n;
+            self.setflag = vec![vec![false; n + 1]; n + 1];
+            self.cut = vec![vec![0.0; n + 1]; n + 1];
+            self.visc = vec![vec![0.0; n + 1]; n + 1];
+            self.rho0 = vec![0.0; n + 1];
+            self.c0 = vec![0.0; n + 1];
+            self.b = vec![0.0; n + 1];
+        }
+    }
+
+    /// Parse one `pair_coeff I J [rho0 c0] visc h` line; `eos` says whether rho0 and
+    /// c0 are present. `nargs` is the exact count LAMMPS requires; `msg` its error.
+    pub fn coeff(&mut self, sim: &Sim, args: &[String], eos: bool, msg: &str) -> Result<()> {
+        let nargs = if eos { 6 } else { 4 };
+        if args.len() != nargs {
+            bail!("{msg}");
+        }
+        self.allocate(sim.atoms.ntypes);
+        let pairs = type_pairs(sim, &args[0], &args[1])?;
+        let mut k = 2;
+        let (mut rho0, mut c0) = (0.0, 0.0);
+        if eos {
+            rho0 = numeric(&args[2])?;
+            c0 = numeric(&args[3])?;
+            k = 4;
+        }
+        let visc = numeric(&args[k])?;
+        let cut = numeric(&args[k + 1])?;
+        let b = c0 * c0 * rho0 / 7.0;
+        if eos {
+            // written for every i of the I range, even where its J range is empty
+            let (ilo, ihi) = super::type_range(&args[0], self.n as i64)?;
+            for i in ilo as usize..=ihi as usize {
+                self.rho0[i] = rho0;
+                self.c0[i] = c0;
+                self.b[i] = b;
+            }
+        }
+        for (i, j) in pairs {
+            self.visc[i][j] = visc;
+            self.cut[i][j] = cut;
+            self.setflag[i][j] = true;
+        }
+        Ok(())
+    }
+
+    /// Is (i, j) one of this style's pairs?
+    pub fn is_assigned(&self, i: usize, j: usize) -> bool {
+        match &self.assigned {
+            None => true,
+            Some(m) => m[i.min(j)][i.max(j)],
+        }
+    }
+
+    /// Is type `t` in this style's atom list (some assigned pair involves it)?
+    pub fn type_active(&self, t: usize) -> bool {
+        (1..=self.n).any(|u| self.is_assigned(t, u))
+    }
+
+    /// LAMMPS's `init` + `init_one`: every assigned pair must be set; returns the
+    /// cutoffs and builds [`SphCoeffs::tab`].
+    pub fn init(&mut self, sim: &Sim, style: &str) -> Result<PairInit> {
+        let n = sim.atoms.ntypes;
+        self.allocate(n);
+        if self.assigned.is_none() && (1..=n).any(|i| !self.setflag[i][i]) {
+            bail!("{}", coeff_status(&self.setflag, n));
+        }
+        for i in 1..=n {
+            for j in i..=n {
+                if self.is_assigned(i, j) && !self.setflag[i][j] {
+                    let s = coeff_status(&self.setflag, n);
+                    bail!(
+                        "{}",
+                        s.replacen("All pair coeffs", &format!("All pair {style} coeffs"), 1)
+                    );
+                }
+            }
+        }
+        let mut cut = vec![vec![0.0; n + 1]; n + 1];
+        self.tab = vec![PairTab::default(); (n + 1) * (n + 1)];
+        let dim = sim.domain.dimension;
+        for i in 1..=n {
+            for j in i..=n {
+                if !self.is_assigned(i, j) {
+                    continue;
+                }
+                let h = self.cut[i][j];
+                cut[i][j] = h;
+                cut[j][i] = h;
+                let t = PairTab {
+                    cutsq: h * h,
+                    h,
+                    kw: lucy_coeff(h, dim),
+                    visc: self.visc[i][j],
+                    reg: 0.01 * h * h,
+                };
+                self.tab[i * (n + 1) + j] = t;
+                let mut tl = t;
+                if self.visc_upper_only && i != j {
+                    tl.visc = 0.0;
+                }
+                self.tab[j * (n + 1) + i] = tl;
+            }
+        }
+        Ok(PairInit {
+            cut,
+            mixed: if self.assigned.is_none() {
+                Some((0, n * n.saturating_sub(1) / 2))
+            } else {
+                None
+            },
+        })
+    }
+
+    /// The table entry of types (ti, tj).
+    #[inline]
+    pub fn get(&self, ti: usize, tj: usize) -> &PairTab {
+        &self.tab[ti * (self.n + 1) + tj]
+    }
+}
+
+/// The atom-style check of the 2025 constructors: `what` lists the attributes
+/// (e.g. "attributes energy, density, and velocity estimates").
+pub fn require_sph(sim: &Sim, style: &str, what: &str) -> Result<()> {
+    if !sim.atoms.style.sph {
+        bail!("Pair {style} requires atom {what}, e.g. in atom_style sph");
+    }
+    Ok(())
+}
+
+/// The velocity estimates as a pair sees them. During steps every atom and image has
+/// the owners' current vest. During run setup LAMMPS's ghost atoms still hold the
+/// vest of the last borders() (P3): for a pair with a periodic image, the side that
+/// LAMMPS stores as the ghost gets that stale copy.
+pub struct VestView<'a> {
+    pub own: &'a [Vec3],
+    /// The ghosts' copy, when it differs from `own` (run setup).
+    pub ghost: Option<&'a [Vec3]>,
+    x: &'a [Vec3],
+    bins: Option<crate::engine::lmplist::Bins>,
+}
+
+impl<'a> VestView<'a> {
+    /// Build from the current state.
+    pub fn new(sim: &'a Sim) -> Self {
+        let own = &sim.atoms.vest[..];
+        let ghost = match &sim.neighbor.vest_ghost {
+            Some(g) if g.len() == own.len() && g[..] != own[..] => Some(&g[..]),
+            _ => None,
+        };
+        let bins = (ghost.is_some() && !sim.neighbor.halffull)
+            .then(|| crate::engine::lmplist::Bins::new(&sim.domain, sim.neighbor.cutneighmax));
+        VestView {
+            own,
+            ghost,
+            x: &sim.atoms.x,
+            bins,
+        }
+    }
+
+    /// `vest_i - vest_j` for the pair (i, j); j is a periodic image at `x_i - del`
+    /// when `image`.
+    #[inline(always)]
+    pub fn dv(&self, i: usize, j: usize, image: bool, del: &Vec3) -> Vec3 {
+        match self.ghost {
+            Some(g) if image => {
+                let xi = self.x[i];
+                let xj = xi - del;
+                if crate::engine::neighbor::ghost_is_j(self.bins.as_ref(), &xi, &xj) {
+                    self.own[i] - g[j]
+                } else {
+                    g[i] - self.own[j]
+                }
+            }
+            _ => self.own[i] - self.own[j],
+        }
+    }
+}
+
+/// Per-type masses as a slice indexed by type (LAMMPS's `mass[type]`; rmass ignored).
+pub fn type_masses(sim: &Sim) -> Vec<f64> {
+    let mut m = sim.atoms.mass.clone();
+    m.resize(sim.atoms.ntypes + 1, 0.0);
+    m
+}
+
+/// Take f, drho and desph out of the atoms (so kernels may borrow the rest), run `g`,
+/// and put them back.
+pub fn with_outputs<R>(
+    sim: &mut Sim,
+    g: impl FnOnce(&Sim, crate::engine::pairloop::Outputs<'_>) -> R,
+) -> R {
+    let mut f = std::mem::take(&mut sim.atoms.f);
+    let mut drho = std::mem::take(&mut sim.atoms.drho);
+    let mut desph = std::mem::take(&mut sim.atoms.desph);
+    let r = g(
+        sim,
+        crate::engine::pairloop::Outputs {
+            f: &mut f,
+            a: &mut drho,
+            b: &mut desph,
+        },
+    );
+    sim.atoms.f = f;
+    sim.atoms.drho = drho;
+    sim.atoms.desph = desph;
+    r
+}
+
+/// Add a loop's tallies to `sim.force`.
+pub fn add_tallies(sim: &mut Sim, t: &crate::engine::pairloop::Tallies) {
+    for k in 0..6 {
+        sim.force.virial[k] += t.virial[k];
+    }
+    sim.force.eng_vdwl += t.evdwl;
+}
+
+/// Packed per-particle data of the fast SPH loop (one cache line): position,
+/// velocity estimate and two style-specific scalars.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SphP {
+    pub x: Vec3,
+    pub v: Vec3,
+    pub s0: f64,
+    pub s1: f64,
+}
+
+/// Packed per-particle accumulator of the fast SPH loop.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SphAcc {
+    pub f: Vec3,
+    pub drho: f64,
+    pub de: f64,
+}
+
+/// One pair of the fast SPH loop: the force on i, the drho of i and j and the
+/// energy rates of i and j.
+pub struct FastOut {
+    pub f: Vec3,
+    pub drho_i: f64,
+    pub drho_j: f64,
+    pub de_i: f64,
+    pub de_j: f64,
+}
+
+/// A pair interaction for [`fast_loop`].
+pub trait FastKernel: Sync {
+    /// `t` is the (ti, tj) table entry (the caller checked `rsq < t.cutsq`),
+    /// `mi`, `mj` the masses, `del = x_i - x_j'`, `dv = v_i - v_j`.
+    fn pair(
+        &self,
+        pi: &SphP,
+        pj: &SphP,
+        t: &PairTab,
+        mi: f64,
+        mj: f64,
+        del: &Vec3,
+        dv: &Vec3,
+        rsq: f64,
+    ) -> FastOut;
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn fast_block<K: FastKernel>(
+    k: &K,
+    ps: &[SphP],
+    typ: &[i32],
+    co: &SphCoeffs,
+    mass: &[f64],
+    list: &crate::engine::neighbor::NeighList,
+    lo: usize,
+    hi: usize,
+    acc: &mut [SphAcc],
+) -> [f64; 6] {
+    let mut vir = [0.0f64; 6];
+    let n1 = co.n + 1;
+    let nall = ps.len();
+    assert!(acc.len() >= nall && typ.len() >= nall && list.offsets.len() > hi);
+    for i in lo..hi {
+        let pi = ps[i];
+        let ti = typ[i] as usize;
+        let row = &co.tab[ti * n1..(ti + 1) * n1];
+        let mi = mass[ti];
+        let mut fi = Vec3::zeros();
+        let mut drho_i = 0.0;
+        let mut de_i = 0.0;
+        for e in &list.entries[list.offsets[i]..list.offsets[i + 1]] {
+            let j = e.j as usize;
+            if j >= nall {
+                continue;
+            }
+            // SAFETY: j < nall checked above; acc and typ are at least nall long
+            let pj = unsafe { ps.get_unchecked(j) };
+            let xj = pj.x + list.shifts[e.shift as usize];
+            let del = pi.x - xj;
+            let rsq = del.x * del.x + del.y * del.y + del.z * del.z;
+            let tj = unsafe { *typ.get_unchecked(j) } as usize;
+            let t = &row[tj];
+            if !(rsq < t.cutsq) {
+                continue;
+            }
+            let mj = mass[tj];
+            let dv = pi.v - pj.v;
+            let o = k.pair(&pi, pj, t, mi, mj, &del, &dv, rsq);
+            fi += o.f;
+            drho_i += o.drho_i;
+            de_i += o.de_i;
+            let aj = unsafe { acc.get_unchecked_mut(j) };
+            aj.f -= o.f;
+            aj.drho += o.drho_j;
+            aj.de += o.de_j;
+            vir[0] += del.x * o.f.x;
+            vir[1] += del.y * o.f.y;
+            vir[2] += del.z * o.f.z;
+            vir[3] += del.x * o.f.y;
+            vir[4] += del.x * o.f.z;
+            vir[5] += del.y * o.f.z;
+        }
+        let ai = &mut acc[i];
+        ai.f += fi;
+        ai.drho += drho_i;
+        ai.de += de_i;
+    }
+    vir
+}
+
+/// The fast SPH loop over the half list (steps only: every image has its owner's
+/// vest). Adds forces, drho and desph to the atoms and returns the virial. Parallel
+/// over contiguous atom blocks with per-block accumulators reduced in block order.
+pub fn fast_loop<K: FastKernel>(
+    sim: &mut Sim,
+    k: &K,
+    ps: &[SphP],
+    co: &SphCoeffs,
+    mass: &[f64],
+) -> [f64; 6] {
+    use rayon::prelude::*;
+    let nall = ps.len();
+    let list = &sim.neighbor.list;
+    let typ = &sim.atoms.typ;
+    let n = list.inum().min(nall);
+    let nthreads = rayon::current_num_threads();
+    let (accs, virs): (Vec<Vec<SphAcc>>, Vec<[f64; 6]>) = if nthreads <= 1 || n < 4000 {
+        let mut acc = vec![SphAcc::default(); nall];
+        let v = fast_block(k, ps, typ, co, mass, list, 0, n, &mut acc);
+        (vec![acc], vec![v])
+    } else {
+        let chunk = n.div_ceil(nthreads);
+        (0..nthreads)
+            .into_par_iter()
+            .map(|t| {
+                let lo = (t * chunk).min(n);
+                let hi = ((t + 1) * chunk).min(n);
+                let mut acc = vec![SphAcc::default(); nall];
+                let v = fast_block(k, ps, typ, co, mass, list, lo, hi, &mut acc);
+                (acc, v)
+            })
+            .unzip()
+    };
+    let a = &mut sim.atoms;
+    const RB: usize = 4096;
+    a.f[..nall]
+        .par_chunks_mut(RB)
+        .zip(a.drho[..nall].par_chunks_mut(RB))
+        .zip(a.desph[..nall].par_chunks_mut(RB))
+        .enumerate()
+        .for_each(|(c, ((f, dr), de))| {
+            let base = c * RB;
+            for o in 0..f.len() {
+                let mut s = SphAcc {
+                    f: f[o],
+                    drho: dr[o],
+                    de: de[o],
+                };
+                for acc in &accs {
+                    let q = &acc[base + o];
+                    s.f += q.f;
+                    s.drho += q.drho;
+                    s.de += q.de;
+                }
+                f[o] = s.f;
+                dr[o] = s.drho;
+                de[o] = s.de;
+            }
+        });
+    let mut vir = [0.0; 6];
+    for v in &virs {
+        for c in 0..6 {
+            vir[c] += v[c];
+        }
+    }
+    vir
+}

@@ -1,0 +1,118 @@
+//! `pair_style sph/heatconduction`: heat (or concentration) diffusion between SPH
+//! particles; changes desph only (semantics §4.5).
+
+use super::sph_common::{require_sph, type_masses, with_outputs, SphCoeffs};
+use super::{Pair, PairInit};
+use crate::bail;
+use crate::engine::pairloop::{half_loop, PairKernel, PairOut};
+use crate::error::Result;
+use crate::sim::Sim;
+use crate::system::Vec3;
+
+/// Pair style sph/heatconduction.
+#[derive(Debug, Default)]
+pub struct PairSphHeatconduction {
+    co: SphCoeffs,
+}
+
+/// Factory for the registry.
+pub fn create() -> Box<dyn Pair> {
+    Box::new(PairSphHeatconduction::default())
+}
+
+struct HeatKernel<'a> {
+    co: &'a SphCoeffs,
+    typ: &'a [i32],
+    /// `2 mi mj/(mi + mj)` per type pair, flattened like the coefficient table.
+    mred: &'a [f64],
+    irho: &'a [f64],
+    e: &'a [f64],
+}
+
+impl PairKernel for HeatKernel<'_> {
+    const FORCE: bool = false;
+    const A: bool = false;
+    const B: bool = true;
+    #[inline(always)]
+    fn pair(
+        &self,
+        i: usize,
+        j: usize,
+        _im: bool,
+        _s: u8,
+        _del: &Vec3,
+        rsq: f64,
+    ) -> Option<PairOut> {
+        let ti = self.typ[i] as usize;
+        let tj = self.typ[j] as usize;
+        let k = ti * (self.co.n + 1) + tj;
+        let t = &self.co.tab[k];
+        if !(rsq < t.cutsq) {
+            return None;
+        }
+        let w = t.h - rsq.sqrt();
+        let wfd = w * w * t.kw;
+        let de =
+            self.mred[k] * (self.irho[i] + self.irho[j]) * (t.visc * (self.e[i] - self.e[j]) * wfd);
+        Some(PairOut {
+            b_i: de,
+            b_j: -de,
+            ..Default::default()
+        })
+    }
+}
+
+impl Pair for PairSphHeatconduction {
+    fn style(&self) -> &str {
+        "sph/heatconduction"
+    }
+    fn settings(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
+        require_sph(sim, "sph/heatconduction", "attributes energy and density")?;
+        if !args.is_empty() {
+            bail!("Illegal number of arguments for pair_style sph/heatconduction");
+        }
+        Ok(())
+    }
+    fn coeff(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
+        self.co.coeff(
+            sim,
+            args,
+            false,
+            "Incorrect number of args for pair_style sph/heatconduction coefficients",
+        )
+    }
+    fn init(&mut self, sim: &Sim) -> Result<PairInit> {
+        self.co.assigned = None;
+        self.co.init(sim, "sph/heatconduction")
+    }
+    fn init_sub(&mut self, sim: &Sim, assigned: &[Vec<bool>]) -> Result<PairInit> {
+        self.co.assigned = Some(assigned.to_vec());
+        self.co.init(sim, "sph/heatconduction")
+    }
+    fn compute(&mut self, sim: &mut Sim) -> Result<()> {
+        let co = &self.co;
+        let n = co.n;
+        let mass = type_masses(sim);
+        let mut mred = vec![0.0; (n + 1) * (n + 1)];
+        for i in 1..=n {
+            for j in 1..=n {
+                mred[i * (n + 1) + j] = 2.0 * mass[i] * mass[j] / (mass[i] + mass[j]);
+            }
+        }
+        let irho: Vec<f64> = sim.atoms.rho.iter().map(|r| 1.0 / r).collect();
+        with_outputs(sim, |sim, out| {
+            let k = HeatKernel {
+                co,
+                typ: &sim.atoms.typ,
+                mred: &mred,
+                irho: &irho,
+                e: &sim.atoms.esph,
+            };
+            half_loop(&sim.atoms.x, &sim.neighbor.list, &k, out, false)
+        });
+        Ok(())
+    }
+    fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair> {
+        (name == self.style()).then_some(self as &mut dyn Pair)
+    }
+}

@@ -1,0 +1,82 @@
+//! `pair_style sph/idealgas`: ideal-gas EOS (γ = 1.4) with Monaghan's artificial
+//! viscosity (semantics §4.6).
+
+use super::sph_common::{add_tallies, require_sph, type_masses, with_outputs, SphCoeffs, VestView};
+use super::sph_taitwater::MonaghanKernel;
+use super::{Pair, PairInit};
+use crate::bail;
+use crate::engine::pairloop::half_loop;
+use crate::error::Result;
+use crate::sim::Sim;
+
+/// Pair style sph/idealgas.
+#[derive(Debug, Default)]
+pub struct PairSphIdealgas {
+    co: SphCoeffs,
+}
+
+/// Factory for the registry.
+pub fn create() -> Box<dyn Pair> {
+    Box::new(PairSphIdealgas::default())
+}
+
+impl Pair for PairSphIdealgas {
+    fn style(&self) -> &str {
+        "sph/idealgas"
+    }
+    fn settings(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
+        require_sph(
+            sim,
+            "sph/idealgas",
+            "attributes energy, density, and velocity estimates",
+        )?;
+        if !args.is_empty() {
+            bail!("Illegal number of arguments for pair_style sph/idealgas");
+        }
+        Ok(())
+    }
+    fn coeff(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
+        self.co
+            .coeff(sim, args, false, "Incorrect args for pair coefficients")
+    }
+    fn init(&mut self, sim: &Sim) -> Result<PairInit> {
+        self.co.visc_upper_only = true;
+        self.co.assigned = None;
+        self.co.init(sim, "sph/idealgas")
+    }
+    fn init_sub(&mut self, sim: &Sim, assigned: &[Vec<bool>]) -> Result<PairInit> {
+        self.co.visc_upper_only = true;
+        self.co.assigned = Some(assigned.to_vec());
+        self.co.init(sim, "sph/idealgas")
+    }
+    fn compute(&mut self, sim: &mut Sim) -> Result<()> {
+        let co = &self.co;
+        let mass = type_masses(sim);
+        let a = &sim.atoms;
+        // f_i = 0.4 e_i / m_i / ρ_i and c_i = sqrt(0.4 e_i / m_i), LAMMPS's order
+        let pr: Vec<f64> = (0..a.len())
+            .map(|i| 0.4 * a.esph[i] / mass[a.typ[i] as usize] / a.rho[i])
+            .collect();
+        let c: Vec<f64> = (0..a.len())
+            .map(|i| (0.4 * a.esph[i] / mass[a.typ[i] as usize]).sqrt())
+            .collect();
+        let t = with_outputs(sim, |sim, out| {
+            let k = MonaghanKernel {
+                co,
+                typ: &sim.atoms.typ,
+                mass: &mass,
+                rho: &sim.atoms.rho,
+                pr: &pr,
+                c: &c,
+                vest: VestView::new(sim),
+                lrc: None,
+            };
+            half_loop(&sim.atoms.x, &sim.neighbor.list, &k, out, true)
+        });
+        add_tallies(sim, &t);
+        Ok(())
+    }
+    fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair> {
+        (name == self.style()).then_some(self as &mut dyn Pair)
+    }
+}

@@ -1,0 +1,161 @@
+//! `pair_style sph/taitwater`: Tait equation of state with Monaghan's artificial
+//! viscosity (LAMMPS's `PairSPHTaitwater`, semantics §4.2).
+
+use super::sph_common::{add_tallies, require_sph, type_masses, with_outputs, SphCoeffs, VestView};
+use super::{Pair, PairInit};
+use crate::bail;
+use crate::engine::pairloop::{half_loop, PairKernel, PairOut};
+use crate::error::Result;
+use crate::sim::Sim;
+use crate::system::Vec3;
+
+/// Pair style sph/taitwater.
+#[derive(Debug, Default)]
+pub struct PairSphTaitwater {
+    co: SphCoeffs,
+}
+
+/// Factory for the registry.
+pub fn create() -> Box<dyn Pair> {
+    Box::new(PairSphTaitwater::default())
+}
+
+/// Per-particle `P/ρ²` of the Tait EOS, with LAMMPS's operation order:
+/// `tmp = ρ/ρ0; f = tmp³; f = B (f·f·tmp − 1)/(ρ·ρ)`.
+pub fn tait_p_over_rho2(sim: &Sim, co: &SphCoeffs) -> Vec<f64> {
+    let a = &sim.atoms;
+    (0..a.len())
+        .map(|i| {
+            let t = a.typ[i] as usize;
+            let rho = a.rho[i];
+            let tmp = rho / co.rho0[t];
+            let f = tmp * tmp * tmp;
+            co.b[t] * (f * f * tmp - 1.0) / (rho * rho)
+        })
+        .collect()
+}
+
+/// The taitwater pair kernel (also used by sph/idealgas and sph/lj, which differ only
+/// in the per-particle pressure term and sound speed).
+pub struct MonaghanKernel<'a> {
+    pub co: &'a SphCoeffs,
+    pub typ: &'a [i32],
+    pub mass: &'a [f64],
+    pub rho: &'a [f64],
+    /// P/ρ² per particle.
+    pub pr: &'a [f64],
+    /// Sound speed per particle.
+    pub c: &'a [f64],
+    pub vest: VestView<'a>,
+    /// Constant added to both P/ρ² terms of a pair with cutoff h (sph/lj's long-range
+    /// correction); `None` for the other styles.
+    pub lrc: Option<fn(f64) -> f64>,
+}
+
+impl PairKernel for MonaghanKernel<'_> {
+    const FORCE: bool = true;
+    const A: bool = true;
+    const B: bool = true;
+    #[inline(always)]
+    fn pair(
+        &self,
+        i: usize,
+        j: usize,
+        image: bool,
+        _s: u8,
+        del: &Vec3,
+        rsq: f64,
+    ) -> Option<PairOut> {
+        let ti = self.typ[i] as usize;
+        let tj = self.typ[j] as usize;
+        let t = self.co.get(ti, tj);
+        if !(rsq < t.cutsq) {
+            return None;
+        }
+        let w = t.h - rsq.sqrt();
+        let wfd = w * w * t.kw;
+        let dv = self.vest.dv(i, j, image, del);
+        let dvdr = del.dot(&dv);
+        let fvisc = if dvdr < 0.0 {
+            let mu = t.h * dvdr / (rsq + t.reg);
+            -t.visc * (self.c[i] + self.c[j]) * mu / (self.rho[i] + self.rho[j])
+        } else {
+            0.0
+        };
+        let (mi, mj) = (self.mass[ti], self.mass[tj]);
+        let (mut fi, mut fj) = (self.pr[i], self.pr[j]);
+        if let Some(l) = self.lrc {
+            let c = l(t.h);
+            fi += c;
+            fj += c;
+        }
+        let fpair = -mi * mj * (fi + fj + fvisc) * wfd;
+        let de = -0.5 * fpair * dvdr;
+        Some(PairOut {
+            f: del * fpair,
+            fpair,
+            a_i: mj * dvdr * wfd,
+            a_j: mi * dvdr * wfd,
+            b_i: de,
+            b_j: de,
+            e: 0.0,
+        })
+    }
+}
+
+impl Pair for PairSphTaitwater {
+    fn style(&self) -> &str {
+        "sph/taitwater"
+    }
+    fn settings(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
+        require_sph(
+            sim,
+            "sph/taitwater",
+            "attributes energy, density, and velocity estimates",
+        )?;
+        if !args.is_empty() {
+            bail!("Illegal number of arguments for pair_style sph/taitwater");
+        }
+        Ok(())
+    }
+    fn coeff(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
+        self.co.coeff(
+            sim,
+            args,
+            true,
+            "Incorrect args for pair_style sph/taitwater coefficients",
+        )
+    }
+    fn init(&mut self, sim: &Sim) -> Result<PairInit> {
+        self.co.assigned = None;
+        self.co.init(sim, "sph/taitwater")
+    }
+    fn init_sub(&mut self, sim: &Sim, assigned: &[Vec<bool>]) -> Result<PairInit> {
+        self.co.assigned = Some(assigned.to_vec());
+        self.co.init(sim, "sph/taitwater")
+    }
+    fn compute(&mut self, sim: &mut Sim) -> Result<()> {
+        let co = &self.co;
+        let pr = tait_p_over_rho2(sim, co);
+        let c: Vec<f64> = sim.atoms.typ.iter().map(|&t| co.c0[t as usize]).collect();
+        let mass = type_masses(sim);
+        let t = with_outputs(sim, |sim, out| {
+            let k = MonaghanKernel {
+                co,
+                typ: &sim.atoms.typ,
+                mass: &mass,
+                rho: &sim.atoms.rho,
+                pr: &pr,
+                c: &c,
+                vest: VestView::new(sim),
+                lrc: None,
+            };
+            half_loop(&sim.atoms.x, &sim.neighbor.list, &k, out, true)
+        });
+        add_tallies(sim, &t);
+        Ok(())
+    }
+    fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair> {
+        (name == self.style()).then_some(self as &mut dyn Pair)
+    }
+}

@@ -1,0 +1,183 @@
+//! `pair_style sph/taitwater/morris`: Tait EOS with Morris's laminar viscosity
+//! (semantics §4.3). The virial includes the viscous force: LAMMPS computes it by f·r (fdotr).
+
+use super::sph_common::{
+    add_tallies, fast_loop, require_sph, type_masses, with_outputs, FastKernel, FastOut, PairTab,
+    SphCoeffs, SphP, VestView,
+};
+use super::sph_taitwater::tait_p_over_rho2;
+use super::{Pair, PairInit};
+use crate::bail;
+use crate::engine::pairloop::{half_loop, PairKernel, PairOut};
+use crate::error::Result;
+use crate::sim::Sim;
+use crate::system::Vec3;
+
+/// Pair style sph/taitwater/morris.
+#[derive(Debug, Default)]
+pub struct PairSphTaitwaterMorris {
+    co: SphCoeffs,
+}
+
+/// Factory for the registry.
+pub fn create() -> Box<dyn Pair> {
+    Box::new(PairSphTaitwaterMorris::default())
+}
+
+/// The Morris pair kernel.
+pub struct MorrisKernel<'a> {
+    pub co: &'a SphCoeffs,
+    pub typ: &'a [i32],
+    pub mass: &'a [f64],
+    /// 1/ρ per particle.
+    pub irho: &'a [f64],
+    /// P/ρ² per particle.
+    pub pr: &'a [f64],
+    pub vest: VestView<'a>,
+}
+
+impl PairKernel for MorrisKernel<'_> {
+    const FORCE: bool = true;
+    const A: bool = true;
+    const B: bool = true;
+    #[inline(always)]
+    fn pair(
+        &self,
+        i: usize,
+        j: usize,
+        image: bool,
+        _s: u8,
+        del: &Vec3,
+        rsq: f64,
+    ) -> Option<PairOut> {
+        let ti = self.typ[i] as usize;
+        let tj = self.typ[j] as usize;
+        let t = self.co.get(ti, tj);
+        if !(rsq < t.cutsq) {
+            return None;
+        }
+        let w = t.h - rsq.sqrt();
+        let wfd = w * w * t.kw;
+        let dv = self.vest.dv(i, j, image, del);
+        let dvdr = del.dot(&dv);
+        let (mi, mj) = (self.mass[ti], self.mass[tj]);
+        let mm = mi * mj;
+        // fvisc = 2 mu/(ρi ρj) · mi mj wfd
+        let fvisc = 2.0 * t.visc * self.irho[i] * self.irho[j] * mm * wfd;
+        let fpair = -mm * (self.pr[i] + self.pr[j]) * wfd;
+        let de = -0.5 * (fpair * dvdr + fvisc * dv.dot(&dv));
+        Some(PairOut {
+            f: del * fpair + dv * fvisc,
+            fpair,
+            a_i: mj * dvdr * wfd,
+            a_j: mi * dvdr * wfd,
+            b_i: de,
+            b_j: de,
+            e: 0.0,
+        })
+    }
+}
+
+/// The Morris pair for the fast loop: `s0` = P/ρ², `s1` = 1/ρ.
+struct MorrisFast;
+
+impl FastKernel for MorrisFast {
+    #[inline(always)]
+    fn pair(
+        &self,
+        pi: &SphP,
+        pj: &SphP,
+        t: &PairTab,
+        mi: f64,
+        mj: f64,
+        del: &Vec3,
+        dv: &Vec3,
+        rsq: f64,
+    ) -> FastOut {
+        let w = t.h - rsq.sqrt();
+        let wfd = w * w * t.kw;
+        let dvdr = del.dot(dv);
+        let mm = mi * mj;
+        let fvisc = 2.0 * t.visc * pi.s1 * pj.s1 * mm * wfd;
+        let fpair = -mm * (pi.s0 + pj.s0) * wfd;
+        let de = -0.5 * (fpair * dvdr + fvisc * dv.dot(dv));
+        FastOut {
+            f: del * fpair + dv * fvisc,
+            drho_i: mj * dvdr * wfd,
+            drho_j: mi * dvdr * wfd,
+            de_i: de,
+            de_j: de,
+        }
+    }
+}
+
+impl Pair for PairSphTaitwaterMorris {
+    fn style(&self) -> &str {
+        "sph/taitwater/morris"
+    }
+    fn settings(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
+        require_sph(
+            sim,
+            "sph/taitwater/morris",
+            "attributes energy, density, and velocity estimates",
+        )?;
+        if !args.is_empty() {
+            bail!("Illegal number of arguments for pair_style sph/taitwater/morris");
+        }
+        Ok(())
+    }
+    fn coeff(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
+        self.co.coeff(
+            sim,
+            args,
+            true,
+            "Incorrect args for pair_style sph/taitwater/morris coefficients",
+        )
+    }
+    fn init(&mut self, sim: &Sim) -> Result<PairInit> {
+        self.co.assigned = None;
+        self.co.init(sim, "sph/taitwater/morris")
+    }
+    fn init_sub(&mut self, sim: &Sim, assigned: &[Vec<bool>]) -> Result<PairInit> {
+        self.co.assigned = Some(assigned.to_vec());
+        self.co.init(sim, "sph/taitwater/morris")
+    }
+    fn compute(&mut self, sim: &mut Sim) -> Result<()> {
+        let co = &self.co;
+        let pr = tait_p_over_rho2(sim, co);
+        let irho: Vec<f64> = sim.atoms.rho.iter().map(|r| 1.0 / r).collect();
+        let mass = type_masses(sim);
+        if sim.neighbor.vest_ghost.is_none() {
+            let a = &sim.atoms;
+            let ps: Vec<SphP> = (0..a.len())
+                .map(|i| SphP {
+                    x: a.x[i],
+                    v: a.vest[i],
+                    s0: pr[i],
+                    s1: irho[i],
+                })
+                .collect();
+            let vir = fast_loop(sim, &MorrisFast, &ps, co, &mass);
+            for k in 0..6 {
+                sim.force.virial[k] += vir[k];
+            }
+            return Ok(());
+        }
+        let t = with_outputs(sim, |sim, out| {
+            let k = MorrisKernel {
+                co,
+                typ: &sim.atoms.typ,
+                mass: &mass,
+                irho: &irho,
+                pr: &pr,
+                vest: VestView::new(sim),
+            };
+            half_loop(&sim.atoms.x, &sim.neighbor.list, &k, out, true)
+        });
+        add_tallies(sim, &t);
+        Ok(())
+    }
+    fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair> {
+        (name == self.style()).then_some(self as &mut dyn Pair)
+    }
+}

@@ -1,0 +1,142 @@
+//! SPH agreement (issue 3): rlmp against the stored LAMMPS output in
+//! reference/sph/ (no LAMMPS needed).
+//!
+//! One test per deck of inputs/sph/MANIFEST, plus the heat-conduction decks
+//! against their erf solution and the pre-2020 ("meso") names. What is
+//! compared and with which tolerances: tests/common/sph.rs. Each test prints
+//! rlmp's deviation per dump column next to LAMMPS's own envelope
+//! (reference/sph/ENVELOPE, from tools/sph_envelope.sh); run with
+//! `cargo test --release --test sph_reference -- --nocapture` to see it.
+
+mod common;
+#[path = "common/sph.rs"]
+mod sph;
+
+use std::fs;
+
+/// Decks whose styles are still being written: their tests print the result
+/// and pass (set RLMP_SPH_STRICT=1 to assert them anyway). Remove a deck from
+/// here once it passes.
+const PENDING: &[&str] = &[];
+
+fn check(path: &str) {
+    let deck = sph::deck(path);
+    let got = common::run_deck(&common::rlmp_exe(), &deck, "rlmp");
+    let out = sph::compare(&deck, path, &deck.reference_dir(), &got);
+    sph::report(path, &out, PENDING);
+}
+
+macro_rules! deck_tests {
+    ($($name:ident => $path:literal,)*) => {
+        $(
+            #[test]
+            fn $name() {
+                check($path);
+            }
+        )*
+
+        /// Every deck of inputs/sph/MANIFEST has a test here, and every test's deck is listed.
+        #[test]
+        fn every_sph_deck_is_tested() {
+            let tested: Vec<&str> = vec![$($path),*];
+            for d in sph::manifest() {
+                assert!(tested.contains(&d.path.as_str()), "deck {} has no test in tests/sph_reference.rs", d.path);
+            }
+            for t in tested {
+                sph::deck(t);
+            }
+        }
+    };
+}
+
+deck_tests! {
+    step_tait => "sph/step_tait.in",
+    step_gas => "sph/step_gas.in",
+    step_hybrid_2d => "sph/step_hybrid_2d.in",
+    step_lj => "sph/step_lj.in",
+    step_images => "sph/step_images.in",
+    water_collapse_2d => "sph/water_collapse_2d.in",
+    water_collapse_3d => "sph/water_collapse_3d.in",
+    cavity_2d => "sph/cavity_2d.in",
+    heat_2d => "sph/heat_2d.in",
+    heat_3d => "sph/heat_3d.in",
+    shock_2d => "sph/shock_2d.in",
+    shock_3d => "sph/shock_3d.in",
+    membrane => "sph/membrane.in",
+    rhosum_n => "sph/rhosum_n.in",
+}
+
+/// Largest error of SPH heat conduction against the erf solution that we
+/// accept: LAMMPS's own error is 3e-3 (2D) and 2e-3 (3D) of the unit jump, from
+/// the kernel discretisation with h = 2 lattice spacings.
+const ERF_TOL: f64 = 1e-2;
+
+fn heat_erf(path: &str, file: &str) {
+    // The decks: interface at x = 0.295, D = 1e-4, t = 320 x 0.0125 = 4.
+    let (x0, d, t) = (0.295, 1e-4, 4.0);
+    let deck = sph::deck(path);
+    let reference = fs::read_to_string(deck.reference_dir().join(file)).expect("reference dump");
+    let lmp_err = sph::heat_erf_error(&reference, x0, d, t).expect("reference dump parses");
+    assert!(
+        lmp_err < ERF_TOL,
+        "{path}: LAMMPS's own error {lmp_err:.3e} against erf (reference broken?)"
+    );
+    let got = common::run_deck(&common::rlmp_exe(), &deck, "rlmp");
+    let mut out = sph::Outcome::default();
+    match fs::read_to_string(got.dir.path.join(file)) {
+        Ok(text) => match sph::heat_erf_error(&text, x0, d, t) {
+            Ok(e) => {
+                out.lines.push(format!(
+                    "  {path} {file}: |esph - erf solution| rlmp {e:.3e}, LAMMPS {lmp_err:.3e}, tol {ERF_TOL:.0e}"
+                ));
+                if e >= ERF_TOL {
+                    out.problems
+                        .push(format!("error against erf {e:.3e} >= {ERF_TOL:.0e}"));
+                }
+            }
+            Err(e) => out.problems.push(format!("{file}: {e}")),
+        },
+        Err(e) => out.problems.push(format!(
+            "{file} not written: {e}\n{}",
+            sph::tail(&got.screen(), 8)
+        )),
+    }
+    sph::report(path, &out, PENDING);
+}
+
+#[test]
+fn heat_2d_erf_solution() {
+    heat_erf("sph/heat_2d.in", "heat2d_last.dump");
+}
+
+#[test]
+fn heat_3d_erf_solution() {
+    heat_erf("sph/heat_3d.in", "heat3d_last.dump");
+}
+
+/// The pre-2020 names (atom_style meso, fix meso, fix meso/stationary, compute
+/// meso_rho/atom and meso/e/atom, set meso/rho), which LAMMPS 2025 rejects,
+/// give in rlmp the output LAMMPS gives for the same deck with sph names, and
+/// exactly what rlmp gives for that deck.
+#[test]
+fn meso_names() {
+    let label = "sph/meso/cavity_2d_meso.in";
+    let sph_deck = sph::deck("sph/cavity_2d.in");
+    let mut meso_deck = sph_deck.clone();
+    meso_deck.path = "sph/meso/cavity_2d_meso.in".into();
+    let meso = common::run_deck(&common::rlmp_exe(), &meso_deck, "rlmp-meso");
+    let mut out = sph::compare(&sph_deck, label, &sph_deck.reference_dir(), &meso);
+    if out.problems.is_empty() {
+        let plain = common::run_deck(&common::rlmp_exe(), &sph_deck, "rlmp-sph");
+        for f in &sph_deck.writes {
+            let a = fs::read_to_string(meso.dir.path.join(f)).unwrap_or_default();
+            let b = fs::read_to_string(plain.dir.path.join(f)).unwrap_or_default();
+            if a != b || a.is_empty() {
+                out.problems.push(format!(
+                    "{f}: the meso deck's output differs from the sph deck's in rlmp"
+                ));
+            }
+        }
+    }
+    sph::report(label, &out, PENDING);
+}
