@@ -140,3 +140,36 @@ fn meso_names() {
     }
     sph::report(label, &out, PENDING);
 }
+
+/// Results do not depend on the number of threads beyond round-off: rlmp
+/// with 1 and with 3 threads, each against the reference and against each
+/// other (same tolerances).
+#[test]
+fn thread_count_independence() {
+    for path in [
+        "sph/step_tait.in",
+        "sph/water_collapse_2d.in",
+        "sph/membrane.in",
+    ] {
+        let deck = sph::deck(path);
+        let exe = common::rlmp_exe();
+        let one = sph::run_deck_env(&exe, &deck, "rlmp-t1", &[("RAYON_NUM_THREADS", "1")]);
+        let three = sph::run_deck_env(&exe, &deck, "rlmp-t3", &[("RAYON_NUM_THREADS", "3")]);
+        for (label, got) in [("1 thread", &one), ("3 threads", &three)] {
+            let out = sph::compare(
+                &deck,
+                &format!("{path} [{label}]"),
+                &deck.reference_dir(),
+                got,
+            );
+            sph::report(path, &out, PENDING);
+        }
+        let out = sph::compare(
+            &deck,
+            &format!("{path} [3 vs 1 threads]"),
+            &one.dir.path,
+            &three,
+        );
+        sph::report(path, &out, PENDING);
+    }
+}

@@ -272,6 +272,7 @@ if [ -n "$RLMP_PROBLEM" ]; then
 fi
 echo
 echo "gate (rlmp >= 2x LAMMPS in every row): $gate"
+[ "$gate" = FAIL ] && echo "(profile rlmp with tools/bench/profile_sph.sh; see tools/bench/README.md)"
 if [ "${#notes[@]}" -gt 0 ]; then
     echo
     for n in "${notes[@]}"; do echo "note: $n"; done

@@ -40,6 +40,9 @@ pub struct Force {
     /// True once `extra/special/per/atom` has been added to `maxspecial` (LAMMPS adds
     /// it only once).
     pub special_extra_used: bool,
+    /// Tally pair energy and virial in this force evaluation (LAMMPS's eflag/vflag):
+    /// set by the run loop, true at setup and on steps whose output needs them.
+    pub evflag: bool,
 }
 
 impl Default for Force {
@@ -61,6 +64,7 @@ impl Default for Force {
             newton_bond: true,
             maxspecial: 1,
             special_extra_used: false,
+            evflag: true,
         }
     }
 }

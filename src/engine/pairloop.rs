@@ -98,7 +98,8 @@ impl Tallies {
 const PAR_MIN: usize = 4000;
 
 /// Run `k` over atoms `lo..hi` of the list, adding into `out` (indexed by atom).
-#[inline]
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn block<K: PairKernel>(
     x: &[Vec3],
     list: &NeighList,

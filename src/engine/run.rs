@@ -120,6 +120,41 @@ fn rebuild(sim: &mut Sim) -> Result<()> {
     build::build_lists(sim, true)
 }
 
+/// Fixes known not to read the pair energy or virial (so steps without thermo or
+/// dump output can skip the tallies).
+const EV_FREE_FIXES: &[&str] = &[
+    "sph",
+    "sph/stationary",
+    "meso",
+    "meso/stationary",
+    "nve",
+    "setforce",
+    "addforce",
+    "gravity",
+    "move",
+    "enforce2d",
+    "viscous",
+    "spring/self",
+    "adapt",
+];
+
+/// LAMMPS's `ev_set`: energy and virial are needed on thermo steps, on dump steps,
+/// on the last step of the run, and whenever a fix that may read them exists.
+fn needs_ev(sim: &Sim) -> bool {
+    let step = sim.update.ntimestep;
+    if step == sim.update.laststep || sim.output.thermo.next_thermo == step {
+        return true;
+    }
+    if sim.output.dumps.iter().any(|d| d.next_dump == step) {
+        return true;
+    }
+    !sim
+        .modify
+        .fixes
+        .iter()
+        .all(|f| EV_FREE_FIXES.contains(&f.info.style.as_str()))
+}
+
 /// `Verlet::run(n)`: `n` steps. Returns the loop's wall time in seconds.
 pub fn steps(sim: &mut Sim, n: i64) -> Result<f64> {
     let t0 = Instant::now();
@@ -133,7 +168,10 @@ pub fn steps(sim: &mut Sim, n: i64) -> Result<f64> {
         }
         sim.atoms.force_clear();
         call_fixes(sim, mask::PRE_FORCE, |f, s| f.pre_force(s))?;
-        forces::compute(sim)?;
+        sim.force.evflag = needs_ev(sim);
+        let r = forces::compute(sim);
+        sim.force.evflag = true;
+        r?;
         call_fixes(sim, mask::POST_FORCE, |f, s| f.post_force(s))?;
         call_fixes(sim, mask::FINAL_INTEGRATE, |f, s| f.final_integrate(s))?;
         call_fixes(sim, mask::END_OF_STEP, |f, s| f.end_of_step(s))?;

@@ -31,6 +31,9 @@
 //!   holds (in step_hybrid_2d the envelope shows it). rlmp builds its lists as
 //!   LAMMPS does and matches them, so they are asserted like the others; set
 //!   `RLMP_SPH_LAX_SETUP=1` to only print their deviation;
+//! * the test output gives, per dump, rlmp's largest deviation and LAMMPS's
+//!   envelope (the larger of the two skins) for positions, velocities, forces
+//!   and the other columns; `RLMP_SPH_VERBOSE=1` lists every column;
 //! * thermo rows: each value within the deck's trajectory tolerance (or
 //!   1e-11 for single-step decks), relative with a floor of 1e-3 x the column's
 //!   largest |value| and of 1e-10 x the largest |value| of the block outside
@@ -39,10 +42,12 @@
 //!   blocks and rows and the headers must agree.
 #![allow(dead_code)]
 
-use crate::common::{self, Deck, RunOutput};
+use crate::common::{self, Deck, RunOutput, Scratch};
 use std::collections::BTreeMap;
 use std::fs;
 use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
 
 /// Tolerance on single-step forces, drho, desph (and everything else in them).
 pub const TOL_STEP: f64 = 1e-12;
@@ -454,6 +459,7 @@ pub fn compare(deck: &Deck, label: &str, ref_dir: &Path, got: &RunOutput) -> Out
     }
     let env = envelope(&deck.path);
     let lax_setup = std::env::var_os("RLMP_SPH_LAX_SETUP").is_some();
+    let verbose = std::env::var_os("RLMP_SPH_VERBOSE").is_some();
     let mut traj_tol = TOL_TRAJ;
     for f in &deck.writes {
         let rt = fs::read_to_string(ref_dir.join(f));
@@ -476,6 +482,9 @@ pub fn compare(deck: &Deck, label: &str, ref_dir: &Path, got: &RunOutput) -> Out
                 continue;
             }
         };
+        // Per-file summary by class: positions, velocities, forces, other.
+        let mut classes: BTreeMap<&str, (f64, f64, f64)> = BTreeMap::new();
+        let mut verdicts: Vec<&str> = Vec::new();
         for (col, d) in dev {
             let (e13, e20) = env
                 .get(&(f.clone(), col.clone()))
@@ -495,16 +504,45 @@ pub fn compare(deck: &Deck, label: &str, ref_dir: &Path, got: &RunOutput) -> Out
                 (false, true, _) => "FAIL",
                 (false, false, _) => "differs (first setup, not asserted)",
             };
-            out.lines.push(format!(
-                "  {label} {f} {col:<8} rlmp {d:9.2e}  LAMMPS envelope {e13:9.2e} (skin x1.3) {e20:9.2e} (x2)  tol {tol:8.1e}{}  {verdict}",
-                if tol > base { " (widened to 10x envelope)" } else { "" }
-            ));
+            let class = if axis(&col).is_some() {
+                "x"
+            } else if is_vel(&col) {
+                "v"
+            } else if is_force(&col) {
+                "f"
+            } else {
+                "other"
+            };
+            let c = classes.entry(class).or_insert((0.0, 0.0, 0.0));
+            *c = (c.0.max(d), c.1.max(e13), c.2.max(e20));
+            if !verdicts.contains(&verdict) {
+                verdicts.push(verdict);
+            }
+            if verbose || d > tol || (tol > base && d > base) {
+                out.lines.push(format!(
+                    "    {label} {f} {col:<8} rlmp {d:9.2e}  LAMMPS envelope {e13:9.2e} (skin x1.3) {e20:9.2e} (x2)  tol {tol:8.1e}{}  {verdict}",
+                    if tol > base { " (widened to 10x envelope)" } else { "" }
+                ));
+            }
             if d > tol && asserted {
                 out.problems.push(format!(
                     "{f} column {col}: deviation {d:.3e} > tolerance {tol:.1e} (LAMMPS envelope {e:.1e})"
                 ));
             }
         }
+        let parts: Vec<String> = ["x", "v", "f", "other"]
+            .iter()
+            .filter_map(|k| {
+                classes
+                    .get(k)
+                    .map(|(r, e1, e2)| format!("{k}: rlmp {r:8.1e} LAMMPS {:8.1e}", e1.max(*e2)))
+            })
+            .collect();
+        out.lines.push(format!(
+            "  {label} {f:<18} {}  [{}]",
+            parts.join(" | "),
+            verdicts.join(", ")
+        ));
     }
     match (
         fs::read_to_string(ref_dir.join("log.lammps")),
@@ -538,6 +576,71 @@ pub fn compare(deck: &Deck, label: &str, ref_dir: &Path, got: &RunOutput) -> Out
         (_, Err(e)) => out.problems.push(format!("log.lammps not written: {e}")),
     }
     out
+}
+
+/// Like [`common::run_deck`], with extra environment variables for the
+/// program (e.g. `RAYON_NUM_THREADS`).
+pub fn run_deck_env(exe: &Path, deck: &Deck, tag: &str, envs: &[(&str, &str)]) -> RunOutput {
+    let dir = Scratch::new(&format!("{tag}-{}", deck.name()));
+    let inputs = common::repo_root().join("inputs");
+    let copy = |from: &Path, to: &Path| {
+        if let Some(p) = to.parent() {
+            fs::create_dir_all(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        }
+        fs::copy(from, to)
+            .unwrap_or_else(|e| panic!("copy {} -> {}: {e}", from.display(), to.display()));
+    };
+    copy(&inputs.join(&deck.path), &dir.path.join(deck.file_name()));
+    for f in &deck.needs {
+        copy(&inputs.join(f), &dir.path.join(f));
+    }
+    let out_path = dir.path.join(".stdout");
+    let err_path = dir.path.join(".stderr");
+    let out = fs::File::create(&out_path).expect("create stdout file");
+    let err = fs::File::create(&err_path).expect("create stderr file");
+    let mut cmd = Command::new(exe);
+    cmd.arg("-in")
+        .arg(deck.file_name())
+        .args(&deck.args)
+        .current_dir(&dir.path)
+        .stdin(Stdio::null())
+        .stdout(out)
+        .stderr(err);
+    for (k, v) in envs {
+        cmd.env(k, v);
+    }
+    let mut child = cmd
+        .spawn()
+        .unwrap_or_else(|e| panic!("cannot start {}: {e}", exe.display()));
+    let start = Instant::now();
+    let mut timed_out = false;
+    let status = loop {
+        match child.try_wait() {
+            Ok(Some(st)) => break st.code(),
+            Ok(None) => {
+                if start.elapsed() > Duration::from_secs(common::DECK_TIMEOUT_S) {
+                    let _ = child.kill();
+                    let _ = child.wait();
+                    timed_out = true;
+                    break None;
+                }
+                std::thread::sleep(Duration::from_millis(10));
+            }
+            Err(e) => panic!("waiting for {}: {e}", exe.display()),
+        }
+    };
+    let read = |p: &Path| String::from_utf8_lossy(&fs::read(p).unwrap_or_default()).into_owned();
+    let stdout = read(&out_path);
+    let stderr = read(&err_path);
+    let _ = fs::remove_file(&out_path);
+    let _ = fs::remove_file(&err_path);
+    RunOutput {
+        dir,
+        status,
+        stdout,
+        stderr,
+        timed_out,
+    }
 }
 
 /// The last `n` lines of `s`, indented.

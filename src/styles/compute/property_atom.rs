@@ -20,16 +20,15 @@ pub fn create(sim: &mut Sim, info: &ComputeInfo, args: &[String]) -> Result<Box<
     }
     let mut attrs = Vec::new();
     for a in args {
-        let Some(attr) = Attr::parse(a) else {
-            bail!(
+        // LAMMPS gives one message (trailing space included) for an unknown keyword and
+        // for one the atom style lacks (e.g. rho without atom_style sph).
+        match Attr::parse(a) {
+            Some(attr) if attr.check(sim).is_ok() => attrs.push(attr),
+            _ => bail!(
                 "Invalid keyword {a} for atom style {} in compute property/atom command ",
                 sim.atoms.style.name
-            );
-        };
-        if attr.check(sim).is_err() {
-            bail!("Compute property/atom {a} is not available");
+            ),
         }
-        attrs.push(attr);
     }
     Ok(Box::new(ComputePropertyAtom {
         groupbit: info.groupbit,

@@ -22,6 +22,7 @@
 
 pub mod hybrid;
 pub mod soft;
+pub mod sph_batch;
 pub mod sph_common;
 pub mod sph_heatconduction;
 pub mod sph_idealgas;

@@ -193,7 +193,7 @@ impl Pair for PairSoft {
                     a: &mut [],
                     b: &mut [],
                 },
-                true,
+                sim.force.evflag,
             )
         };
         sim.atoms.f = f;

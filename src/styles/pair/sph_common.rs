@@ -315,7 +315,7 @@ pub trait FastKernel: Sync {
 
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn fast_block<K: FastKernel>(
+fn fast_block<K: FastKernel, const EV: bool>(
     k: &K,
     ps: &[SphP],
     typ: &[i32],
@@ -363,12 +363,14 @@ fn fast_block<K: FastKernel>(
             aj.f -= o.f;
             aj.drho += o.drho_j;
             aj.de += o.de_j;
-            vir[0] += del.x * o.f.x;
-            vir[1] += del.y * o.f.y;
-            vir[2] += del.z * o.f.z;
-            vir[3] += del.x * o.f.y;
-            vir[4] += del.x * o.f.z;
-            vir[5] += del.y * o.f.z;
+            if EV {
+                vir[0] += del.x * o.f.x;
+                vir[1] += del.y * o.f.y;
+                vir[2] += del.z * o.f.z;
+                vir[3] += del.x * o.f.y;
+                vir[4] += del.x * o.f.z;
+                vir[5] += del.y * o.f.z;
+            }
         }
         let ai = &mut acc[i];
         ai.f += fi;
@@ -394,9 +396,17 @@ pub fn fast_loop<K: FastKernel>(
     let typ = &sim.atoms.typ;
     let n = list.inum().min(nall);
     let nthreads = rayon::current_num_threads();
+    let ev = sim.force.evflag;
+    let blk = |lo: usize, hi: usize, acc: &mut [SphAcc]| {
+        if ev {
+            fast_block::<K, true>(k, ps, typ, co, mass, list, lo, hi, acc)
+        } else {
+            fast_block::<K, false>(k, ps, typ, co, mass, list, lo, hi, acc)
+        }
+    };
     let (accs, virs): (Vec<Vec<SphAcc>>, Vec<[f64; 6]>) = if nthreads <= 1 || n < 4000 {
         let mut acc = vec![SphAcc::default(); nall];
-        let v = fast_block(k, ps, typ, co, mass, list, 0, n, &mut acc);
+        let v = blk(0, n, &mut acc);
         (vec![acc], vec![v])
     } else {
         let chunk = n.div_ceil(nthreads);
@@ -406,11 +416,26 @@ pub fn fast_loop<K: FastKernel>(
                 let lo = (t * chunk).min(n);
                 let hi = ((t + 1) * chunk).min(n);
                 let mut acc = vec![SphAcc::default(); nall];
-                let v = fast_block(k, ps, typ, co, mass, list, lo, hi, &mut acc);
+                let v = blk(lo, hi, &mut acc);
                 (acc, v)
             })
             .unzip()
     };
+    add_accumulators(sim, &accs);
+    let mut vir = [0.0; 6];
+    for v in &virs {
+        for c in 0..6 {
+            vir[c] += v[c];
+        }
+    }
+    vir
+}
+
+/// Add per-block accumulators to the atoms' f, drho and desph, in block order
+/// (parallel over atoms).
+pub fn add_accumulators(sim: &mut Sim, accs: &[Vec<SphAcc>]) {
+    use rayon::prelude::*;
+    let nall = accs.first().map_or(0, |a| a.len()).min(sim.atoms.len());
     let a = &mut sim.atoms;
     const RB: usize = 4096;
     a.f[..nall]
@@ -426,7 +451,7 @@ pub fn fast_loop<K: FastKernel>(
                     drho: dr[o],
                     de: de[o],
                 };
-                for acc in &accs {
+                for acc in accs {
                     let q = &acc[base + o];
                     s.f += q.f;
                     s.drho += q.drho;
@@ -437,11 +462,4 @@ pub fn fast_loop<K: FastKernel>(
                 de[o] = s.de;
             }
         });
-    let mut vir = [0.0; 6];
-    for v in &virs {
-        for c in 0..6 {
-            vir[c] += v[c];
-        }
-    }
-    vir
 }

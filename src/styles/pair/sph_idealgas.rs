@@ -71,7 +71,7 @@ impl Pair for PairSphIdealgas {
                 vest: VestView::new(sim),
                 lrc: None,
             };
-            half_loop(&sim.atoms.x, &sim.neighbor.list, &k, out, true)
+            half_loop(&sim.atoms.x, &sim.neighbor.list, &k, out, sim.force.evflag)
         });
         add_tallies(sim, &t);
         Ok(())

@@ -107,7 +107,7 @@ impl Pair for PairSphLj {
                 vest: VestView::new(sim),
                 lrc: Some(lrc),
             };
-            half_loop(&sim.atoms.x, &sim.neighbor.list, &k, out, true)
+            half_loop(&sim.atoms.x, &sim.neighbor.list, &k, out, sim.force.evflag)
         });
         add_tallies(sim, &t);
         Ok(())

@@ -2,8 +2,7 @@
 //! (semantics §4.3). The virial includes the viscous force: LAMMPS computes it by f·r (fdotr).
 
 use super::sph_common::{
-    add_tallies, fast_loop, require_sph, type_masses, with_outputs, FastKernel, FastOut, PairTab,
-    SphCoeffs, SphP, VestView,
+    add_tallies, require_sph, type_masses, with_outputs, SphCoeffs, SphP, VestView,
 };
 use super::sph_taitwater::tait_p_over_rho2;
 use super::{Pair, PairInit};
@@ -78,39 +77,6 @@ impl PairKernel for MorrisKernel<'_> {
     }
 }
 
-/// The Morris pair for the fast loop: `s0` = P/ρ², `s1` = 1/ρ.
-struct MorrisFast;
-
-impl FastKernel for MorrisFast {
-    #[inline(always)]
-    fn pair(
-        &self,
-        pi: &SphP,
-        pj: &SphP,
-        t: &PairTab,
-        mi: f64,
-        mj: f64,
-        del: &Vec3,
-        dv: &Vec3,
-        rsq: f64,
-    ) -> FastOut {
-        let w = t.h - rsq.sqrt();
-        let wfd = w * w * t.kw;
-        let dvdr = del.dot(dv);
-        let mm = mi * mj;
-        let fvisc = 2.0 * t.visc * pi.s1 * pj.s1 * mm * wfd;
-        let fpair = -mm * (pi.s0 + pj.s0) * wfd;
-        let de = -0.5 * (fpair * dvdr + fvisc * dv.dot(dv));
-        FastOut {
-            f: del * fpair + dv * fvisc,
-            drho_i: mj * dvdr * wfd,
-            drho_j: mi * dvdr * wfd,
-            de_i: de,
-            de_j: de,
-        }
-    }
-}
-
 impl Pair for PairSphTaitwaterMorris {
     fn style(&self) -> &str {
         "sph/taitwater/morris"
@@ -157,7 +123,7 @@ impl Pair for PairSphTaitwaterMorris {
                     s1: irho[i],
                 })
                 .collect();
-            let vir = fast_loop(sim, &MorrisFast, &ps, co, &mass);
+            let vir = super::sph_batch::morris_loop(sim, &ps, co, &mass);
             for k in 0..6 {
                 sim.force.virial[k] += vir[k];
             }
@@ -172,7 +138,7 @@ impl Pair for PairSphTaitwaterMorris {
                 pr: &pr,
                 vest: VestView::new(sim),
             };
-            half_loop(&sim.atoms.x, &sim.neighbor.list, &k, out, true)
+            half_loop(&sim.atoms.x, &sim.neighbor.list, &k, out, sim.force.evflag)
         });
         add_tallies(sim, &t);
         Ok(())

@@ -1,0 +1,285 @@
+//! The batched sph/taitwater/morris loop used during steps (the hot loop of SPH
+//! decks). For each atom i its neighbours within the cutoff are first gathered into
+//! small structure-of-arrays buffers, then the pair terms are computed in one
+//! branch-free loop the compiler vectorises (4 lanes with AVX2, chosen at run time),
+//! then the results are added to i and scattered to the j's in list order. The
+//! arithmetic per pair is the scalar kernel's, operation for operation, so the result
+//! does not depend on the batching.
+
+use super::sph_common::{SphAcc, SphCoeffs, SphP};
+use crate::engine::neighbor::NeighList;
+use crate::sim::Sim;
+use crate::system::Vec3;
+
+/// Batch capacity (neighbours of one atom are processed in chunks of this size).
+const CAP: usize = 64;
+
+/// Gathered inputs and computed outputs of one batch.
+struct Batch {
+    j: [u32; CAP],
+    dx: [f64; CAP],
+    dy: [f64; CAP],
+    dz: [f64; CAP],
+    rsq: [f64; CAP],
+    vx: [f64; CAP],
+    vy: [f64; CAP],
+    vz: [f64; CAP],
+    s0: [f64; CAP],
+    s1: [f64; CAP],
+    h: [f64; CAP],
+    kw: [f64; CAP],
+    visc: [f64; CAP],
+    mj: [f64; CAP],
+    // outputs
+    fx: [f64; CAP],
+    fy: [f64; CAP],
+    fz: [f64; CAP],
+    ai: [f64; CAP],
+    aj: [f64; CAP],
+    de: [f64; CAP],
+}
+
+impl Batch {
+    fn new() -> Box<Batch> {
+        Box::new(Batch {
+            j: [0; CAP],
+            dx: [0.0; CAP],
+            dy: [0.0; CAP],
+            dz: [0.0; CAP],
+            rsq: [0.0; CAP],
+            vx: [0.0; CAP],
+            vy: [0.0; CAP],
+            vz: [0.0; CAP],
+            s0: [0.0; CAP],
+            s1: [0.0; CAP],
+            h: [0.0; CAP],
+            kw: [0.0; CAP],
+            visc: [0.0; CAP],
+            mj: [0.0; CAP],
+            fx: [0.0; CAP],
+            fy: [0.0; CAP],
+            fz: [0.0; CAP],
+            ai: [0.0; CAP],
+            aj: [0.0; CAP],
+            de: [0.0; CAP],
+        })
+    }
+
+    /// The Morris terms of the first `m` gathered pairs (`s0` = P/ρ², `s1` = 1/ρ).
+    #[inline(always)]
+    fn morris(&mut self, pi: &SphP, mi: f64, m: usize) {
+        let m = m.min(CAP);
+        for k in 0..m {
+            let w = self.h[k] - self.rsq[k].sqrt();
+            let wfd = w * w * self.kw[k];
+            let dvx = pi.v.x - self.vx[k];
+            let dvy = pi.v.y - self.vy[k];
+            let dvz = pi.v.z - self.vz[k];
+            let (dx, dy, dz) = (self.dx[k], self.dy[k], self.dz[k]);
+            let dvdr = dx * dvx + dy * dvy + dz * dvz;
+            let mj = self.mj[k];
+            let mm = mi * mj;
+            let fvisc = 2.0 * self.visc[k] * pi.s1 * self.s1[k] * mm * wfd;
+            let fpair = -mm * (pi.s0 + self.s0[k]) * wfd;
+            self.de[k] = -0.5 * (fpair * dvdr + fvisc * (dvx * dvx + dvy * dvy + dvz * dvz));
+            self.fx[k] = dx * fpair + dvx * fvisc;
+            self.fy[k] = dy * fpair + dvy * fvisc;
+            self.fz[k] = dz * fpair + dvz * fvisc;
+            self.ai[k] = mj * dvdr * wfd;
+            self.aj[k] = mi * dvdr * wfd;
+        }
+    }
+}
+
+/// Add the first `m` computed pairs to i's sums, the j accumulators and the virial.
+#[inline(always)]
+fn scatter<const EV: bool>(
+    b: &Batch,
+    m: usize,
+    acc: &mut [SphAcc],
+    fi: &mut Vec3,
+    ai: &mut f64,
+    bi: &mut f64,
+    vir: &mut [f64; 6],
+) {
+    for k in 0..m.min(CAP) {
+        let f = Vec3::new(b.fx[k], b.fy[k], b.fz[k]);
+        *fi += f;
+        *ai += b.ai[k];
+        *bi += b.de[k];
+        if let Some(q) = acc.get_mut(b.j[k] as usize) {
+            q.f -= f;
+            q.drho += b.aj[k];
+            q.de += b.de[k];
+        }
+        if EV {
+            let (dx, dy, dz) = (b.dx[k], b.dy[k], b.dz[k]);
+            vir[0] += dx * f.x;
+            vir[1] += dy * f.y;
+            vir[2] += dz * f.z;
+            vir[3] += dx * f.y;
+            vir[4] += dx * f.z;
+            vir[5] += dy * f.z;
+        }
+    }
+}
+
+/// Atoms `lo..hi`: gather, compute, scatter.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn block<const EV: bool>(
+    ps: &[SphP],
+    typ: &[i32],
+    co: &SphCoeffs,
+    mass: &[f64],
+    list: &NeighList,
+    lo: usize,
+    hi: usize,
+    acc: &mut [SphAcc],
+) -> [f64; 6] {
+    let mut vir = [0.0f64; 6];
+    let n1 = co.n + 1;
+    let nall = ps.len().min(typ.len());
+    let mut b = Batch::new();
+    for i in lo..hi.min(nall) {
+        let pi = ps[i];
+        let ti = typ[i] as usize;
+        let Some(row) = co.tab.get(ti * n1..(ti + 1) * n1) else {
+            continue;
+        };
+        let mi = mass[ti];
+        let mut fi = Vec3::zeros();
+        let mut ai = 0.0;
+        let mut bi = 0.0;
+        let mut m = 0;
+        for e in list.neighbors(i) {
+            let j = e.j as usize;
+            if j >= nall {
+                continue;
+            }
+            // SAFETY: j < nall <= ps.len(), typ.len()
+            let pj = unsafe { ps.get_unchecked(j) };
+            let xj = pj.x + list.shifts[e.shift as usize];
+            let del = pi.x - xj;
+            let rsq = del.x * del.x + del.y * del.y + del.z * del.z;
+            let tj = unsafe { *typ.get_unchecked(j) } as usize;
+            let Some(t) = row.get(tj) else {
+                continue;
+            };
+            if !(rsq < t.cutsq) {
+                continue;
+            }
+            b.j[m] = j as u32;
+            b.dx[m] = del.x;
+            b.dy[m] = del.y;
+            b.dz[m] = del.z;
+            b.rsq[m] = rsq;
+            b.vx[m] = pj.v.x;
+            b.vy[m] = pj.v.y;
+            b.vz[m] = pj.v.z;
+            b.s0[m] = pj.s0;
+            b.s1[m] = pj.s1;
+            b.h[m] = t.h;
+            b.kw[m] = t.kw;
+            b.visc[m] = t.visc;
+            b.mj[m] = mass[tj];
+            m += 1;
+            if m == CAP {
+                b.morris(&pi, mi, m);
+                scatter::<EV>(&b, m, acc, &mut fi, &mut ai, &mut bi, &mut vir);
+                m = 0;
+            }
+        }
+        if m > 0 {
+            b.morris(&pi, mi, m);
+            scatter::<EV>(&b, m, acc, &mut fi, &mut ai, &mut bi, &mut vir);
+        }
+        let q = &mut acc[i];
+        q.f += fi;
+        q.drho += ai;
+        q.de += bi;
+    }
+    vir
+}
+
+/// [`block`] compiled with AVX2 so the batch loop runs 4 lanes wide (no FMA
+/// contraction: the results equal the baseline build's).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn block_avx2<const EV: bool>(
+    ps: &[SphP],
+    typ: &[i32],
+    co: &SphCoeffs,
+    mass: &[f64],
+    list: &NeighList,
+    lo: usize,
+    hi: usize,
+    acc: &mut [SphAcc],
+) -> [f64; 6] {
+    block::<EV>(ps, typ, co, mass, list, lo, hi, acc)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn block_best<const EV: bool>(
+    ps: &[SphP],
+    typ: &[i32],
+    co: &SphCoeffs,
+    mass: &[f64],
+    list: &NeighList,
+    lo: usize,
+    hi: usize,
+    acc: &mut [SphAcc],
+) -> [f64; 6] {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (checked just above)
+        return unsafe { block_avx2::<EV>(ps, typ, co, mass, list, lo, hi, acc) };
+    }
+    block::<EV>(ps, typ, co, mass, list, lo, hi, acc)
+}
+
+/// The Morris forces, drho and desph of the current step added to the atoms;
+/// returns the virial (zero unless `sim.force.evflag`). `ps` holds x, vest, P/ρ² and
+/// 1/ρ per atom. Parallel over contiguous atom blocks, reduced in block order.
+pub fn morris_loop(sim: &mut Sim, ps: &[SphP], co: &SphCoeffs, mass: &[f64]) -> [f64; 6] {
+    use rayon::prelude::*;
+    let nall = ps.len();
+    let list = &sim.neighbor.list;
+    let typ = &sim.atoms.typ;
+    let n = list.inum().min(nall);
+    let ev = sim.force.evflag;
+    let blk = |lo: usize, hi: usize, acc: &mut [SphAcc]| {
+        if ev {
+            block_best::<true>(ps, typ, co, mass, list, lo, hi, acc)
+        } else {
+            block_best::<false>(ps, typ, co, mass, list, lo, hi, acc)
+        }
+    };
+    let nthreads = rayon::current_num_threads();
+    let (accs, virs): (Vec<Vec<SphAcc>>, Vec<[f64; 6]>) = if nthreads <= 1 || n < 4000 {
+        let mut acc = vec![SphAcc::default(); nall];
+        let v = blk(0, n, &mut acc);
+        (vec![acc], vec![v])
+    } else {
+        let chunk = n.div_ceil(nthreads);
+        (0..nthreads)
+            .into_par_iter()
+            .map(|t| {
+                let lo = (t * chunk).min(n);
+                let hi = ((t + 1) * chunk).min(n);
+                let mut acc = vec![SphAcc::default(); nall];
+                let v = blk(lo, hi, &mut acc);
+                (acc, v)
+            })
+            .unzip()
+    };
+    super::sph_common::add_accumulators(sim, &accs);
+    let mut vir = [0.0; 6];
+    for v in &virs {
+        for c in 0..6 {
+            vir[c] += v[c];
+        }
+    }
+    vir
+}
