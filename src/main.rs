@@ -10,6 +10,7 @@ use std::time::Instant;
 
 fn main() {
     let start = Instant::now();
+    init_threads();
     let opts = match cli::parse(std::env::args().skip(1)) {
         Ok(o) => o,
         Err(e) => {
@@ -24,6 +25,23 @@ fn main() {
     }
     let code = run(&opts, start);
     std::process::exit(code);
+}
+
+/// Thread count for the rayon pool: `RAYON_NUM_THREADS` (rayon reads it itself), else
+/// `OMP_NUM_THREADS` as LAMMPS users set it, else all cores.
+fn init_threads() {
+    if std::env::var_os("RAYON_NUM_THREADS").is_some() {
+        return;
+    }
+    let n = std::env::var("OMP_NUM_THREADS")
+        .ok()
+        .and_then(|v| v.trim().parse::<usize>().ok())
+        .filter(|&n| n > 0);
+    if let Some(n) = n {
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global();
+    }
 }
 
 /// Build the console from `-screen` and `-log`.

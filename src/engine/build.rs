@@ -149,11 +149,30 @@ pub fn print_info(sim: &mut Sim, extra: &[&str]) {
     if !has_pair && extra.is_empty() {
         return;
     }
-    let nlists = extra.len() + has_pair as usize;
+    let atomonly = if sim.atoms.style.molecular {
+        ""
+    } else {
+        "atomonly/"
+    };
+    let reqs = sim
+        .force
+        .pair
+        .as_ref()
+        .map(|p| p.list_requests())
+        .unwrap_or_default();
+    let blocks = pair_blocks(
+        &reqs,
+        extra.len(),
+        newton,
+        dim,
+        atomonly,
+        &sim.force.pair_style,
+    );
+    let nlists = extra.len() + blocks.len();
     s += &format!(
         "  {} neighbor lists, perpetual/occasional/extra = {} {} 0\n",
         nlists,
-        has_pair as usize,
+        blocks.len(),
         extra.len()
     );
     let mut k = 1;
@@ -164,37 +183,152 @@ pub fn print_info(sim: &mut Sim, extra: &[&str]) {
         );
         k += 1;
     }
-    let style = sim.force.pair_style.clone();
-    let atomonly = if sim.atoms.style.molecular {
-        ""
-    } else {
-        "atomonly/"
-    };
-    if !has_pair {
-        s.pop();
-    } else if newton {
-        s += &format!(
-            "  ({k}) pair {style}, perpetual\n      attributes: half, newton on\n      pair build: half/bin/{atomonly}newton\n      stencil: half/bin/{dim}d\n      bin: standard"
-        );
-    } else {
-        s += &format!(
-            "  ({k}) pair {style}, perpetual\n      attributes: half, newton off\n      pair build: half/bin/{atomonly}newtoff\n      stencil: full/bin/{dim}d\n      bin: standard"
-        );
+    for b in &blocks {
+        s += b;
+        s.push('\n');
     }
+    s.pop();
     if sim.neighbor.info_printed.as_deref() != Some(s.as_str()) {
         sim.message(&s);
         sim.neighbor.info_printed = Some(s);
     }
 }
 
+/// The pair-list blocks of the `Neighbor list info` (LAMMPS's request resolution
+/// for equal sub-style cutoffs): each request in order; a full or half list without
+/// skipping is built from bins unless an earlier list of the same kind exists
+/// (`copy from`), a half list derives from a full one (`half/full from`), skip lists
+/// derive from a list of their kind, added as `neighbor class addition` when needed.
+/// `base` is the number of lists printed before (occasional command lists).
+fn pair_blocks(
+    reqs: &[crate::styles::pair::ListRequest],
+    base: usize,
+    newton: bool,
+    dim: usize,
+    atomonly: &str,
+    style: &str,
+) -> Vec<String> {
+    let non = if newton { "on" } else { "off" };
+    let bin_half = if newton {
+        format!("      pair build: half/bin/{atomonly}newton\n      stencil: half/bin/{dim}d\n      bin: standard")
+    } else {
+        format!("      pair build: half/bin/{atomonly}newtoff\n      stencil: full/bin/{dim}d\n      bin: standard")
+    };
+    let full_build = if atomonly.is_empty() {
+        "full/bin".to_string()
+    } else {
+        format!("full/bin/{}", atomonly.trim_end_matches('/'))
+    };
+    let bin_full = format!(
+        "      pair build: {full_build}\n      stencil: full/bin/{dim}d\n      bin: standard"
+    );
+    let derived = |b: &str| format!("      pair build: {b}\n      stencil: none\n      bin: none");
+    if reqs.len() <= 1 && !reqs.iter().any(|r| r.full || r.skip) {
+        // a plain style: its own half list
+        let name = reqs.first().map_or(style, |r| r.name.as_str());
+        return vec![format!(
+            "  ({}) pair {name}, perpetual\n      attributes: half, newton {non}\n{bin_half}",
+            base + 1
+        )];
+    }
+    let n = reqs.len();
+    // the lists the others derive from: first non-skip full and half
+    let first_full = reqs.iter().position(|r| r.full && !r.skip);
+    let first_half = reqs.iter().position(|r| !r.full && !r.skip);
+    let need_full_add = first_full.is_none() && reqs.iter().any(|r| r.full && r.skip);
+    let need_half_add = first_half.is_none() && reqs.iter().any(|r| !r.full && r.skip);
+    let full_idx = first_full.or(need_full_add.then_some(n));
+    let half_idx = first_half.or(need_half_add.then_some(n + need_full_add as usize));
+    let num = |i: usize| base + i + 1;
+    let mut out = Vec::new();
+    let half_src = |out_full: Option<usize>| -> String {
+        match out_full {
+            Some(f) => format!(", half/full from ({})", num(f)),
+            None => String::new(),
+        }
+    };
+    for (i, r) in reqs.iter().enumerate() {
+        let kind = if r.full { "full" } else { "half" };
+        let (tail, build) = if r.skip {
+            let src = if r.full { full_idx } else { half_idx };
+            (
+                format!(", skip from ({})", num(src.unwrap_or(n))),
+                derived("skip"),
+            )
+        } else if r.full {
+            if Some(i) == first_full {
+                (String::new(), bin_full.clone())
+            } else {
+                (
+                    format!(", copy from ({})", num(full_idx.unwrap_or(0))),
+                    derived("copy"),
+                )
+            }
+        } else if Some(i) == first_half {
+            match full_idx {
+                Some(_) => (
+                    half_src(full_idx),
+                    derived(if newton {
+                        "halffull/newton"
+                    } else {
+                        "halffull/newtoff"
+                    }),
+                ),
+                None => (String::new(), bin_half.clone()),
+            }
+        } else {
+            (
+                format!(", copy from ({})", num(half_idx.unwrap_or(0))),
+                derived("copy"),
+            )
+        };
+        out.push(format!(
+            "  ({}) pair {}, perpetual{tail}\n      attributes: {kind}, newton {non}\n{build}",
+            num(i),
+            r.name
+        ));
+    }
+    if need_full_add {
+        out.push(format!(
+            "  ({}) neighbor class addition, perpetual\n      attributes: full, newton {non}\n{bin_full}",
+            num(n)
+        ));
+    }
+    if need_half_add {
+        let (tail, build) = match full_idx {
+            Some(_) => (
+                half_src(full_idx),
+                derived(if newton {
+                    "halffull/newton"
+                } else {
+                    "halffull/newtoff"
+                }),
+            ),
+            None => (String::new(), bin_half.clone()),
+        };
+        out.push(format!(
+            "  ({}) neighbor class addition, perpetual{tail}\n      attributes: half, newton {non}\n{build}",
+            num(n + need_full_add as usize)
+        ));
+    }
+    out
+}
+
 /// Check every local position and velocity for NaN/inf; the error names the atom.
 pub fn check_finite(sim: &Sim) -> Result<()> {
+    use rayon::prelude::*;
     let a = &sim.atoms;
-    for i in 0..a.len() {
-        let ok = a.x[i].iter().all(|c| c.is_finite())
+    let ok = |i: usize| {
+        a.x[i].iter().all(|c| c.is_finite())
             && a.v[i].iter().all(|c| c.is_finite())
-            && a.f[i].iter().all(|c| c.is_finite());
-        if !ok {
+            && a.f[i].iter().all(|c| c.is_finite())
+    };
+    // fast parallel test; the first bad atom (storage order) is named
+    if (0..a.len()).into_par_iter().with_min_len(8192).all(ok) {
+        return Ok(());
+    }
+    for i in 0..a.len() {
+        if !ok(i) {
             bail!(
                 "Non-numeric atom coords or velocities for atom {} at step {} - simulation unstable",
                 a.tag[i],

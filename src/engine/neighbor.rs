@@ -257,13 +257,12 @@ impl Neighbor {
         } else {
             0.25 * self.skin_used * self.skin_used
         };
-        let mut flag = false;
-        for (xi, xh) in x.iter().zip(self.xhold.iter()) {
-            if (xi - xh).norm_squared() > deltasq {
-                flag = true;
-                break;
-            }
-        }
+        use rayon::prelude::*;
+        let mut flag = x
+            .par_iter()
+            .with_min_len(8192)
+            .zip(self.xhold.par_iter())
+            .any(|(xi, xh)| (xi - xh).norm_squared() > deltasq);
         // atoms added since the last build (no hold position) force a rebuild
         if x.len() != self.xhold.len() {
             flag = true;

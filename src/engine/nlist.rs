@@ -185,14 +185,43 @@ pub fn build(
         }
         c
     };
+    // Counting sort of all atoms and ghosts by bin, ascending index within a bin, so
+    // that the stencil scan reads contiguous memory (same visiting order as a linked
+    // list with head insertion in reverse index order).
     let nbins = nb[0] * nb[1] * nb[2];
-    let mut head = vec![usize::MAX; nbins];
-    let mut next = vec![usize::MAX; nall];
-    for k in (0..nall).rev() {
-        let c = binof(pos(k));
-        let b = (c[2] * nb[1] + c[1]) * nb[0] + c[0];
-        next[k] = head[b];
-        head[b] = k;
+    let bin_of: Vec<usize> = (0..nall)
+        .map(|k| {
+            let c = binof(pos(k));
+            (c[2] * nb[1] + c[1]) * nb[0] + c[0]
+        })
+        .collect();
+    let mut start = vec![0usize; nbins + 1];
+    for &b in &bin_of {
+        start[b + 1] += 1;
+    }
+    for b in 0..nbins {
+        start[b + 1] += start[b];
+    }
+    // binned copies: position, owner index, shift index
+    let mut bx_pos = vec![Vec3::zeros(); nall];
+    let mut bx_j = vec![0u32; nall];
+    let mut bx_sh = vec![0u16; nall];
+    {
+        let mut fill = start.clone();
+        for k in 0..nall {
+            let b = bin_of[k];
+            let at = fill[b];
+            fill[b] += 1;
+            bx_pos[at] = *pos(k);
+            if k < nlocal {
+                bx_j[at] = k as u32;
+                bx_sh[at] = 0;
+            } else {
+                let g = k - nlocal;
+                bx_j[at] = ghosts.owner[g];
+                bx_sh[at] = ghosts.shift[g];
+            }
+        }
     }
     let sten: Vec<i64> = (0..3)
         .map(|d| (cutneighmax / bsz[d]).ceil() as i64)
@@ -204,61 +233,77 @@ pub fn build(
         force.special_flag(3),
     ];
     let any_special = atoms.special.iter().any(|s| !s.is_empty());
-    for i in 0..nlocal {
+    // Neighbours of one atom, in bin-stencil order.
+    let neighbours_of = |i: usize, out: &mut Vec<NeighEntry>| {
         let xi = atoms.x[i];
         let ti = atoms.typ[i] as usize;
+        let cut_row = cutneighsq.get(ti);
         let c = binof(&xi);
         for bz in (c[2] as i64 - sten[2]).max(0)..=(c[2] as i64 + sten[2]).min(nb[2] as i64 - 1) {
             for by in (c[1] as i64 - sten[1]).max(0)..=(c[1] as i64 + sten[1]).min(nb[1] as i64 - 1)
             {
-                for bx in
-                    (c[0] as i64 - sten[0]).max(0)..=(c[0] as i64 + sten[0]).min(nb[0] as i64 - 1)
-                {
-                    let b = (bz as usize * nb[1] + by as usize) * nb[0] + bx as usize;
-                    let mut k = head[b];
-                    while k != usize::MAX {
-                        let (j, sh) = if k < nlocal {
-                            (k, 0u16)
-                        } else {
-                            let g = k - nlocal;
-                            (ghosts.owner[g] as usize, ghosts.shift[g])
-                        };
-                        let keep = if full {
-                            j != i || sh != 0
-                        } else if sh == 0 {
-                            j > i
-                        } else {
-                            j > i || (j == i && positive(&ghosts.offsets[sh as usize]))
-                        };
-                        if keep {
-                            let tj = atoms.typ[j] as usize;
-                            let rsq = (xi - pos(k)).norm_squared();
-                            let cut = cutneighsq
-                                .get(ti)
-                                .and_then(|r| r.get(tj))
-                                .copied()
-                                .unwrap_or(0.0);
-                            if rsq <= cut {
-                                let mut lvl = 0usize;
-                                if any_special && j != i {
-                                    lvl = special_level(atoms, i, atoms.tag[j]);
-                                }
-                                let f = flags[lvl];
-                                if f != 0 {
-                                    list.entries.push(NeighEntry {
-                                        j: j as u32,
-                                        shift: sh,
-                                        special: if f == 2 { lvl as u8 } else { 0 },
-                                    });
-                                }
-                            }
+                let row = (bz as usize * nb[1] + by as usize) * nb[0];
+                let b0 = row + (c[0] as i64 - sten[0]).max(0) as usize;
+                let b1 = row + (c[0] as i64 + sten[0]).min(nb[0] as i64 - 1) as usize;
+                // bins b0..=b1 are contiguous in the binned arrays
+                for at in start[b0]..start[b1 + 1] {
+                    let j = bx_j[at] as usize;
+                    let sh = bx_sh[at];
+                    let keep = if full {
+                        j != i || sh != 0
+                    } else if sh == 0 {
+                        j > i
+                    } else {
+                        j > i || (j == i && positive(&ghosts.offsets[sh as usize]))
+                    };
+                    if !keep {
+                        continue;
+                    }
+                    let rsq = (xi - bx_pos[at]).norm_squared();
+                    let tj = atoms.typ[j] as usize;
+                    let cut = cut_row.and_then(|r| r.get(tj)).copied().unwrap_or(0.0);
+                    if rsq <= cut {
+                        let mut lvl = 0usize;
+                        if any_special && j != i {
+                            lvl = special_level(atoms, i, atoms.tag[j]);
                         }
-                        k = next[k];
+                        let f = flags[lvl];
+                        if f != 0 {
+                            out.push(NeighEntry {
+                                j: j as u32,
+                                shift: sh,
+                                special: if f == 2 { lvl as u8 } else { 0 },
+                            });
+                        }
                     }
                 }
             }
         }
-        list.offsets.push(list.entries.len());
+    };
+    // Parallel over contiguous blocks of atoms; blocks are concatenated in order, so the
+    // list is the same for any thread count.
+    use rayon::prelude::*;
+    const BLOCK: usize = 1024;
+    let parts: Vec<(Vec<usize>, Vec<NeighEntry>)> = (0..nlocal.div_ceil(BLOCK))
+        .into_par_iter()
+        .map(|blk| {
+            let lo_i = blk * BLOCK;
+            let hi_i = (lo_i + BLOCK).min(nlocal);
+            let mut counts = Vec::with_capacity(hi_i - lo_i);
+            let mut ents = Vec::new();
+            for i in lo_i..hi_i {
+                neighbours_of(i, &mut ents);
+                counts.push(ents.len());
+            }
+            (counts, ents)
+        })
+        .collect();
+    let total: usize = parts.iter().map(|p| p.1.len()).sum();
+    list.entries.reserve_exact(total);
+    for (counts, ents) in parts {
+        let base = list.entries.len();
+        list.offsets.extend(counts.iter().map(|c| base + c));
+        list.entries.extend(ents);
     }
     list
 }

@@ -148,8 +148,7 @@ fn needs_ev(sim: &Sim) -> bool {
     if sim.output.dumps.iter().any(|d| d.next_dump == step) {
         return true;
     }
-    !sim
-        .modify
+    !sim.modify
         .fixes
         .iter()
         .all(|f| EV_FREE_FIXES.contains(&f.info.style.as_str()))

@@ -20,6 +20,8 @@ pub struct PairHybrid {
     setflag: Vec<Vec<bool>>,
     /// Sub-styles assigned to each type pair (i <= j), in assignment order.
     map: Vec<Vec<Vec<usize>>>,
+    /// Per sub-style: covers every type pair (no skip list), from the last init.
+    covers_all: Vec<bool>,
 }
 
 /// Factory for `hybrid`.
@@ -42,6 +44,7 @@ impl PairHybrid {
             n: 0,
             setflag: Vec::new(),
             map: Vec::new(),
+            covers_all: Vec::new(),
         }
     }
 
@@ -205,6 +208,7 @@ impl Pair for PairHybrid {
             }
         }
         let mut cut = vec![vec![0.0f64; n + 1]; n + 1];
+        self.covers_all = vec![true; self.styles.len()];
         for m in 0..self.styles.len() {
             let mut assigned = vec![vec![false; n + 1]; n + 1];
             let mut used = false;
@@ -217,6 +221,7 @@ impl Pair for PairHybrid {
                     }
                 }
             }
+            self.covers_all[m] = (1..=n).all(|i| (i..=n).all(|j| assigned[i][j]));
             if !used {
                 bail!("Pair hybrid sub-style {} is not used", self.names[m]);
             }
@@ -252,6 +257,17 @@ impl Pair for PairHybrid {
 
     fn reinit(&mut self, sim: &Sim) -> Result<()> {
         self.init(sim).map(|_| ())
+    }
+
+    fn list_requests(&self) -> Vec<super::ListRequest> {
+        let mut v = Vec::new();
+        for (m, p) in self.styles.iter().enumerate() {
+            for mut r in p.list_requests() {
+                r.skip = !self.covers_all.get(m).copied().unwrap_or(true);
+                v.push(r);
+            }
+        }
+        v
     }
 
     fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair> {

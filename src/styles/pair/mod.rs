@@ -19,6 +19,15 @@
 //! newton-on half list with the reverse communication already folded in). A pair
 //! style tallies its energy into `sim.force.eng_vdwl`/`eng_coul` and its virial with
 //! [`crate::engine::force::Force::virial_tally`].
+//!
+//! The styles run their per-pair kernels through [`crate::engine::pairloop`] (and the
+//! batched Morris loop [`sph_batch`]), parallel over atoms with rayon's global pool:
+//! `RAYON_NUM_THREADS` selects the number of threads (default: all cores). Energy and
+//! virial are tallied only when `sim.force.evflag` is set (the run loop sets it on
+//! steps whose output needs them). The virial is LAMMPS's default f·r sum, so the
+//! Morris viscous force is included. Under `hybrid`/`hybrid/overlay` each sub-style
+//! gets [`Pair::init_sub`] with its type pairs and sees only those (a skip list);
+//! `fix adapt` uses [`Pair::sub_style_mut`], [`Pair::set_param`] and [`Pair::reinit`].
 
 pub mod hybrid;
 pub mod soft;
@@ -30,6 +39,8 @@ pub mod sph_lj;
 pub mod sph_rhosum;
 pub mod sph_taitwater;
 pub mod sph_taitwater_morris;
+#[cfg(test)]
+mod tests;
 pub mod zero;
 
 use crate::bail;
@@ -45,6 +56,17 @@ pub struct PairInit {
     /// `(mixed, total)` for the `Generated M of N mixed pair_coeff terms from geometric
     /// mixing rule` line, when the style mixes coefficients; `None` prints nothing.
     pub mixed: Option<(usize, usize)>,
+}
+
+/// One neighbour-list request of a pair style (for the `Neighbor list info` block).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ListRequest {
+    /// The (sub-)style name.
+    pub name: String,
+    /// Full list (sph/rhosum) rather than half.
+    pub full: bool,
+    /// A hybrid sub-style that does not cover every type pair (a skip list).
+    pub skip: bool,
 }
 
 /// A pair style.
@@ -103,6 +125,15 @@ pub trait Pair: Send {
     /// The sub-style called `name` (`soft`, `soft:2`) of a hybrid style; a plain style
     /// returns itself when `name` is its own style.
     fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair>;
+
+    /// The neighbour lists this style requests (after [`Pair::init`]).
+    fn list_requests(&self) -> Vec<ListRequest> {
+        vec![ListRequest {
+            name: self.style().to_string(),
+            full: false,
+            skip: false,
+        }]
+    }
 }
 
 /// Creates a pair style (before `settings` is called).

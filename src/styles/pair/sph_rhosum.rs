@@ -178,6 +178,13 @@ impl Pair for PairSphRhosum {
         }
         Ok(())
     }
+    fn list_requests(&self) -> Vec<super::ListRequest> {
+        vec![super::ListRequest {
+            name: "sph/rhosum".into(),
+            full: true,
+            skip: false,
+        }]
+    }
     fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair> {
         (name == self.style()).then_some(self as &mut dyn Pair)
     }

@@ -110,17 +110,22 @@ impl Pair for PairSphTaitwaterMorris {
     }
     fn compute(&mut self, sim: &mut Sim) -> Result<()> {
         let co = &self.co;
-        let pr = tait_p_over_rho2(sim, co);
-        let irho: Vec<f64> = sim.atoms.rho.iter().map(|r| 1.0 / r).collect();
         let mass = type_masses(sim);
         if sim.neighbor.vest_ghost.is_none() {
             let a = &sim.atoms;
+            // one pass: position, vest, P/ρ² (LAMMPS's operation order) and 1/ρ
             let ps: Vec<SphP> = (0..a.len())
-                .map(|i| SphP {
-                    x: a.x[i],
-                    v: a.vest[i],
-                    s0: pr[i],
-                    s1: irho[i],
+                .map(|i| {
+                    let t = a.typ[i] as usize;
+                    let rho = a.rho[i];
+                    let tmp = rho / co.rho0[t];
+                    let f = tmp * tmp * tmp;
+                    SphP {
+                        x: a.x[i],
+                        v: a.vest[i],
+                        s0: co.b[t] * (f * f * tmp - 1.0) / (rho * rho),
+                        s1: 1.0 / rho,
+                    }
                 })
                 .collect();
             let vir = super::sph_batch::morris_loop(sim, &ps, co, &mass);
@@ -129,6 +134,8 @@ impl Pair for PairSphTaitwaterMorris {
             }
             return Ok(());
         }
+        let pr = tait_p_over_rho2(sim, co);
+        let irho: Vec<f64> = sim.atoms.rho.iter().map(|r| 1.0 / r).collect();
         let t = with_outputs(sim, |sim, out| {
             let k = MorrisKernel {
                 co,
