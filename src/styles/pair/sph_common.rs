@@ -463,3 +463,38 @@ pub fn add_accumulators(sim: &mut Sim, accs: &[Vec<SphAcc>]) {
             }
         });
 }
+
+/// The coefficient life cycle shared by the SPH force styles that take no `pair_style`
+/// arguments: `style`, `settings` (atom-style check), `coeff`, `init` and `init_sub`
+/// of the [`crate::styles::pair::Pair`] impl, for a type with a `co: SphCoeffs` field.
+/// Arguments: style name, the atom attributes LAMMPS says it needs, whether `pair_coeff`
+/// carries EOS parameters, the coefficient error text, and whether viscosity is kept for
+/// `i <= j` type pairs only (LAMMPS's sph/idealgas).
+macro_rules! sph_pair_lifecycle {
+    ($name:expr, $attrs:expr, $eos:expr, $coeff_msg:expr, $visc_upper:expr) => {
+        fn style(&self) -> &str {
+            $name
+        }
+        fn settings(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
+            $crate::styles::pair::sph_common::require_sph(sim, $name, $attrs)?;
+            if !args.is_empty() {
+                $crate::bail!("Illegal number of arguments for pair_style {}", $name);
+            }
+            Ok(())
+        }
+        fn coeff(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
+            self.co.coeff(sim, args, $eos, $coeff_msg)
+        }
+        fn init(&mut self, sim: &Sim) -> Result<PairInit> {
+            self.co.visc_upper_only = $visc_upper;
+            self.co.assigned = None;
+            self.co.init(sim, $name)
+        }
+        fn init_sub(&mut self, sim: &Sim, assigned: &[Vec<bool>]) -> Result<PairInit> {
+            self.co.visc_upper_only = $visc_upper;
+            self.co.assigned = Some(assigned.to_vec());
+            self.co.init(sim, $name)
+        }
+    };
+}
+pub(crate) use sph_pair_lifecycle;

@@ -1,9 +1,9 @@
 //! `pair_style sph/heatconduction`: heat (or concentration) diffusion between SPH
 //! particles; changes desph only (semantics §4.5).
 
-use super::sph_common::{require_sph, type_masses, with_outputs, SphCoeffs};
+use super::sph_common::sph_pair_lifecycle;
+use super::sph_common::{type_masses, with_outputs, SphCoeffs};
 use super::{Pair, PairInit};
-use crate::bail;
 use crate::engine::pairloop::{half_loop, PairKernel, PairOut};
 use crate::error::Result;
 use crate::sim::Sim;
@@ -63,32 +63,13 @@ impl PairKernel for HeatKernel<'_> {
 }
 
 impl Pair for PairSphHeatconduction {
-    fn style(&self) -> &str {
-        "sph/heatconduction"
-    }
-    fn settings(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
-        require_sph(sim, "sph/heatconduction", "attributes energy and density")?;
-        if !args.is_empty() {
-            bail!("Illegal number of arguments for pair_style sph/heatconduction");
-        }
-        Ok(())
-    }
-    fn coeff(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
-        self.co.coeff(
-            sim,
-            args,
-            false,
-            "Incorrect number of args for pair_style sph/heatconduction coefficients",
-        )
-    }
-    fn init(&mut self, sim: &Sim) -> Result<PairInit> {
-        self.co.assigned = None;
-        self.co.init(sim, "sph/heatconduction")
-    }
-    fn init_sub(&mut self, sim: &Sim, assigned: &[Vec<bool>]) -> Result<PairInit> {
-        self.co.assigned = Some(assigned.to_vec());
-        self.co.init(sim, "sph/heatconduction")
-    }
+    sph_pair_lifecycle!(
+        "sph/heatconduction",
+        "attributes energy and density",
+        false,
+        "Incorrect number of args for pair_style sph/heatconduction coefficients",
+        false
+    );
     fn compute(&mut self, sim: &mut Sim) -> Result<()> {
         let co = &self.co;
         let n = co.n;

@@ -1,10 +1,10 @@
 //! `pair_style sph/idealgas`: ideal-gas EOS (γ = 1.4) with Monaghan's artificial
 //! viscosity (semantics §4.6).
 
-use super::sph_common::{add_tallies, require_sph, type_masses, with_outputs, SphCoeffs, VestView};
+use super::sph_common::sph_pair_lifecycle;
+use super::sph_common::{add_tallies, type_masses, with_outputs, SphCoeffs, VestView};
 use super::sph_taitwater::MonaghanKernel;
 use super::{Pair, PairInit};
-use crate::bail;
 use crate::engine::pairloop::half_loop;
 use crate::error::Result;
 use crate::sim::Sim;
@@ -21,34 +21,13 @@ pub fn create() -> Box<dyn Pair> {
 }
 
 impl Pair for PairSphIdealgas {
-    fn style(&self) -> &str {
-        "sph/idealgas"
-    }
-    fn settings(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
-        require_sph(
-            sim,
-            "sph/idealgas",
-            "attributes energy, density, and velocity estimates",
-        )?;
-        if !args.is_empty() {
-            bail!("Illegal number of arguments for pair_style sph/idealgas");
-        }
-        Ok(())
-    }
-    fn coeff(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
-        self.co
-            .coeff(sim, args, false, "Incorrect args for pair coefficients")
-    }
-    fn init(&mut self, sim: &Sim) -> Result<PairInit> {
-        self.co.visc_upper_only = true;
-        self.co.assigned = None;
-        self.co.init(sim, "sph/idealgas")
-    }
-    fn init_sub(&mut self, sim: &Sim, assigned: &[Vec<bool>]) -> Result<PairInit> {
-        self.co.visc_upper_only = true;
-        self.co.assigned = Some(assigned.to_vec());
-        self.co.init(sim, "sph/idealgas")
-    }
+    sph_pair_lifecycle!(
+        "sph/idealgas",
+        "attributes energy, density, and velocity estimates",
+        false,
+        "Incorrect args for pair coefficients",
+        true
+    );
     fn compute(&mut self, sim: &mut Sim) -> Result<()> {
         let co = &self.co;
         let mass = type_masses(sim);

@@ -5,10 +5,10 @@
 //! its `fi` grows along i's neighbour list (an order-dependent quirk); rlmp adds it
 //! once per pair to both terms, which is what the source comment intends.
 
-use super::sph_common::{add_tallies, require_sph, type_masses, with_outputs, SphCoeffs, VestView};
+use super::sph_common::sph_pair_lifecycle;
+use super::sph_common::{add_tallies, type_masses, with_outputs, SphCoeffs, VestView};
 use super::sph_taitwater::MonaghanKernel;
 use super::{Pair, PairInit};
-use crate::bail;
 use crate::engine::pairloop::half_loop;
 use crate::error::Result;
 use crate::sim::Sim;
@@ -56,36 +56,13 @@ fn lrc(h: f64) -> f64 {
 }
 
 impl Pair for PairSphLj {
-    fn style(&self) -> &str {
-        "sph/lj"
-    }
-    fn settings(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
-        require_sph(
-            sim,
-            "sph/lj",
-            "attributes energy, density, specific heat, and velocity estimates",
-        )?;
-        if !args.is_empty() {
-            bail!("Illegal number of arguments for pair_style sph/lj");
-        }
-        Ok(())
-    }
-    fn coeff(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
-        self.co.coeff(
-            sim,
-            args,
-            false,
-            "Incorrect args for pair_style sph/lj coefficients",
-        )
-    }
-    fn init(&mut self, sim: &Sim) -> Result<PairInit> {
-        self.co.assigned = None;
-        self.co.init(sim, "sph/lj")
-    }
-    fn init_sub(&mut self, sim: &Sim, assigned: &[Vec<bool>]) -> Result<PairInit> {
-        self.co.assigned = Some(assigned.to_vec());
-        self.co.init(sim, "sph/lj")
-    }
+    sph_pair_lifecycle!(
+        "sph/lj",
+        "attributes energy, density, specific heat, and velocity estimates",
+        false,
+        "Incorrect args for pair_style sph/lj coefficients",
+        false
+    );
     fn compute(&mut self, sim: &mut Sim) -> Result<()> {
         let co = &self.co;
         let mass = type_masses(sim);

@@ -1,9 +1,9 @@
 //! `pair_style sph/taitwater`: Tait equation of state with Monaghan's artificial
 //! viscosity (LAMMPS's `PairSPHTaitwater`, semantics §4.2).
 
-use super::sph_common::{add_tallies, require_sph, type_masses, with_outputs, SphCoeffs, VestView};
+use super::sph_common::sph_pair_lifecycle;
+use super::sph_common::{add_tallies, type_masses, with_outputs, SphCoeffs, VestView};
 use super::{Pair, PairInit};
-use crate::bail;
 use crate::engine::pairloop::{half_loop, PairKernel, PairOut};
 use crate::error::Result;
 use crate::sim::Sim;
@@ -104,36 +104,13 @@ impl PairKernel for MonaghanKernel<'_> {
 }
 
 impl Pair for PairSphTaitwater {
-    fn style(&self) -> &str {
-        "sph/taitwater"
-    }
-    fn settings(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
-        require_sph(
-            sim,
-            "sph/taitwater",
-            "attributes energy, density, and velocity estimates",
-        )?;
-        if !args.is_empty() {
-            bail!("Illegal number of arguments for pair_style sph/taitwater");
-        }
-        Ok(())
-    }
-    fn coeff(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
-        self.co.coeff(
-            sim,
-            args,
-            true,
-            "Incorrect args for pair_style sph/taitwater coefficients",
-        )
-    }
-    fn init(&mut self, sim: &Sim) -> Result<PairInit> {
-        self.co.assigned = None;
-        self.co.init(sim, "sph/taitwater")
-    }
-    fn init_sub(&mut self, sim: &Sim, assigned: &[Vec<bool>]) -> Result<PairInit> {
-        self.co.assigned = Some(assigned.to_vec());
-        self.co.init(sim, "sph/taitwater")
-    }
+    sph_pair_lifecycle!(
+        "sph/taitwater",
+        "attributes energy, density, and velocity estimates",
+        true,
+        "Incorrect args for pair_style sph/taitwater coefficients",
+        false
+    );
     fn compute(&mut self, sim: &mut Sim) -> Result<()> {
         let co = &self.co;
         let pr = tait_p_over_rho2(sim, co);

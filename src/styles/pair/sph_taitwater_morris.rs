@@ -1,12 +1,10 @@
 //! `pair_style sph/taitwater/morris`: Tait EOS with Morris's laminar viscosity
 //! (semantics §4.3). The virial includes the viscous force: LAMMPS computes it by f·r (fdotr).
 
-use super::sph_common::{
-    add_tallies, require_sph, type_masses, with_outputs, SphCoeffs, SphP, VestView,
-};
+use super::sph_common::sph_pair_lifecycle;
+use super::sph_common::{add_tallies, type_masses, with_outputs, SphCoeffs, SphP, VestView};
 use super::sph_taitwater::tait_p_over_rho2;
 use super::{Pair, PairInit};
-use crate::bail;
 use crate::engine::pairloop::{half_loop, PairKernel, PairOut};
 use crate::error::Result;
 use crate::sim::Sim;
@@ -78,36 +76,13 @@ impl PairKernel for MorrisKernel<'_> {
 }
 
 impl Pair for PairSphTaitwaterMorris {
-    fn style(&self) -> &str {
-        "sph/taitwater/morris"
-    }
-    fn settings(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
-        require_sph(
-            sim,
-            "sph/taitwater/morris",
-            "attributes energy, density, and velocity estimates",
-        )?;
-        if !args.is_empty() {
-            bail!("Illegal number of arguments for pair_style sph/taitwater/morris");
-        }
-        Ok(())
-    }
-    fn coeff(&mut self, sim: &Sim, args: &[String]) -> Result<()> {
-        self.co.coeff(
-            sim,
-            args,
-            true,
-            "Incorrect args for pair_style sph/taitwater/morris coefficients",
-        )
-    }
-    fn init(&mut self, sim: &Sim) -> Result<PairInit> {
-        self.co.assigned = None;
-        self.co.init(sim, "sph/taitwater/morris")
-    }
-    fn init_sub(&mut self, sim: &Sim, assigned: &[Vec<bool>]) -> Result<PairInit> {
-        self.co.assigned = Some(assigned.to_vec());
-        self.co.init(sim, "sph/taitwater/morris")
-    }
+    sph_pair_lifecycle!(
+        "sph/taitwater/morris",
+        "attributes energy, density, and velocity estimates",
+        true,
+        "Incorrect args for pair_style sph/taitwater/morris coefficients",
+        false
+    );
     fn compute(&mut self, sim: &mut Sim) -> Result<()> {
         let co = &self.co;
         let mass = type_masses(sim);
