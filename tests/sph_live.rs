@@ -8,6 +8,9 @@
 //! deviation is the stored reference/sph/ENVELOPE.
 
 mod common;
+#[macro_use]
+#[path = "common/deck_lists.rs"]
+mod deck_lists;
 #[path = "common/sph.rs"]
 mod sph;
 
@@ -35,42 +38,4 @@ fn check(path: &str) {
     sph::report(path, &out, PENDING);
 }
 
-macro_rules! deck_tests {
-    ($($name:ident => $path:literal,)*) => {
-        $(
-            #[test]
-            fn $name() {
-                check($path);
-            }
-        )*
-
-        /// Every deck of inputs/sph/MANIFEST has a test here, and every test's deck is listed.
-        #[test]
-        fn every_sph_deck_is_tested() {
-            let tested: Vec<&str> = vec![$($path),*];
-            for d in sph::manifest() {
-                assert!(tested.contains(&d.path.as_str()), "deck {} has no test in tests/sph_live.rs", d.path);
-            }
-            for t in tested {
-                sph::deck(t);
-            }
-        }
-    };
-}
-
-deck_tests! {
-    step_tait => "sph/step_tait.in",
-    step_gas => "sph/step_gas.in",
-    step_hybrid_2d => "sph/step_hybrid_2d.in",
-    step_lj => "sph/step_lj.in",
-    step_images => "sph/step_images.in",
-    water_collapse_2d => "sph/water_collapse_2d.in",
-    water_collapse_3d => "sph/water_collapse_3d.in",
-    cavity_2d => "sph/cavity_2d.in",
-    heat_2d => "sph/heat_2d.in",
-    heat_3d => "sph/heat_3d.in",
-    shock_2d => "sph/shock_2d.in",
-    shock_3d => "sph/shock_3d.in",
-    membrane => "sph/membrane.in",
-    rhosum_n => "sph/rhosum_n.in",
-}
+sph_deck_tests!(check, "tests/sph_live.rs");

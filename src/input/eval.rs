@@ -9,7 +9,7 @@ use super::formula::{BinOp, Index, Node};
 use super::variable;
 use crate::error::{Error, Result};
 use crate::sim::Sim;
-use crate::styles::modify::{with_compute, with_fix};
+use crate::styles::modify::{with_compute, with_fix, Provider};
 use crate::system::Vec3;
 
 /// Marker for errors that still need the `Variable NAME: ` prefix.
@@ -304,30 +304,40 @@ impl<'a> Ctx<'a> {
 
     fn compute_ref(&mut self, id: &str, upper: bool, idx: &[Index]) -> Result<Val> {
         self.need_box()?;
-        let k = match self.sim.modify.find_compute(id) {
-            Some(k) => k,
-            None => {
-                return Err(ferr(format!(
-                    "Invalid compute ID '{id}' in variable formula"
-                )))
-            }
+        let Some(k) = self.sim.modify.find_compute(id) else {
+            return Err(ferr(format!(
+                "Invalid compute ID '{id}' in variable formula"
+            )));
         };
+        self.provider_ref(Provider::Compute(k), upper, idx)
+    }
+
+    fn fix_ref(&mut self, id: &str, upper: bool, idx: &[Index]) -> Result<Val> {
+        self.need_box()?;
+        let Some(k) = self.sim.modify.find_fix(id) else {
+            return Err(ferr(format!("Invalid fix ID '{id}' in variable formula")));
+        };
+        self.provider_ref(Provider::Fix(k), upper, idx)
+    }
+
+    /// `c_ID`, `c_ID[i]`, `C_ID[tag][col]` and the `f_` forms: the scalar, a vector
+    /// element, or per-atom values (in atom style, or one atom's value by ID).
+    fn provider_ref(&mut self, p: Provider, upper: bool, idx: &[Index]) -> Result<Val> {
+        let kind = p.kind();
         let mut ids = Vec::new();
         for i in idx {
             ids.push(self.index(i)?);
         }
-        let mismatch = || ferr("Mismatched compute in variable formula");
+        let mismatch = || ferr(format!("Mismatched {kind} in variable formula"));
+        let out_of_range = |what: &str| {
+            ferr(format!(
+                "Variable formula {kind} {what} is accessed out-of-range"
+            ))
+        };
         let atom = self.atom;
         let nlocal = self.nlocal();
-        let (scalar, nvec, ncols) = match self.sim.modify.computes[k].compute.as_ref() {
-            Some(c) => (c.has_scalar(), c.size_vector(), c.peratom_cols()),
-            None => {
-                return Err(Error::new(format!(
-                    "Compute {id} is referenced recursively"
-                )))
-            }
-        };
-        if self.sim.update.setup_count == 0 {
+        let shape = p.shape(self.sim)?;
+        if matches!(p, Provider::Compute(_)) && self.sim.update.setup_count == 0 {
             return Err(ferr(
                 "Variable formula compute cannot be invoked before initialization by a run",
             ));
@@ -335,122 +345,45 @@ impl<'a> Ctx<'a> {
         match (upper, ids.len()) {
             (false, 0) => {
                 if atom {
-                    if ncols != 1 {
+                    if shape.ncols != 1 {
                         return Err(mismatch());
                     }
-                    let v = with_compute(self.sim, k, |c, s| c.peratom(s, 0))?;
-                    return Ok(Val::V(fit(v, nlocal)));
+                    return Ok(Val::V(fit(p.peratom(self.sim, 0)?, nlocal)));
                 }
-                if !scalar {
+                if !shape.scalar {
                     return Err(mismatch());
                 }
-                Ok(Val::S(with_compute(self.sim, k, |c, s| c.scalar(s))?))
+                Ok(Val::S(p.scalar(self.sim)?))
             }
             (false, 1) => {
                 let i = ids[0] as usize;
                 if atom {
-                    if ncols < 2 {
+                    if shape.ncols < 2 {
                         return Err(mismatch());
                     }
-                    if i > ncols {
-                        return Err(ferr(
-                            "Variable formula compute array is accessed out-of-range",
-                        ));
+                    if i > shape.ncols {
+                        return Err(out_of_range("array"));
                     }
-                    let v = with_compute(self.sim, k, |c, s| c.peratom(s, i - 1))?;
-                    return Ok(Val::V(fit(v, nlocal)));
+                    return Ok(Val::V(fit(p.peratom(self.sim, i - 1)?, nlocal)));
                 }
-                if nvec == 0 {
+                if shape.nvec == 0 {
                     return Err(mismatch());
                 }
-                if i > nvec {
-                    return Err(ferr(
-                        "Variable formula compute vector is accessed out-of-range",
-                    ));
+                if i > shape.nvec {
+                    return Err(out_of_range("vector"));
                 }
-                Ok(Val::S(with_compute(self.sim, k, |c, s| {
-                    c.vector(s, i - 1)
-                })?))
+                Ok(Val::S(p.vector(self.sim, i - 1)?))
             }
             (true, 1) | (true, 2) => {
+                let ncols = shape.ncols;
                 if ncols == 0 || (ids.len() == 1 && ncols != 1) || (ids.len() == 2 && ncols < 2) {
                     return Err(mismatch());
                 }
                 let col = if ids.len() == 2 { ids[1] as usize } else { 1 };
                 if col > ncols {
-                    return Err(ferr(
-                        "Variable formula compute array is accessed out-of-range",
-                    ));
+                    return Err(out_of_range("array"));
                 }
-                let v = with_compute(self.sim, k, |c, s| c.peratom(s, col - 1))?;
-                self.peratom_to_global(&v, ids[0])
-            }
-            _ => Err(mismatch()),
-        }
-    }
-
-    fn fix_ref(&mut self, id: &str, upper: bool, idx: &[Index]) -> Result<Val> {
-        self.need_box()?;
-        let k = match self.sim.modify.find_fix(id) {
-            Some(k) => k,
-            None => return Err(ferr(format!("Invalid fix ID '{id}' in variable formula"))),
-        };
-        let mut ids = Vec::new();
-        for i in idx {
-            ids.push(self.index(i)?);
-        }
-        let mismatch = || ferr("Mismatched fix in variable formula");
-        let atom = self.atom;
-        let nlocal = self.nlocal();
-        let (scalar, nvec, ncols) = match self.sim.modify.fixes[k].fix.as_ref() {
-            Some(f) => (f.has_scalar(), f.size_vector(), f.peratom_cols()),
-            None => return Err(Error::new(format!("Fix {id} is referenced recursively"))),
-        };
-        match (upper, ids.len()) {
-            (false, 0) => {
-                if atom {
-                    if ncols != 1 {
-                        return Err(mismatch());
-                    }
-                    let v = with_fix(self.sim, k, |f, s| f.peratom(s, 0))?;
-                    return Ok(Val::V(fit(v, nlocal)));
-                }
-                if !scalar {
-                    return Err(mismatch());
-                }
-                Ok(Val::S(with_fix(self.sim, k, |f, s| f.compute_scalar(s))?))
-            }
-            (false, 1) => {
-                let i = ids[0] as usize;
-                if atom {
-                    if ncols < 2 {
-                        return Err(mismatch());
-                    }
-                    if i > ncols {
-                        return Err(ferr("Variable formula fix array is accessed out-of-range"));
-                    }
-                    let v = with_fix(self.sim, k, |f, s| f.peratom(s, i - 1))?;
-                    return Ok(Val::V(fit(v, nlocal)));
-                }
-                if nvec == 0 {
-                    return Err(mismatch());
-                }
-                if i > nvec {
-                    return Err(ferr("Variable formula fix vector is accessed out-of-range"));
-                }
-                Ok(Val::S(with_fix(self.sim, k, |f, s| {
-                    f.compute_vector(s, i - 1)
-                })?))
-            }
-            (true, 1) | (true, 2) => {
-                if ncols == 0 || (ids.len() == 1 && ncols != 1) || (ids.len() == 2 && ncols < 2) {
-                    return Err(mismatch());
-                }
-                let col = if ids.len() == 2 { ids[1] as usize } else { 1 };
-                if col > ncols {
-                    return Err(ferr("Variable formula fix array is accessed out-of-range"));
-                }
-                let v = with_fix(self.sim, k, |f, s| f.peratom(s, col - 1))?;
+                let v = p.peratom(self.sim, col - 1)?;
                 self.peratom_to_global(&v, ids[0])
             }
             _ => Err(mismatch()),

@@ -113,3 +113,89 @@ pub fn compute_index(sim: &Sim, id: &str) -> Result<usize> {
         None => bail!("Could not find compute ID {id}"),
     }
 }
+
+/// A compute or a fix seen as a source of values (`c_ID` / `f_ID` references in
+/// formulas, thermo and dumps): one interface for both, so that callers handle their
+/// scalar/vector/per-atom shapes once.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Provider {
+    Compute(usize),
+    Fix(usize),
+}
+
+/// The shape of a [`Provider`]'s outputs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shape {
+    pub scalar: bool,
+    /// Length of the global vector (0: none).
+    pub nvec: usize,
+    /// Per-atom columns (0: none, 1: a per-atom vector).
+    pub ncols: usize,
+    pub extensive: bool,
+}
+
+impl Provider {
+    /// `"compute"` or `"fix"`, for messages.
+    pub fn kind(self) -> &'static str {
+        match self {
+            Provider::Compute(_) => "compute",
+            Provider::Fix(_) => "fix",
+        }
+    }
+
+    /// The outputs it has; an error while the provider is itself running.
+    pub fn shape(self, sim: &Sim) -> Result<Shape> {
+        match self {
+            Provider::Compute(k) => {
+                let s = &sim.modify.computes[k];
+                let c = s
+                    .compute
+                    .as_ref()
+                    .ok_or_else(|| err!("Compute {} is referenced recursively", s.info.id))?;
+                Ok(Shape {
+                    scalar: c.has_scalar(),
+                    nvec: c.size_vector(),
+                    ncols: c.peratom_cols(),
+                    extensive: c.extensive(),
+                })
+            }
+            Provider::Fix(k) => {
+                let s = &sim.modify.fixes[k];
+                let f = s
+                    .fix
+                    .as_ref()
+                    .ok_or_else(|| err!("Fix {} is referenced recursively", s.info.id))?;
+                Ok(Shape {
+                    scalar: f.has_scalar(),
+                    nvec: f.size_vector(),
+                    ncols: f.peratom_cols(),
+                    extensive: f.extensive(),
+                })
+            }
+        }
+    }
+
+    /// The global scalar.
+    pub fn scalar(self, sim: &mut Sim) -> Result<f64> {
+        match self {
+            Provider::Compute(k) => with_compute(sim, k, |c, s| c.scalar(s)),
+            Provider::Fix(k) => with_fix(sim, k, |f, s| f.compute_scalar(s)),
+        }
+    }
+
+    /// Element `i` (0-based) of the global vector.
+    pub fn vector(self, sim: &mut Sim, i: usize) -> Result<f64> {
+        match self {
+            Provider::Compute(k) => with_compute(sim, k, |c, s| c.vector(s, i)),
+            Provider::Fix(k) => with_fix(sim, k, |f, s| f.compute_vector(s, i)),
+        }
+    }
+
+    /// Per-atom column `col` (0-based) for every local atom.
+    pub fn peratom(self, sim: &mut Sim, col: usize) -> Result<Vec<f64>> {
+        match self {
+            Provider::Compute(k) => with_compute(sim, k, |c, s| c.peratom(s, col)),
+            Provider::Fix(k) => with_fix(sim, k, |f, s| f.peratom(s, col)),
+        }
+    }
+}

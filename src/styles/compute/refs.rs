@@ -5,7 +5,7 @@ use crate::bail;
 use crate::error::Result;
 use crate::input::variable;
 use crate::sim::Sim;
-use crate::styles::modify::{compute_index, fix_index, with_compute, with_fix};
+use crate::styles::modify::Provider;
 
 /// What a reference names.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -58,117 +58,88 @@ impl Ref {
         Ok(Some(Ref { kind: k, id, index }))
     }
 
+    /// The compute or fix named (None for a variable); `what` prefixes the "Could not
+    /// find" message when given, else LAMMPS's plain `Could not find compute ID` text.
+    fn provider(&self, sim: &Sim, what: Option<&str>) -> Result<Option<Provider>> {
+        let (found, kind) = match self.kind {
+            RefKind::Compute => (
+                sim.modify.find_compute(&self.id).map(Provider::Compute),
+                "compute",
+            ),
+            RefKind::Fix => (sim.modify.find_fix(&self.id).map(Provider::Fix), "fix"),
+            RefKind::Variable => return Ok(None),
+        };
+        match (found, what) {
+            (Some(p), _) => Ok(Some(p)),
+            (None, Some(w)) => bail!("Could not find {w} {kind} ID {}", self.id),
+            (None, None) => bail!("Could not find {kind} ID {}", self.id),
+        }
+    }
+
     /// Check that a per-atom reference can be evaluated (the compute/fix/variable exists
     /// and has per-atom data of the right shape). `what` names the user for messages.
     pub fn check_peratom(&self, sim: &Sim, what: &str) -> Result<()> {
-        match self.kind {
-            RefKind::Compute => {
-                let Some(k) = sim.modify.find_compute(&self.id) else {
-                    bail!("Could not find {what} compute ID {}", self.id);
-                };
-                if let Some(c) = sim.modify.computes[k].compute.as_ref() {
-                    check_cols(c.peratom_cols(), self.index, what, "compute", &self.id)?;
-                }
+        if let Some(p) = self.provider(sim, Some(what))? {
+            // a provider that is running right now is checked when it is evaluated
+            if let Ok(shape) = p.shape(sim) {
+                check_cols(shape.ncols, self.index, what, p.kind(), &self.id)?;
             }
-            RefKind::Fix => {
-                let Some(k) = sim.modify.find_fix(&self.id) else {
-                    bail!("Could not find {what} fix ID {}", self.id);
-                };
-                if let Some(f) = sim.modify.fixes[k].fix.as_ref() {
-                    check_cols(f.peratom_cols(), self.index, what, "fix", &self.id)?;
-                }
-            }
-            RefKind::Variable => {
-                if self.index != 0 {
-                    bail!("{what} variable v_{} cannot be indexed", self.id);
-                }
-                match variable::kind(sim, &self.id) {
-                    None => bail!("Could not find {what} variable name {}", self.id),
-                    Some(variable::VarKind::Atom) => {}
-                    Some(_) => bail!("{what} variable {} is not atom-style variable", self.id),
-                }
-            }
+            return Ok(());
         }
-        Ok(())
+        if self.index != 0 {
+            bail!("{what} variable v_{} cannot be indexed", self.id);
+        }
+        match variable::kind(sim, &self.id) {
+            None => bail!("Could not find {what} variable name {}", self.id),
+            Some(variable::VarKind::Atom) => Ok(()),
+            Some(_) => bail!("{what} variable {} is not atom-style variable", self.id),
+        }
     }
 
     /// Per-atom values for every local atom (variables give 0 outside `groupbit`).
     pub fn peratom(&self, sim: &mut Sim, groupbit: u32) -> Result<Vec<f64>> {
         let idx = self.index;
-        match self.kind {
-            RefKind::Compute => {
-                let k = compute_index(sim, &self.id)?;
-                with_compute(sim, k, |c, s| {
-                    check_cols(c.peratom_cols(), idx, "per-atom", "compute", &self.id)?;
-                    c.peratom(s, idx.saturating_sub(1))
-                })
-            }
-            RefKind::Fix => {
-                let k = fix_index(sim, &self.id)?;
-                with_fix(sim, k, |f, s| {
-                    check_cols(f.peratom_cols(), idx, "per-atom", "fix", &self.id)?;
-                    f.peratom(s, idx.saturating_sub(1))
-                })
-            }
-            RefKind::Variable => variable::evaluate_atom(sim, &self.id, groupbit),
-        }
+        let Some(p) = self.provider(sim, None)? else {
+            return variable::evaluate_atom(sim, &self.id, groupbit);
+        };
+        check_cols(p.shape(sim)?.ncols, idx, "per-atom", p.kind(), &self.id)?;
+        p.peratom(sim, idx.saturating_sub(1))
     }
 
     /// Global value: compute/fix scalar (index 0) or vector element, or an equal-style
     /// variable. Returns the value and whether it is extensive.
     pub fn global(&self, sim: &mut Sim) -> Result<(f64, bool)> {
         let idx = self.index;
-        match self.kind {
-            RefKind::Compute => {
-                let k = compute_index(sim, &self.id)?;
-                with_compute(sim, k, |c, s| {
-                    let v = if idx == 0 {
-                        if !c.has_scalar() {
-                            bail!("Compute {} does not compute a scalar", self.id);
-                        }
-                        c.scalar(s)?
-                    } else {
-                        if c.size_vector() == 0 {
-                            bail!("Compute {} does not compute a vector", self.id);
-                        }
-                        if idx > c.size_vector() {
-                            bail!("Compute {} vector is accessed out-of-range", self.id);
-                        }
-                        c.vector(s, idx - 1)?
-                    };
-                    Ok((v, c.extensive()))
-                })
+        let Some(p) = self.provider(sim, None)? else {
+            if idx != 0 {
+                bail!(
+                    "Vector-style variable v_{}[{idx}] is not supported by rlmp",
+                    self.id
+                );
             }
-            RefKind::Fix => {
-                let k = fix_index(sim, &self.id)?;
-                with_fix(sim, k, |f, s| {
-                    let v = if idx == 0 {
-                        if !f.has_scalar() {
-                            bail!("Fix {} does not compute a scalar", self.id);
-                        }
-                        f.compute_scalar(s)?
-                    } else {
-                        if f.size_vector() == 0 {
-                            bail!("Fix {} does not compute a vector", self.id);
-                        }
-                        if idx > f.size_vector() {
-                            bail!("Fix {} vector is accessed out-of-range", self.id);
-                        }
-                        f.compute_vector(s, idx - 1)?
-                    };
-                    Ok((v, f.extensive()))
-                })
+            return Ok((variable::evaluate_equal(sim, &self.id)?, false));
+        };
+        let shape = p.shape(sim)?;
+        let kind = if matches!(p, Provider::Compute(_)) {
+            "Compute"
+        } else {
+            "Fix"
+        };
+        let v = if idx == 0 {
+            if !shape.scalar {
+                bail!("{kind} {} does not compute a scalar", self.id);
             }
-            RefKind::Variable => {
-                if idx != 0 {
-                    bail!(
-                        "Vector-style variable v_{}[{idx}] is not supported by rlmp",
-                        self.id
-                    );
-                }
-                Ok((variable::evaluate_equal(sim, &self.id)?, false))
+            p.scalar(sim)?
+        } else {
+            if shape.nvec == 0 {
+                bail!("{kind} {} does not compute a vector", self.id);
             }
-        }
+            if idx > shape.nvec {
+                bail!("{kind} {} vector is accessed out-of-range", self.id);
+            }
+            p.vector(sim, idx - 1)?
+        };
+        Ok((v, shape.extensive))
     }
 }
 
