@@ -243,7 +243,6 @@ fn block_best<const EV: bool>(
 /// returns the virial (zero unless `sim.force.evflag`). `ps` holds x, vest, P/ρ² and
 /// 1/ρ per atom. Parallel over contiguous atom blocks, reduced in block order.
 pub fn morris_loop(sim: &mut Sim, ps: &[SphP], co: &SphCoeffs, mass: &[f64]) -> [f64; 6] {
-    use rayon::prelude::*;
     let nall = ps.len();
     let list = &sim.neighbor.list;
     let typ = &sim.atoms.typ;
@@ -256,30 +255,7 @@ pub fn morris_loop(sim: &mut Sim, ps: &[SphP], co: &SphCoeffs, mass: &[f64]) -> 
             block_best::<false>(ps, typ, co, mass, list, lo, hi, acc)
         }
     };
-    let nthreads = rayon::current_num_threads();
-    let (accs, virs): (Vec<Vec<SphAcc>>, Vec<[f64; 6]>) = if nthreads <= 1 || n < 4000 {
-        let mut acc = vec![SphAcc::default(); nall];
-        let v = blk(0, n, &mut acc);
-        (vec![acc], vec![v])
-    } else {
-        let chunk = n.div_ceil(nthreads);
-        (0..nthreads)
-            .into_par_iter()
-            .map(|t| {
-                let lo = (t * chunk).min(n);
-                let hi = ((t + 1) * chunk).min(n);
-                let mut acc = vec![SphAcc::default(); nall];
-                let v = blk(lo, hi, &mut acc);
-                (acc, v)
-            })
-            .unzip()
-    };
+    let (accs, vir) = super::sph_common::run_blocks(n, nall, blk);
     super::sph_common::add_accumulators(sim, &accs);
-    let mut vir = [0.0; 6];
-    for v in &virs {
-        for c in 0..6 {
-            vir[c] += v[c];
-        }
-    }
     vir
 }

@@ -390,12 +390,10 @@ pub fn fast_loop<K: FastKernel>(
     co: &SphCoeffs,
     mass: &[f64],
 ) -> [f64; 6] {
-    use rayon::prelude::*;
     let nall = ps.len();
     let list = &sim.neighbor.list;
     let typ = &sim.atoms.typ;
     let n = list.inum().min(nall);
-    let nthreads = rayon::current_num_threads();
     let ev = sim.force.evflag;
     let blk = |lo: usize, hi: usize, acc: &mut [SphAcc]| {
         if ev {
@@ -404,30 +402,8 @@ pub fn fast_loop<K: FastKernel>(
             fast_block::<K, false>(k, ps, typ, co, mass, list, lo, hi, acc)
         }
     };
-    let (accs, virs): (Vec<Vec<SphAcc>>, Vec<[f64; 6]>) = if nthreads <= 1 || n < 4000 {
-        let mut acc = vec![SphAcc::default(); nall];
-        let v = blk(0, n, &mut acc);
-        (vec![acc], vec![v])
-    } else {
-        let chunk = n.div_ceil(nthreads);
-        (0..nthreads)
-            .into_par_iter()
-            .map(|t| {
-                let lo = (t * chunk).min(n);
-                let hi = ((t + 1) * chunk).min(n);
-                let mut acc = vec![SphAcc::default(); nall];
-                let v = blk(lo, hi, &mut acc);
-                (acc, v)
-            })
-            .unzip()
-    };
+    let (accs, vir) = run_blocks(n, nall, blk);
     add_accumulators(sim, &accs);
-    let mut vir = [0.0; 6];
-    for v in &virs {
-        for c in 0..6 {
-            vir[c] += v[c];
-        }
-    }
     vir
 }
 
@@ -498,3 +474,40 @@ macro_rules! sph_pair_lifecycle {
     };
 }
 pub(crate) use sph_pair_lifecycle;
+
+/// Run `blk(lo, hi, acc)` over atoms `0..n`: serially below 4000 atoms, else one
+/// contiguous block per rayon thread, each with its own accumulators (length `nall`).
+/// Returns the accumulators in block order (for [`add_accumulators`]) and the summed
+/// virial.
+pub fn run_blocks(
+    n: usize,
+    nall: usize,
+    blk: impl Fn(usize, usize, &mut [SphAcc]) -> [f64; 6] + Sync,
+) -> (Vec<Vec<SphAcc>>, [f64; 6]) {
+    use rayon::prelude::*;
+    let nthreads = rayon::current_num_threads();
+    let (accs, virs): (Vec<Vec<SphAcc>>, Vec<[f64; 6]>) = if nthreads <= 1 || n < 4000 {
+        let mut acc = vec![SphAcc::default(); nall];
+        let v = blk(0, n, &mut acc);
+        (vec![acc], vec![v])
+    } else {
+        let chunk = n.div_ceil(nthreads);
+        (0..nthreads)
+            .into_par_iter()
+            .map(|t| {
+                let lo = (t * chunk).min(n);
+                let hi = ((t + 1) * chunk).min(n);
+                let mut acc = vec![SphAcc::default(); nall];
+                let v = blk(lo, hi, &mut acc);
+                (acc, v)
+            })
+            .unzip()
+    };
+    let mut vir = [0.0; 6];
+    for v in &virs {
+        for c in 0..6 {
+            vir[c] += v[c];
+        }
+    }
+    (accs, vir)
+}
