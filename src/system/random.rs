@@ -18,8 +18,8 @@ const IR: i32 = 2836;
 #[derive(Debug, Clone)]
 pub struct RanPark {
     seed: i32,
-    save: bool,
-    second: f64,
+    /// The second value of the last polar pair, returned by the next `gaussian`.
+    spare: Option<f64>,
 }
 
 impl RanPark {
@@ -30,8 +30,7 @@ impl RanPark {
         }
         Ok(RanPark {
             seed: seed as i32,
-            save: false,
-            second: 0.0,
+            spare: None,
         })
     }
 
@@ -48,24 +47,7 @@ impl RanPark {
     /// Gaussian deviate with zero mean and unit variance (Marsaglia polar method, the
     /// second value of each pair is saved for the next call).
     pub fn gaussian(&mut self) -> f64 {
-        if !self.save {
-            let (mut v1, mut v2, mut rsq);
-            loop {
-                v1 = 2.0 * self.uniform() - 1.0;
-                v2 = 2.0 * self.uniform() - 1.0;
-                rsq = v1 * v1 + v2 * v2;
-                if rsq < 1.0 && rsq != 0.0 {
-                    break;
-                }
-            }
-            let fac = (-2.0 * rsq.ln() / rsq).sqrt();
-            self.second = v1 * fac;
-            self.save = true;
-            v2 * fac
-        } else {
-            self.save = false;
-            self.second
-        }
+        polar_gaussian(self)
     }
 
     /// Reseed with a plain seed.
@@ -74,7 +56,7 @@ impl RanPark {
             bail!("Invalid seed for Park random # generator");
         }
         self.seed = seed as i32;
-        self.save = false;
+        self.spare = None;
         Ok(())
     }
 
@@ -108,7 +90,7 @@ impl RanPark {
         for _ in 0..5 {
             self.uniform();
         }
-        self.save = false;
+        self.spare = None;
     }
 
     /// Current internal state.
@@ -126,8 +108,8 @@ pub struct RanMars {
     c: f64,
     cd: f64,
     cm: f64,
-    save: bool,
-    second: f64,
+    /// The second value of the last polar pair, returned by the next `gaussian`.
+    spare: Option<f64>,
 }
 
 impl RanMars {
@@ -166,8 +148,7 @@ impl RanMars {
             c: 362436.0 / 16777216.0,
             cd: 7654321.0 / 16777216.0,
             cm: 16777213.0 / 16777216.0,
-            save: false,
-            second: 0.0,
+            spare: None,
         };
         // LAMMPS's constructor draws once to warm up.
         r.uniform();
@@ -202,25 +183,53 @@ impl RanMars {
 
     /// Gaussian deviate (polar method, pairs as in LAMMPS).
     pub fn gaussian(&mut self) -> f64 {
-        if !self.save {
-            let (mut v1, mut v2, mut rsq);
-            loop {
-                v1 = 2.0 * self.uniform() - 1.0;
-                v2 = 2.0 * self.uniform() - 1.0;
-                rsq = v1 * v1 + v2 * v2;
-                if rsq < 1.0 && rsq != 0.0 {
-                    break;
-                }
-            }
-            let fac = (-2.0 * rsq.ln() / rsq).sqrt();
-            self.second = v1 * fac;
-            self.save = true;
-            v2 * fac
-        } else {
-            self.save = false;
-            self.second
+        polar_gaussian(self)
+    }
+}
+
+/// A generator with a uniform deviate and a saved spare, for [`polar_gaussian`].
+trait Polar {
+    fn next_uniform(&mut self) -> f64;
+    fn spare(&mut self) -> &mut Option<f64>;
+}
+
+impl Polar for RanPark {
+    fn next_uniform(&mut self) -> f64 {
+        self.uniform()
+    }
+    fn spare(&mut self) -> &mut Option<f64> {
+        &mut self.spare
+    }
+}
+
+impl Polar for RanMars {
+    fn next_uniform(&mut self) -> f64 {
+        self.uniform()
+    }
+    fn spare(&mut self) -> &mut Option<f64> {
+        &mut self.spare
+    }
+}
+
+/// Gaussian deviate with zero mean and unit variance by Marsaglia's polar method, as
+/// LAMMPS draws it: each accepted pair (v1, v2) returns v2·fac and saves v1·fac for the
+/// next call.
+fn polar_gaussian<R: Polar>(r: &mut R) -> f64 {
+    if let Some(v) = r.spare().take() {
+        return v;
+    }
+    let (mut v1, mut v2, mut rsq);
+    loop {
+        v1 = 2.0 * r.next_uniform() - 1.0;
+        v2 = 2.0 * r.next_uniform() - 1.0;
+        rsq = v1 * v1 + v2 * v2;
+        if rsq < 1.0 && rsq != 0.0 {
+            break;
         }
     }
+    let fac = (-2.0 * rsq.ln() / rsq).sqrt();
+    *r.spare() = Some(v1 * fac);
+    v2 * fac
 }
 
 #[cfg(test)]
