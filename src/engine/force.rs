@@ -43,6 +43,8 @@ pub struct Force {
     /// Tally pair energy and virial in this force evaluation (LAMMPS's eflag/vflag):
     /// set by the run loop, true at setup and on steps whose output needs them.
     pub evflag: bool,
+    /// Force evaluations so far (numbers the evaluation in progress).
+    pub neval: u64,
 }
 
 impl Default for Force {
@@ -65,6 +67,7 @@ impl Default for Force {
             maxspecial: 1,
             special_extra_used: false,
             evflag: true,
+            neval: 0,
         }
     }
 }

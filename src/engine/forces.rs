@@ -9,6 +9,7 @@ use crate::system::Vec3;
 /// Pair then bond forces, energies and virial of the current configuration.
 pub fn compute(sim: &mut Sim) -> Result<()> {
     sim.force.clear_tallies();
+    sim.force.neval += 1;
     if let Some(mut pair) = sim.force.pair.take() {
         let r = pair.compute(sim);
         sim.force.pair = Some(pair);

@@ -63,6 +63,30 @@ impl NeighList {
     }
 }
 
+/// The pairs of the half list that lie inside one cutoff at the current positions,
+/// found by the first style that scanned the list in a force evaluation (sph/rhosum)
+/// and reused by the next one with the same cutoff (sph/taitwater/morris under
+/// hybrid/overlay), so that it skips the skin's pairs.
+///
+/// Atom i's pairs are `entries[list.offsets[i]..list.offsets[i] + count[i]]` (the
+/// half list's own layout, so each block of atoms writes its own region).
+#[derive(Debug, Clone, Default)]
+pub struct TightList {
+    /// Force evaluation the list belongs to (`Force::neval`); 0: none.
+    pub neval: u64,
+    /// The cutoff squared it was filtered with.
+    pub cutsq: f64,
+    pub count: Vec<u32>,
+    pub entries: Vec<NeighEntry>,
+}
+
+impl TightList {
+    /// Is this the list of force evaluation `neval` with cutoff² `cutsq`?
+    pub fn valid(&self, neval: u64, cutsq: f64) -> bool {
+        self.neval != 0 && self.neval == neval && self.cutsq == cutsq
+    }
+}
+
 /// One active bond of the bond list: the owning local atom `i`, the partner's
 /// closest image `j` (a local index, or `nlocal + g` for ghost `g` of
 /// [`crate::engine::comm::Comm`]) and the (positive) bond type.
@@ -131,6 +155,8 @@ pub struct Neighbor {
     /// current vest: at run setup LAMMPS's ghosts hold the vest copied by `borders()`,
     /// before fix sph's `setup_pre_force` sets vest = v. `None`: images see `atoms.vest`.
     pub vest_ghost: Option<Vec<Vec3>>,
+    /// The in-cutoff pairs of the current force evaluation (see [`TightList`]).
+    pub tight: TightList,
     /// The pair style's half list is derived from a full list (sph/rhosum under
     /// hybrid): LAMMPS then keeps a pair with a periodic image on the side where the
     /// image lies above (z, y, x) the owned atom; otherwise the half/bin/newton stencil
@@ -189,6 +215,7 @@ impl Default for Neighbor {
             nghost: 0,
             comm: Default::default(),
             vest_ghost: None,
+            tight: TightList::default(),
             halffull: false,
             lost_policy: LostPolicy::Error,
             lostbond_policy: LostPolicy::Error,

@@ -106,6 +106,12 @@ fn special_level(atoms: &Atoms, i: usize, tag_j: i64) -> usize {
 
 /// Build the half list. `cutneighsq[ti][tj]` gives the list cutoff per type pair;
 /// `cutneighmax` the largest; `ghosts` from [`make_ghosts`].
+///
+/// Owned atoms and ghosts are binned separately (bins of half the cutoff, each
+/// bin's atoms contiguous). A pair of two owned atoms is listed under the one that
+/// comes first in bin order, so each atom scans only the upper half of its stencil;
+/// a pair with an image is listed under the lower index (an atom and its own image:
+/// under the positive shift), scanning the ghosts of the whole stencil.
 pub fn build_half(
     atoms: &Atoms,
     domain: &Domain,
@@ -113,19 +119,6 @@ pub fn build_half(
     cutneighsq: &[Vec<f64>],
     cutneighmax: f64,
     ghosts: &Ghosts,
-) -> NeighList {
-    build(atoms, domain, force, cutneighsq, cutneighmax, ghosts, false)
-}
-
-/// Build a list: half (each pair once) or full (each pair from both sides).
-pub fn build(
-    atoms: &Atoms,
-    domain: &Domain,
-    force: &Force,
-    cutneighsq: &[Vec<f64>],
-    cutneighmax: f64,
-    ghosts: &Ghosts,
-    full: bool,
 ) -> NeighList {
     let nlocal = atoms.len();
     let mut list = NeighList {
@@ -138,94 +131,18 @@ pub fn build(
         list.offsets.resize(nlocal + 1, 0);
         return list;
     }
-    let nall = nlocal + ghosts.x.len();
-    let pos = |k: usize| -> &Vec3 {
-        if k < nlocal {
-            &atoms.x[k]
-        } else {
-            &ghosts.x[k - nlocal]
-        }
-    };
-    // bin geometry over the box extended by the ghost cutoff
-    let ext = cutneighmax.max(0.0);
-    let mut lo = domain.boxlo.add_scalar(-ext);
-    let mut hi = domain.boxhi.add_scalar(ext);
-    for k in 0..nall {
-        let p = pos(k);
-        for d in 0..3 {
-            lo[d] = lo[d].min(p[d]);
-            hi[d] = hi[d].max(p[d]);
-        }
+    let grid = Grid::new(domain, cutneighmax, &atoms.x, &ghosts.x);
+    let typ = &atoms.typ;
+    let loc = Binned::new(&grid, &atoms.x, |k| (k as u32, 0, typ[k]));
+    let gho = Binned::new(&grid, &ghosts.x, |g| {
+        let o = ghosts.owner[g];
+        (o, ghosts.shift[g], typ[o as usize])
+    });
+    // binned position of each owned atom
+    let mut slot = vec![0usize; nlocal];
+    for (at, &j) in loc.j.iter().enumerate() {
+        slot[j as usize] = at;
     }
-    let mut binsize = 0.5 * cutneighmax;
-    let maxbins = (8 * nall).max(1000) as f64;
-    let mut nb = [1usize; 3];
-    loop {
-        let mut total = 1.0;
-        for d in 0..3 {
-            let e = hi[d] - lo[d];
-            nb[d] = ((e / binsize).floor() as usize).max(1);
-            total *= nb[d] as f64;
-        }
-        if total <= maxbins {
-            break;
-        }
-        binsize *= 1.5;
-    }
-    let bsz: Vec<f64> = (0..3).map(|d| (hi[d] - lo[d]) / nb[d] as f64).collect();
-    let binof = |p: &Vec3| -> [usize; 3] {
-        let mut c = [0usize; 3];
-        for d in 0..3 {
-            let v = ((p[d] - lo[d]) / bsz[d]).floor();
-            c[d] = if v < 0.0 || !v.is_finite() {
-                0
-            } else {
-                (v as usize).min(nb[d] - 1)
-            };
-        }
-        c
-    };
-    // Counting sort of all atoms and ghosts by bin, ascending index within a bin, so
-    // that the stencil scan reads contiguous memory (same visiting order as a linked
-    // list with head insertion in reverse index order).
-    let nbins = nb[0] * nb[1] * nb[2];
-    let bin_of: Vec<usize> = (0..nall)
-        .map(|k| {
-            let c = binof(pos(k));
-            (c[2] * nb[1] + c[1]) * nb[0] + c[0]
-        })
-        .collect();
-    let mut start = vec![0usize; nbins + 1];
-    for &b in &bin_of {
-        start[b + 1] += 1;
-    }
-    for b in 0..nbins {
-        start[b + 1] += start[b];
-    }
-    // binned copies: position, owner index, shift index
-    let mut bx_pos = vec![Vec3::zeros(); nall];
-    let mut bx_j = vec![0u32; nall];
-    let mut bx_sh = vec![0u16; nall];
-    {
-        let mut fill = start.clone();
-        for k in 0..nall {
-            let b = bin_of[k];
-            let at = fill[b];
-            fill[b] += 1;
-            bx_pos[at] = *pos(k);
-            if k < nlocal {
-                bx_j[at] = k as u32;
-                bx_sh[at] = 0;
-            } else {
-                let g = k - nlocal;
-                bx_j[at] = ghosts.owner[g];
-                bx_sh[at] = ghosts.shift[g];
-            }
-        }
-    }
-    let sten: Vec<i64> = (0..3)
-        .map(|d| (cutneighmax / bsz[d]).ceil() as i64)
-        .collect();
     let flags = [
         1u8,
         force.special_flag(1),
@@ -233,49 +150,113 @@ pub fn build(
         force.special_flag(3),
     ];
     let any_special = atoms.special.iter().any(|s| !s.is_empty());
-    // Neighbours of one atom, in bin-stencil order.
+    // the one list cutoff when every type pair has the same
+    let ntypes = cutneighsq.len().saturating_sub(1);
+    let uniform = (ntypes >= 1)
+        .then(|| cutneighsq[1].get(1).copied())
+        .flatten()
+        .filter(|&c| (1..=ntypes).all(|a| (1..=ntypes).all(|b| cutneighsq[a].get(b) == Some(&c))));
+    let (nb, sten) = (grid.nb, grid.sten);
+    let periodic = [
+        domain.periodic(0),
+        domain.periodic(1),
+        domain.periodic(2) && domain.dimension == 3,
+    ];
+    // Points `from..to` of `bins` that lie within the cutoff of i, appended to `out`
+    // (with `skip`: the ghosts that are not i's to list).
+    let scan = |i: usize,
+                xi: &Vec3,
+                bins: &Binned,
+                from: usize,
+                to: usize,
+                ghosts_of_i: bool,
+                out: &mut Vec<NeighEntry>| {
+        if from >= to {
+            return;
+        }
+        let cut_row = cutneighsq
+            .get(typ[i] as usize)
+            .map(|r| &r[..])
+            .unwrap_or(&[]);
+        for at in from..to {
+            let j = bins.j[at];
+            let sh = bins.sh[at];
+            if ghosts_of_i {
+                // an image pair is listed under the lower index (an atom and its own
+                // image: under the positive shift)
+                let keep =
+                    j as usize > i || (j as usize == i && positive(&ghosts.offsets[sh as usize]));
+                if !keep {
+                    continue;
+                }
+            }
+            let (dx, dy, dz) = (xi.x - bins.x[at], xi.y - bins.y[at], xi.z - bins.z[at]);
+            let rsq = dx * dx + dy * dy + dz * dz;
+            let cut = cut_row.get(bins.t[at] as usize).copied().unwrap_or(0.0);
+            if rsq <= cut {
+                let lvl = if any_special && j as usize != i {
+                    special_level(atoms, i, atoms.tag[j as usize])
+                } else {
+                    0
+                };
+                let f = flags[lvl];
+                if f != 0 {
+                    out.push(NeighEntry {
+                        j,
+                        shift: sh,
+                        special: if f == 2 { lvl as u8 } else { 0 },
+                    });
+                }
+            }
+        }
+    };
+    // The neighbours of one atom: owned atoms of the upper half stencil, then ghosts
+    // of the whole stencil.
     let neighbours_of = |i: usize, out: &mut Vec<NeighEntry>| {
         let xi = atoms.x[i];
-        let ti = atoms.typ[i] as usize;
-        let cut_row = cutneighsq.get(ti);
-        let c = binof(&xi);
-        for bz in (c[2] as i64 - sten[2]).max(0)..=(c[2] as i64 + sten[2]).min(nb[2] as i64 - 1) {
-            for by in (c[1] as i64 - sten[1]).max(0)..=(c[1] as i64 + sten[1]).min(nb[1] as i64 - 1)
-            {
-                let row = (bz as usize * nb[1] + by as usize) * nb[0];
-                let b0 = row + (c[0] as i64 - sten[0]).max(0) as usize;
-                let b1 = row + (c[0] as i64 + sten[0]).min(nb[0] as i64 - 1) as usize;
-                // bins b0..=b1 are contiguous in the binned arrays
-                for at in start[b0]..start[b1 + 1] {
-                    let j = bx_j[at] as usize;
-                    let sh = bx_sh[at];
-                    let keep = if full {
-                        j != i || sh != 0
-                    } else if sh == 0 {
-                        j > i
-                    } else {
-                        j > i || (j == i && positive(&ghosts.offsets[sh as usize]))
-                    };
-                    if !keep {
-                        continue;
-                    }
-                    let rsq = (xi - bx_pos[at]).norm_squared();
-                    let tj = atoms.typ[j] as usize;
-                    let cut = cut_row.and_then(|r| r.get(tj)).copied().unwrap_or(0.0);
-                    if rsq <= cut {
-                        let mut lvl = 0usize;
-                        if any_special && j != i {
-                            lvl = special_level(atoms, i, atoms.tag[j]);
-                        }
-                        let f = flags[lvl];
-                        if f != 0 {
-                            out.push(NeighEntry {
-                                j: j as u32,
-                                shift: sh,
-                                special: if f == 2 { lvl as u8 } else { 0 },
-                            });
-                        }
-                    }
+        let c = grid.coord(&xi);
+        let z0 = (c[2] as i64 - sten[2]).max(0) as usize;
+        let z1 = (c[2] as i64 + sten[2]).min(nb[2] as i64 - 1) as usize;
+        let y0 = (c[1] as i64 - sten[1]).max(0) as usize;
+        let y1 = (c[1] as i64 + sten[1]).min(nb[1] as i64 - 1) as usize;
+        let x0 = (c[0] as i64 - sten[0]).max(0) as usize;
+        let x1 = (c[0] as i64 + sten[0]).min(nb[0] as i64 - 1) as usize;
+        // owned atoms: i's row after i, then the rows after i's row in full
+        let own = (c[2] * nb[1] + c[1]) * nb[0];
+        let ls = &loc.start;
+        let rows = std::iter::once((slot[i] + 1, ls[own + x1 + 1])).chain((c[2]..=z1).flat_map(
+            move |bz| {
+                let ylo = if bz == c[2] { c[1] + 1 } else { y0 };
+                (ylo..=y1).map(move |by| {
+                    let row = (bz * nb[1] + by) * nb[0];
+                    (ls[row + x0], ls[row + x1 + 1])
+                })
+            },
+        ));
+        match uniform.filter(|_| !any_special) {
+            Some(cut) => rows.for_each(|(from, to)| scan_uniform(&xi, &loc, from, to, cut, out)),
+            None => rows.for_each(|(from, to)| scan(i, &xi, &loc, from, to, false, out)),
+        }
+        // ghosts lie outside the box in a periodic dimension: none is within the
+        // cutoff of an atom farther than that from every periodic face
+        let near_face = (0..3).any(|d| {
+            periodic[d]
+                && (xi[d] - domain.boxlo[d] <= cutneighmax
+                    || domain.boxhi[d] - xi[d] <= cutneighmax)
+        });
+        if near_face && !gho.j.is_empty() {
+            for bz in z0..=z1 {
+                for by in y0..=y1 {
+                    let row = (bz * nb[1] + by) * nb[0];
+                    scan(
+                        i,
+                        &xi,
+                        &gho,
+                        gho.start[row + x0],
+                        gho.start[row + x1 + 1],
+                        true,
+                        out,
+                    );
                 }
             }
         }
@@ -306,6 +287,159 @@ pub fn build(
         list.entries.extend(ents);
     }
     list
+}
+
+/// The bin grid: the box extended by the cutoff (and by any atom outside it), bins
+/// of at least half the cutoff, and the stencil reach in bins.
+struct Grid {
+    lo: Vec3,
+    bsz: [f64; 3],
+    nb: [usize; 3],
+    sten: [i64; 3],
+}
+
+impl Grid {
+    fn new(domain: &Domain, cutneighmax: f64, x: &[Vec3], xg: &[Vec3]) -> Grid {
+        let ext = cutneighmax.max(0.0);
+        let mut lo = domain.boxlo.add_scalar(-ext);
+        let mut hi = domain.boxhi.add_scalar(ext);
+        for p in x.iter().chain(xg) {
+            for d in 0..3 {
+                lo[d] = lo[d].min(p[d]);
+                hi[d] = hi[d].max(p[d]);
+            }
+        }
+        let nall = x.len() + xg.len();
+        let mut binsize = 0.5 * cutneighmax;
+        let maxbins = (8 * nall).max(1000) as f64;
+        let mut nb = [1usize; 3];
+        loop {
+            let mut total = 1.0;
+            for d in 0..3 {
+                let e = hi[d] - lo[d];
+                nb[d] = ((e / binsize).floor() as usize).max(1);
+                total *= nb[d] as f64;
+            }
+            if total <= maxbins {
+                break;
+            }
+            binsize *= 1.5;
+        }
+        let mut bsz = [0.0; 3];
+        let mut sten = [0i64; 3];
+        for d in 0..3 {
+            bsz[d] = (hi[d] - lo[d]) / nb[d] as f64;
+            sten[d] = (cutneighmax / bsz[d]).ceil() as i64;
+        }
+        Grid { lo, bsz, nb, sten }
+    }
+
+    /// Bin coordinates of `p` (clamped to the grid).
+    #[inline]
+    fn coord(&self, p: &Vec3) -> [usize; 3] {
+        let mut c = [0usize; 3];
+        for d in 0..3 {
+            // truncation is floor here: v < 0 and NaN give 0 (the casts saturate)
+            let v = (p[d] - self.lo[d]) / self.bsz[d];
+            c[d] = (v as usize).min(self.nb[d] - 1);
+        }
+        c
+    }
+
+    /// Linear bin index of `p`.
+    #[inline]
+    fn index(&self, p: &Vec3) -> usize {
+        let c = self.coord(p);
+        (c[2] * self.nb[1] + c[1]) * self.nb[0] + c[0]
+    }
+}
+
+/// Points sorted by bin (counting sort, ascending input order within a bin), with
+/// the owned-atom index, shift and type of each, as structure of arrays.
+struct Binned {
+    /// `start[b]..start[b+1]` are bin b's points.
+    start: Vec<usize>,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
+    j: Vec<u32>,
+    sh: Vec<u16>,
+    t: Vec<i32>,
+}
+
+impl Binned {
+    fn new(grid: &Grid, x: &[Vec3], id: impl Fn(usize) -> (u32, u16, i32)) -> Binned {
+        let nbins = grid.nb[0] * grid.nb[1] * grid.nb[2];
+        let bin_of: Vec<usize> = x.iter().map(|p| grid.index(p)).collect();
+        let mut start = vec![0usize; nbins + 1];
+        for &b in &bin_of {
+            start[b + 1] += 1;
+        }
+        for b in 0..nbins {
+            start[b + 1] += start[b];
+        }
+        let n = x.len();
+        let mut out = Binned {
+            x: vec![0.0; n],
+            y: vec![0.0; n],
+            z: vec![0.0; n],
+            j: vec![0; n],
+            sh: vec![0; n],
+            t: vec![0; n],
+            start,
+        };
+        let mut fill = out.start.clone();
+        for (k, &b) in bin_of.iter().enumerate() {
+            let at = fill[b];
+            fill[b] += 1;
+            out.x[at] = x[k].x;
+            out.y[at] = x[k].y;
+            out.z[at] = x[k].z;
+            let (j, sh, t) = id(k);
+            out.j[at] = j;
+            out.sh[at] = sh;
+            out.t[at] = t;
+        }
+        out
+    }
+}
+
+/// The points `from..to` of `bins` within `cutsq` of `xi`, appended to `out`:
+/// the common case (one cutoff, no special pairs, owned atoms), branch-free.
+#[inline(always)]
+fn scan_uniform(
+    xi: &Vec3,
+    bins: &Binned,
+    from: usize,
+    to: usize,
+    cutsq: f64,
+    out: &mut Vec<NeighEntry>,
+) {
+    let (px, py, pz, pj) = (
+        &bins.x[from..to],
+        &bins.y[from..to],
+        &bins.z[from..to],
+        &bins.j[from..to],
+    );
+    let n = px.len().min(py.len()).min(pz.len()).min(pj.len());
+    out.reserve(n);
+    let mut m = out.len();
+    let base = out.as_mut_ptr();
+    for k in 0..n {
+        let (dx, dy, dz) = (xi.x - px[k], xi.y - py[k], xi.z - pz[k]);
+        let rsq = dx * dx + dy * dy + dz * dz;
+        // SAFETY: m < len + n <= capacity (reserved above)
+        unsafe {
+            base.add(m).write(NeighEntry {
+                j: pj[k],
+                shift: 0,
+                special: 0,
+            })
+        };
+        m += (rsq <= cutsq) as usize;
+    }
+    // SAFETY: entries up to m were written above
+    unsafe { out.set_len(m) };
 }
 
 #[cfg(test)]

@@ -74,6 +74,8 @@ macro_rules! sph_deck_tests {
             step_hybrid_2d => "sph/step_hybrid_2d.in",
             step_lj => "sph/step_lj.in",
             step_images => "sph/step_images.in",
+            step_uniform => "sph/step_uniform.in",
+            step_uniform_images => "sph/step_uniform_images.in",
             water_collapse_2d => "sph/water_collapse_2d.in",
             water_collapse_3d => "sph/water_collapse_3d.in",
             cavity_2d => "sph/cavity_2d.in",

@@ -37,6 +37,7 @@ pub mod sph_heatconduction;
 pub mod sph_idealgas;
 pub mod sph_lj;
 pub mod sph_rhosum;
+pub mod sph_simd;
 pub mod sph_taitwater;
 pub mod sph_taitwater_morris;
 #[cfg(test)]

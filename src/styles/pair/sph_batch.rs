@@ -6,7 +6,7 @@
 //! arithmetic per pair is the scalar kernel's, operation for operation, so the result
 //! does not depend on the batching.
 
-use super::sph_common::{SphAcc, SphCoeffs, SphP};
+use super::sph_common::{Blocks, SphAcc, SphCoeffs, SphP};
 use crate::engine::neighbor::NeighList;
 use crate::sim::Sim;
 use crate::system::Vec3;
@@ -166,9 +166,8 @@ fn block<const EV: bool>(
             let Some(t) = row.get(tj) else {
                 continue;
             };
-            if !(rsq < t.cutsq) {
-                continue;
-            }
+            // branch-free compaction: every candidate is written to slot m, and m
+            // moves on only for pairs inside the cutoff
             b.j[m] = j as u32;
             b.dx[m] = del.x;
             b.dy[m] = del.y;
@@ -183,7 +182,7 @@ fn block<const EV: bool>(
             b.kw[m] = t.kw;
             b.visc[m] = t.visc;
             b.mj[m] = mass[tj];
-            m += 1;
+            m += (rsq < t.cutsq) as usize;
             if m == CAP {
                 b.morris(&pi, mi, m);
                 scatter::<EV>(&b, m, acc, &mut fi, &mut ai, &mut bi, &mut vir);
@@ -239,23 +238,73 @@ fn block_best<const EV: bool>(
     block::<EV>(ps, typ, co, mass, list, lo, hi, acc)
 }
 
+/// The one set of Morris constants when every type pair and every type share them.
+fn uniform(co: &SphCoeffs, mass: &[f64]) -> Option<super::sph_simd::MorrisConst> {
+    let n = co.n;
+    if n == 0 || mass.len() <= n {
+        return None;
+    }
+    let t0 = *co.get(1, 1);
+    if !(t0.cutsq > 0.0) {
+        return None;
+    }
+    for i in 1..=n {
+        if mass[i] != mass[1] {
+            return None;
+        }
+        for j in 1..=n {
+            let t = co.get(i, j);
+            if (t.cutsq, t.h, t.kw, t.visc) != (t0.cutsq, t0.h, t0.kw, t0.visc) {
+                return None;
+            }
+        }
+    }
+    Some(super::sph_simd::MorrisConst {
+        cutsq: t0.cutsq,
+        h: t0.h,
+        kw: t0.kw,
+        visc: t0.visc,
+        m: mass[1],
+    })
+}
+
 /// The Morris forces, drho and desph of the current step added to the atoms;
 /// returns the virial (zero unless `sim.force.evflag`). `ps` holds x, vest, P/ρ² and
-/// 1/ρ per atom. Parallel over contiguous atom blocks, reduced in block order.
-pub fn morris_loop(sim: &mut Sim, ps: &[SphP], co: &SphCoeffs, mass: &[f64]) -> [f64; 6] {
+/// 1/ρ per atom. Parallel over contiguous atom blocks, reduced in block order. With
+/// one set of pair constants and AVX2 the 4-lane loop of [`super::sph_simd`] runs.
+pub fn morris_loop(
+    sim: &mut Sim,
+    ps: &[SphP],
+    co: &SphCoeffs,
+    mass: &[f64],
+    blocks: &mut Blocks<SphAcc>,
+) -> [f64; 6] {
     let nall = ps.len();
     let list = &sim.neighbor.list;
     let typ = &sim.atoms.typ;
     let n = list.inum().min(nall);
     let ev = sim.force.evflag;
-    let blk = |lo: usize, hi: usize, acc: &mut [SphAcc]| {
-        if ev {
-            block_best::<true>(ps, typ, co, mass, list, lo, hi, acc)
-        } else {
-            block_best::<false>(ps, typ, co, mass, list, lo, hi, acc)
+    let vir = match uniform(co, mass).filter(|_| super::sph_simd::available()) {
+        Some(k) => {
+            let shifts = super::sph_simd::padded_shifts(list);
+            let t = &sim.neighbor.tight;
+            let tight = t.valid(sim.force.neval, k.cutsq).then_some(t);
+            blocks.run(n, nall, |lo, hi, acc| {
+                if ev {
+                    super::sph_simd::morris::<true>(ps, list, tight, &shifts, &k, lo, hi, acc)
+                } else {
+                    super::sph_simd::morris::<false>(ps, list, tight, &shifts, &k, lo, hi, acc)
+                }
+            })
         }
+        None => blocks.run(n, nall, |lo, hi, acc| {
+            if ev {
+                block_best::<true>(ps, typ, co, mass, list, lo, hi, acc)
+            } else {
+                block_best::<false>(ps, typ, co, mass, list, lo, hi, acc)
+            }
+        }),
     };
-    let (accs, vir) = super::sph_common::run_blocks(n, nall, blk);
-    super::sph_common::add_accumulators(sim, &accs);
+    super::sph_common::add_accumulators(sim, blocks.bufs());
     vir
 }

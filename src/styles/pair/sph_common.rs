@@ -286,127 +286,6 @@ pub struct SphAcc {
     pub de: f64,
 }
 
-/// One pair of the fast SPH loop: the force on i, the drho of i and j and the
-/// energy rates of i and j.
-pub struct FastOut {
-    pub f: Vec3,
-    pub drho_i: f64,
-    pub drho_j: f64,
-    pub de_i: f64,
-    pub de_j: f64,
-}
-
-/// A pair interaction for [`fast_loop`].
-pub trait FastKernel: Sync {
-    /// `t` is the (ti, tj) table entry (the caller checked `rsq < t.cutsq`),
-    /// `mi`, `mj` the masses, `del = x_i - x_j'`, `dv = v_i - v_j`.
-    fn pair(
-        &self,
-        pi: &SphP,
-        pj: &SphP,
-        t: &PairTab,
-        mi: f64,
-        mj: f64,
-        del: &Vec3,
-        dv: &Vec3,
-        rsq: f64,
-    ) -> FastOut;
-}
-
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn fast_block<K: FastKernel, const EV: bool>(
-    k: &K,
-    ps: &[SphP],
-    typ: &[i32],
-    co: &SphCoeffs,
-    mass: &[f64],
-    list: &crate::engine::neighbor::NeighList,
-    lo: usize,
-    hi: usize,
-    acc: &mut [SphAcc],
-) -> [f64; 6] {
-    let mut vir = [0.0f64; 6];
-    let n1 = co.n + 1;
-    let nall = ps.len();
-    assert!(acc.len() >= nall && typ.len() >= nall && list.offsets.len() > hi);
-    for i in lo..hi {
-        let pi = ps[i];
-        let ti = typ[i] as usize;
-        let row = &co.tab[ti * n1..(ti + 1) * n1];
-        let mi = mass[ti];
-        let mut fi = Vec3::zeros();
-        let mut drho_i = 0.0;
-        let mut de_i = 0.0;
-        for e in &list.entries[list.offsets[i]..list.offsets[i + 1]] {
-            let j = e.j as usize;
-            if j >= nall {
-                continue;
-            }
-            // SAFETY: j < nall checked above; acc and typ are at least nall long
-            let pj = unsafe { ps.get_unchecked(j) };
-            let xj = pj.x + list.shifts[e.shift as usize];
-            let del = pi.x - xj;
-            let rsq = del.x * del.x + del.y * del.y + del.z * del.z;
-            let tj = unsafe { *typ.get_unchecked(j) } as usize;
-            let t = &row[tj];
-            if !(rsq < t.cutsq) {
-                continue;
-            }
-            let mj = mass[tj];
-            let dv = pi.v - pj.v;
-            let o = k.pair(&pi, pj, t, mi, mj, &del, &dv, rsq);
-            fi += o.f;
-            drho_i += o.drho_i;
-            de_i += o.de_i;
-            let aj = unsafe { acc.get_unchecked_mut(j) };
-            aj.f -= o.f;
-            aj.drho += o.drho_j;
-            aj.de += o.de_j;
-            if EV {
-                vir[0] += del.x * o.f.x;
-                vir[1] += del.y * o.f.y;
-                vir[2] += del.z * o.f.z;
-                vir[3] += del.x * o.f.y;
-                vir[4] += del.x * o.f.z;
-                vir[5] += del.y * o.f.z;
-            }
-        }
-        let ai = &mut acc[i];
-        ai.f += fi;
-        ai.drho += drho_i;
-        ai.de += de_i;
-    }
-    vir
-}
-
-/// The fast SPH loop over the half list (steps only: every image has its owner's
-/// vest). Adds forces, drho and desph to the atoms and returns the virial. Parallel
-/// over contiguous atom blocks with per-block accumulators reduced in block order.
-pub fn fast_loop<K: FastKernel>(
-    sim: &mut Sim,
-    k: &K,
-    ps: &[SphP],
-    co: &SphCoeffs,
-    mass: &[f64],
-) -> [f64; 6] {
-    let nall = ps.len();
-    let list = &sim.neighbor.list;
-    let typ = &sim.atoms.typ;
-    let n = list.inum().min(nall);
-    let ev = sim.force.evflag;
-    let blk = |lo: usize, hi: usize, acc: &mut [SphAcc]| {
-        if ev {
-            fast_block::<K, true>(k, ps, typ, co, mass, list, lo, hi, acc)
-        } else {
-            fast_block::<K, false>(k, ps, typ, co, mass, list, lo, hi, acc)
-        }
-    };
-    let (accs, vir) = run_blocks(n, nall, blk);
-    add_accumulators(sim, &accs);
-    vir
-}
-
 /// Add per-block accumulators to the atoms' f, drho and desph, in block order
 /// (parallel over atoms).
 pub fn add_accumulators(sim: &mut Sim, accs: &[Vec<SphAcc>]) {
@@ -475,39 +354,57 @@ macro_rules! sph_pair_lifecycle {
 }
 pub(crate) use sph_pair_lifecycle;
 
-/// Run `blk(lo, hi, acc)` over atoms `0..n`: serially below 4000 atoms, else one
-/// contiguous block per rayon thread, each with its own accumulators (length `nall`).
-/// Returns the accumulators in block order (for [`add_accumulators`]) and the summed
-/// virial.
-pub fn run_blocks(
-    n: usize,
-    nall: usize,
-    blk: impl Fn(usize, usize, &mut [SphAcc]) -> [f64; 6] + Sync,
-) -> (Vec<Vec<SphAcc>>, [f64; 6]) {
-    use rayon::prelude::*;
-    let nthreads = rayon::current_num_threads();
-    let (accs, virs): (Vec<Vec<SphAcc>>, Vec<[f64; 6]>) = if nthreads <= 1 || n < 4000 {
-        let mut acc = vec![SphAcc::default(); nall];
-        let v = blk(0, n, &mut acc);
-        (vec![acc], vec![v])
-    } else {
-        let chunk = n.div_ceil(nthreads);
-        (0..nthreads)
-            .into_par_iter()
-            .map(|t| {
+/// Per-thread accumulator buffers of the block-parallel SPH loops, kept from one
+/// call to the next so that a step allocates nothing.
+#[derive(Debug, Default)]
+pub struct Blocks<T> {
+    bufs: Vec<Vec<T>>,
+}
+
+impl<T: Copy + Default + Send + Sync> Blocks<T> {
+    /// Run `blk(lo, hi, acc)` over atoms `0..n`: serially below 4000 atoms, else one
+    /// contiguous block per rayon thread, each with its own zeroed accumulators
+    /// (length `nall`). Returns the summed virial; [`Blocks::bufs`] then holds the
+    /// accumulators in block order.
+    pub fn run(
+        &mut self,
+        n: usize,
+        nall: usize,
+        blk: impl Fn(usize, usize, &mut [T]) -> [f64; 6] + Sync,
+    ) -> [f64; 6] {
+        use rayon::prelude::*;
+        let nthreads = rayon::current_num_threads();
+        let nb = if nthreads <= 1 || n < 4000 {
+            1
+        } else {
+            nthreads
+        };
+        self.bufs.resize_with(nb, Vec::new);
+        self.bufs.truncate(nb);
+        let chunk = n.div_ceil(nb).max(1);
+        let virs: Vec<[f64; 6]> = self
+            .bufs
+            .par_iter_mut()
+            .enumerate()
+            .map(|(t, acc)| {
+                acc.clear();
+                acc.resize(nall, T::default());
                 let lo = (t * chunk).min(n);
                 let hi = ((t + 1) * chunk).min(n);
-                let mut acc = vec![SphAcc::default(); nall];
-                let v = blk(lo, hi, &mut acc);
-                (acc, v)
+                blk(lo, hi, acc)
             })
-            .unzip()
-    };
-    let mut vir = [0.0; 6];
-    for v in &virs {
-        for c in 0..6 {
-            vir[c] += v[c];
+            .collect();
+        let mut vir = [0.0; 6];
+        for v in &virs {
+            for c in 0..6 {
+                vir[c] += v[c];
+            }
         }
+        vir
     }
-    (accs, vir)
+
+    /// The accumulators of the last [`Blocks::run`], in block order.
+    pub fn bufs(&self) -> &[Vec<T>] {
+        &self.bufs
+    }
 }

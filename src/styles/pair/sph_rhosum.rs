@@ -3,10 +3,10 @@
 //! takes part in it; periodic images read the owners' rho, so they see the new value
 //! at once (LAMMPS's forward comm right after the summation).
 
-use super::sph_common::{require_sph, type_masses, SphCoeffs};
+use super::sph_common::{require_sph, type_masses, Blocks, SphCoeffs};
 use super::{Pair, PairInit};
 use crate::bail;
-use crate::engine::pairloop::{half_loop, Outputs, PairKernel, PairOut};
+use crate::engine::neighbor::NeighList;
 use crate::error::Result;
 use crate::sim::Sim;
 use crate::system::Vec3;
@@ -17,8 +17,21 @@ use crate::util::{inumeric, numeric};
 pub struct PairSphRhosum {
     nstep: i64,
     co: SphCoeffs,
-    /// Per type pair `(1/h², C'/h³)` (3D) or `(1/h², C'/h²)` (2D), flattened.
-    qk: Vec<(f64, f64)>,
+    /// Per type pair constants, flattened `(n+1)^2`.
+    qk: Vec<RhoTab>,
+    /// Per-thread density accumulators.
+    blocks: Blocks<f64>,
+}
+
+/// Constants of one type pair of the density summation.
+#[derive(Debug, Clone, Copy, Default)]
+struct RhoTab {
+    /// Cutoff squared (0: the pair takes no part).
+    cutsq: f64,
+    /// 1/h².
+    ihsq: f64,
+    /// C'/h³ (3D) or C'/h² (2D).
+    c: f64,
 }
 
 /// Factory for the registry.
@@ -35,51 +48,128 @@ fn quartic_c(dim: usize) -> f64 {
     }
 }
 
-struct RhoKernel<'a> {
-    co: &'a SphCoeffs,
-    qk: &'a [(f64, f64)],
-    typ: &'a [i32],
-    mass: &'a [f64],
+/// Density sums of atoms `lo..hi` over the half list: `acc[i]` and `acc[j]` get the
+/// other atom's mass times the quartic kernel. Branch-free: a candidate outside the
+/// cutoff adds an exact zero (the hot loop of SPH decks pays no mispredictions).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn rho_block(
+    x: &[Vec3],
+    typ: &[i32],
+    qk: &[RhoTab],
+    n1: usize,
+    mass: &[f64],
+    list: &NeighList,
+    lo: usize,
+    hi: usize,
+    acc: &mut [f64],
+) {
+    let nall = x.len().min(typ.len()).min(acc.len());
+    for i in lo..hi.min(nall) {
+        let xi = x[i];
+        let ti = typ[i] as usize;
+        let Some(row) = qk.get(ti * n1..(ti + 1) * n1) else {
+            continue;
+        };
+        let Some(&mi) = mass.get(ti) else {
+            continue;
+        };
+        let mut ai = 0.0;
+        for e in list.neighbors(i) {
+            let j = e.j as usize;
+            if j >= nall {
+                continue;
+            }
+            // SAFETY: j < nall <= x.len(), typ.len(), acc.len()
+            let (xj, tj) = unsafe { (*x.get_unchecked(j), *typ.get_unchecked(j) as usize) };
+            let (Some(t), Some(&mj)) = (row.get(tj), mass.get(tj)) else {
+                continue;
+            };
+            let d = xi - (xj + list.shifts[e.shift as usize]);
+            let rsq = d.x * d.x + d.y * d.y + d.z * d.z;
+            let mut wf = 1.0 - rsq * t.ihsq;
+            wf *= wf;
+            wf *= wf;
+            wf *= t.c;
+            let wf = if rsq < t.cutsq { wf } else { 0.0 };
+            ai += mj * wf;
+            unsafe { *acc.get_unchecked_mut(j) += mi * wf };
+        }
+        acc[i] += ai;
+    }
 }
 
-impl PairKernel for RhoKernel<'_> {
-    const FORCE: bool = false;
-    const A: bool = true;
-    const B: bool = false;
-    #[inline(always)]
-    fn pair(
-        &self,
-        i: usize,
-        j: usize,
-        _im: bool,
-        _s: u8,
-        _del: &Vec3,
-        rsq: f64,
-    ) -> Option<PairOut> {
-        let ti = self.typ[i] as usize;
-        let tj = self.typ[j] as usize;
-        let k = ti * (self.co.n + 1) + tj;
-        if !(rsq < self.co.tab[k].cutsq) {
+/// [`rho_block`] compiled for AVX2 (same arithmetic, no FMA contraction).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn rho_block_avx2(
+    x: &[Vec3],
+    typ: &[i32],
+    qk: &[RhoTab],
+    n1: usize,
+    mass: &[f64],
+    list: &NeighList,
+    lo: usize,
+    hi: usize,
+    acc: &mut [f64],
+) {
+    rho_block(x, typ, qk, n1, mass, list, lo, hi, acc)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn rho_block_best(
+    x: &[Vec3],
+    typ: &[i32],
+    qk: &[RhoTab],
+    n1: usize,
+    mass: &[f64],
+    list: &NeighList,
+    lo: usize,
+    hi: usize,
+    acc: &mut [f64],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (checked just above)
+        return unsafe { rho_block_avx2(x, typ, qk, n1, mass, list, lo, hi, acc) };
+    }
+    rho_block(x, typ, qk, n1, mass, list, lo, hi, acc)
+}
+
+/// The one set of density constants when every type pair and every type share them.
+fn uniform(qk: &[RhoTab], n1: usize, mass: &[f64]) -> Option<super::sph_simd::RhoConst> {
+    if n1 < 2 || mass.len() < n1 || qk.len() < n1 * n1 {
+        return None;
+    }
+    let t0 = qk[n1 + 1];
+    if !(t0.cutsq > 0.0) {
+        return None;
+    }
+    for i in 1..n1 {
+        if mass[i] != mass[1] {
             return None;
         }
-        let (ihsq, c) = self.qk[k];
-        let mut wf = 1.0 - rsq * ihsq;
-        wf *= wf;
-        wf *= wf;
-        let wf = c * wf;
-        Some(PairOut {
-            a_i: self.mass[tj] * wf,
-            a_j: self.mass[ti] * wf,
-            ..Default::default()
-        })
+        for j in 1..n1 {
+            let t = qk[i * n1 + j];
+            if (t.cutsq, t.ihsq, t.c) != (t0.cutsq, t0.ihsq, t0.c) {
+                return None;
+            }
+        }
     }
+    Some(super::sph_simd::RhoConst {
+        cutsq: t0.cutsq,
+        ihsq: t0.ihsq,
+        c: t0.c,
+        m: mass[1],
+    })
 }
 
 impl PairSphRhosum {
     fn tables(&mut self, sim: &Sim) {
         let n = self.co.n;
         let dim = sim.domain.dimension;
-        self.qk = vec![(0.0, 0.0); (n + 1) * (n + 1)];
+        self.qk = vec![RhoTab::default(); (n + 1) * (n + 1)];
         for i in 1..=n {
             for j in 1..=n {
                 let h = self.co.cut[i.min(j)][i.max(j)];
@@ -90,7 +180,11 @@ impl PairSphRhosum {
                 } else {
                     quartic_c(2) * ihsq
                 };
-                self.qk[i * (n + 1) + j] = (ihsq, c);
+                self.qk[i * (n + 1) + j] = RhoTab {
+                    cutsq: self.co.tab[i * (n + 1) + j].cutsq,
+                    ihsq,
+                    c,
+                };
             }
         }
     }
@@ -139,43 +233,69 @@ impl Pair for PairSphRhosum {
         }
         let mass = type_masses(sim);
         let nlocal = sim.atoms.len();
-        let mut acc = vec![0.0; nlocal];
         {
-            let k = RhoKernel {
-                co: &self.co,
-                qk: &self.qk,
-                typ: &sim.atoms.typ,
-                mass: &mass,
-            };
-            half_loop(
-                &sim.atoms.x,
-                &sim.neighbor.list,
-                &k,
-                Outputs {
-                    f: &mut [],
-                    a: &mut acc,
-                    b: &mut [],
-                },
-                false,
-            );
+            let (x, typ, list) = (&sim.atoms.x, &sim.atoms.typ, &sim.neighbor.list);
+            sim.neighbor.tight.neval = 0;
+            let (qk, n1) = (&self.qk[..], self.co.n + 1);
+            let n = list.inum().min(nlocal);
+            match uniform(qk, n1, &mass).filter(|_| super::sph_simd::available()) {
+                Some(k) => {
+                    use rayon::prelude::*;
+                    let xs: Vec<[f64; 4]> = x
+                        .par_iter()
+                        .with_min_len(4096)
+                        .map(|p| [p.x, p.y, p.z, 0.0])
+                        .collect();
+                    let shifts = super::sph_simd::padded_shifts(list);
+                    let tight = &mut sim.neighbor.tight;
+                    let out = super::sph_simd::TightOut::new(tight, list, n);
+                    self.blocks.run(n, nlocal, |lo, hi, acc| {
+                        super::sph_simd::rho(&xs, list, &shifts, &k, lo, hi, acc, &out);
+                        [0.0; 6]
+                    });
+                    tight.neval = sim.force.neval;
+                    tight.cutsq = k.cutsq;
+                }
+                None => {
+                    self.blocks.run(n, nlocal, |lo, hi, acc| {
+                        rho_block_best(x, typ, qk, n1, &mass, list, lo, hi, acc);
+                        [0.0; 6]
+                    });
+                }
+            }
         }
+        let accs = self.blocks.bufs();
         let n = self.co.n;
         let active: Vec<bool> = (0..=n).map(|t| t > 0 && self.co.type_active(t)).collect();
         let dim = sim.domain.dimension;
+        let cut = &self.co.cut;
         let a = &mut sim.atoms;
-        for i in 0..nlocal {
-            let t = a.typ[i] as usize;
-            if !active[t] {
-                continue;
-            }
-            let h = self.co.cut[t][t];
-            let w0 = if dim == 3 {
-                quartic_c(3) / (h * h * h)
-            } else {
-                quartic_c(2) / (h * h)
-            };
-            a.rho[i] = mass[t] * w0 + acc[i];
-        }
+        use rayon::prelude::*;
+        const RB: usize = 4096;
+        a.rho[..nlocal]
+            .par_chunks_mut(RB)
+            .zip(a.typ[..nlocal].par_chunks(RB))
+            .enumerate()
+            .for_each(|(c, (rho, typ))| {
+                let base = c * RB;
+                for (o, (r, &t)) in rho.iter_mut().zip(typ).enumerate() {
+                    let t = t as usize;
+                    if !active[t] {
+                        continue;
+                    }
+                    let h = cut[t][t];
+                    let w0 = if dim == 3 {
+                        quartic_c(3) / (h * h * h)
+                    } else {
+                        quartic_c(2) / (h * h)
+                    };
+                    let mut s = 0.0;
+                    for acc in accs {
+                        s += acc[base + o];
+                    }
+                    *r = mass[t] * w0 + s;
+                }
+            });
         Ok(())
     }
     fn list_requests(&self) -> Vec<super::ListRequest> {

@@ -14,6 +14,7 @@ use crate::system::Vec3;
 #[derive(Debug, Default)]
 pub struct PairSphTaitwaterMorris {
     co: SphCoeffs,
+    blocks: super::sph_common::Blocks<super::sph_common::SphAcc>,
 }
 
 /// Factory for the registry.
@@ -89,7 +90,10 @@ impl Pair for PairSphTaitwaterMorris {
         if sim.neighbor.vest_ghost.is_none() {
             let a = &sim.atoms;
             // one pass: position, vest, P/ρ² (LAMMPS's operation order) and 1/ρ
+            use rayon::prelude::*;
             let ps: Vec<SphP> = (0..a.len())
+                .into_par_iter()
+                .with_min_len(4096)
                 .map(|i| {
                     let t = a.typ[i] as usize;
                     let rho = a.rho[i];
@@ -103,7 +107,7 @@ impl Pair for PairSphTaitwaterMorris {
                     }
                 })
                 .collect();
-            let vir = super::sph_batch::morris_loop(sim, &ps, co, &mass);
+            let vir = super::sph_batch::morris_loop(sim, &ps, co, &mass, &mut self.blocks);
             for k in 0..6 {
                 sim.force.virial[k] += vir[k];
             }
