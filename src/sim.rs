@@ -25,6 +25,8 @@ pub struct Sim {
     pub vars: Variables,
     pub input: InputState,
     pub output: Output,
+    /// Wall time per section of the current run's loop.
+    pub timer: crate::engine::timer::Timer,
 }
 
 impl Sim {
@@ -44,6 +46,7 @@ impl Sim {
             vars: Variables::default(),
             input: InputState::default(),
             output,
+            timer: Default::default(),
         }
     }
 

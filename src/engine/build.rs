@@ -519,7 +519,12 @@ pub fn bond_list(sim: &mut Sim) -> Result<Vec<BondEntry>> {
 pub fn build_lists(sim: &mut Sim, count: bool) -> Result<()> {
     let ghosts = nlist::make_ghosts(&sim.atoms, &sim.domain, sim.neighbor.cutghost);
     // LAMMPS's ghosts (its slabs are inclusive, so the count differs from ours)
-    let comm = super::comm::Comm::borders(&sim.atoms, &sim.domain, sim.neighbor.cutghost);
+    let comm = super::comm::Comm::borders(
+        &sim.atoms,
+        &sim.domain,
+        sim.neighbor.cutghost,
+        sim.atoms.style.molecular,
+    );
     sim.neighbor.nghost = comm.nghost();
     sim.neighbor.comm = comm;
     if sim.force.pair.is_some() {

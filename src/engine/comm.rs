@@ -32,11 +32,18 @@ impl Comm {
     /// `2*maxneed` swaps; even swaps copy atoms with `x <= lo + cutghost` shifted by +L,
     /// odd swaps atoms with `x >= hi - cutghost` shifted by -L; later swap pairs only
     /// copy ghosts that arrived in the previous pair, up to the box midpoint.
-    pub fn borders(atoms: &Atoms, domain: &Domain, cutghost: f64) -> Comm {
+    ///
+    /// `with_images`: also record each local atom's ghosts (for
+    /// [`Comm::closest_image`], which the bond list needs).
+    pub fn borders(atoms: &Atoms, domain: &Domain, cutghost: f64, with_images: bool) -> Comm {
         let nlocal = atoms.len();
         let mut c = Comm {
             nlocal,
-            images: vec![Vec::new(); nlocal],
+            images: if with_images {
+                vec![Vec::new(); nlocal]
+            } else {
+                Vec::new()
+            },
             ..Default::default()
         };
         let prd = domain.prd();
@@ -68,7 +75,9 @@ impl Comm {
                         let mut pbc = [0i8; 3];
                         pbc[dim] = sh;
                         let owner = if k < nlocal { k } else { c.owner[k - nlocal] };
-                        c.images[owner].push(c.x.len());
+                        if with_images {
+                            c.images[owner].push(c.x.len());
+                        }
                         c.src.push(k);
                         c.pbc.push(pbc);
                         c.owner.push(owner);
@@ -175,7 +184,7 @@ mod tests {
         let mut d = Domain::default();
         d.boxlo = Vec3::zeros();
         d.boxhi = Vec3::new(4.0, 4.0, 4.0);
-        let c = Comm::borders(&atoms, &d, 1.0);
+        let c = Comm::borders(&atoms, &d, 1.0, true);
         // x: 2 ghosts; y: all 4 atoms have y <= 1; z: all 8 have z <= 1
         assert_eq!(c.nghost(), 14);
         assert_eq!(c.x[0], Vec3::new(4.5, 0.0, 0.0));

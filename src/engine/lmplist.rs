@@ -75,7 +75,7 @@ pub fn full_list(
     cutghost: f64,
 ) -> Vec<Vec<FullNeighbor>> {
     let nlocal = atoms.len();
-    let g = super::comm::Comm::borders(atoms, domain, cutghost);
+    let g = super::comm::Comm::borders(atoms, domain, cutghost, false);
     let bins = Bins::new(domain, cutneighmax);
     let nall = nlocal + g.x.len();
     let pos = |k: usize| {

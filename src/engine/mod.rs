@@ -8,7 +8,8 @@
 //! * [`build`]: wrap, box reset, lost atoms, sort, pair and bond lists (one rebuild);
 //! * [`forces`]: one force evaluation (pair, then bonds);
 //! * [`pairloop`]: the parallel half-list loop the pair styles run their kernels in;
-//! * [`run`]: `run` setup and the Verlet loop.
+//! * [`run`]: `run` setup and the Verlet loop;
+//! * [`timer`]: wall time per section of the loop.
 
 pub mod build;
 pub mod comm;
@@ -23,3 +24,4 @@ pub mod sort;
 pub mod special;
 #[cfg(test)]
 mod tests;
+pub mod timer;

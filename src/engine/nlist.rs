@@ -1,5 +1,5 @@
 //! Building the half pair list: periodic images within the ghost cutoff, binning with
-//! bins of half the neighbour cutoff, special-pair exclusion.
+//! bins of the neighbour cutoff, special-pair exclusion.
 
 use super::neighbor::{NeighEntry, NeighList};
 use crate::engine::force::Force;
@@ -59,7 +59,18 @@ pub fn make_ghosts(atoms: &Atoms, domain: &Domain, cutghost: f64) -> Ghosts {
     }
     let lo = domain.boxlo.add_scalar(-cutghost);
     let hi = domain.boxhi.add_scalar(cutghost);
+    // an atom farther than the ghost cutoff (and a margin) from every periodic face
+    // has no image inside the ghost region
+    let margin = cutghost * (1.0 + 1e-9);
+    let inner = |p: &Vec3| {
+        (0..3).all(|d| {
+            n[d] == 0 || (p[d] >= domain.boxlo[d] + margin && p[d] < domain.boxhi[d] - margin)
+        })
+    };
     for (i, xi) in atoms.x.iter().enumerate() {
+        if n[0] + n[1] + n[2] > 0 && g.shifts.len() > 1 && inner(xi) {
+            continue;
+        }
         for (k, s) in g.shifts.iter().enumerate().skip(1) {
             let p = xi + s;
             if (0..3).all(|d| n[d] == 0 || (p[d] >= lo[d] && p[d] < hi[d])) {
@@ -107,7 +118,7 @@ fn special_level(atoms: &Atoms, i: usize, tag_j: i64) -> usize {
 /// Build the half list. `cutneighsq[ti][tj]` gives the list cutoff per type pair;
 /// `cutneighmax` the largest; `ghosts` from [`make_ghosts`].
 ///
-/// Owned atoms and ghosts are binned separately (bins of half the cutoff, each
+/// Owned atoms and ghosts are binned separately (bins of the cutoff, each
 /// bin's atoms contiguous). A pair of two owned atoms is listed under the one that
 /// comes first in bin order, so each atom scans only the upper half of its stencil;
 /// a pair with an image is listed under the lower index (an atom and its own image:
@@ -210,8 +221,11 @@ pub fn build_half(
             }
         }
     };
+    // Shifts whose image of an atom is listed under the atom itself.
+    let pos_shift: Vec<bool> = ghosts.offsets.iter().map(positive).collect();
+    let fast = uniform.filter(|_| !any_special);
     // The neighbours of one atom: owned atoms of the upper half stencil, then ghosts
-    // of the whole stencil.
+    // of the whole stencil, row by row (a row's bins are contiguous).
     let neighbours_of = |i: usize, out: &mut Vec<NeighEntry>| {
         let xi = atoms.x[i];
         let c = grid.coord(&xi);
@@ -221,21 +235,22 @@ pub fn build_half(
         let y1 = (c[1] as i64 + sten[1]).min(nb[1] as i64 - 1) as usize;
         let x0 = (c[0] as i64 - sten[0]).max(0) as usize;
         let x1 = (c[0] as i64 + sten[0]).min(nb[0] as i64 - 1) as usize;
-        // owned atoms: i's row after i, then the rows after i's row in full
-        let own = (c[2] * nb[1] + c[1]) * nb[0];
-        let ls = &loc.start;
-        let rows = std::iter::once((slot[i] + 1, ls[own + x1 + 1])).chain((c[2]..=z1).flat_map(
-            move |bz| {
-                let ylo = if bz == c[2] { c[1] + 1 } else { y0 };
-                (ylo..=y1).map(move |by| {
-                    let row = (bz * nb[1] + by) * nb[0];
-                    (ls[row + x0], ls[row + x1 + 1])
-                })
-            },
-        ));
-        match uniform.filter(|_| !any_special) {
-            Some(cut) => rows.for_each(|(from, to)| scan_uniform(&xi, &loc, from, to, cut, out)),
-            None => rows.for_each(|(from, to)| scan(i, &xi, &loc, from, to, false, out)),
+        // owned atoms: i's row after i, then the rows after i's row
+        for bz in c[2]..=z1 {
+            let ylo = if bz == c[2] { c[1] } else { y0 };
+            for by in ylo..=y1 {
+                let row = (bz * nb[1] + by) * nb[0];
+                let from = if (bz, by) == (c[2], c[1]) {
+                    slot[i] + 1
+                } else {
+                    loc.start[row + x0]
+                };
+                let to = loc.start[row + x1 + 1];
+                match fast {
+                    Some(cut) => scan_uniform(&xi, &loc, from, to, cut, out),
+                    None => scan(i, &xi, &loc, from, to, false, out),
+                }
+            }
         }
         // ghosts lie outside the box in a periodic dimension: none is within the
         // cutoff of an atom farther than that from every periodic face
@@ -244,19 +259,16 @@ pub fn build_half(
                 && (xi[d] - domain.boxlo[d] <= cutneighmax
                     || domain.boxhi[d] - xi[d] <= cutneighmax)
         });
-        if near_face && !gho.j.is_empty() {
-            for bz in z0..=z1 {
-                for by in y0..=y1 {
-                    let row = (bz * nb[1] + by) * nb[0];
-                    scan(
-                        i,
-                        &xi,
-                        &gho,
-                        gho.start[row + x0],
-                        gho.start[row + x1 + 1],
-                        true,
-                        out,
-                    );
+        if !near_face || gho.j.is_empty() {
+            return;
+        }
+        for bz in z0..=z1 {
+            for by in y0..=y1 {
+                let row = (bz * nb[1] + by) * nb[0];
+                let (from, to) = (gho.start[row + x0], gho.start[row + x1 + 1]);
+                match fast {
+                    Some(cut) => scan_ghosts(i, &xi, &gho, from, to, cut, &pos_shift, out),
+                    None => scan(i, &xi, &gho, from, to, true, out),
                 }
             }
         }
@@ -290,7 +302,7 @@ pub fn build_half(
 }
 
 /// The bin grid: the box extended by the cutoff (and by any atom outside it), bins
-/// of at least half the cutoff, and the stencil reach in bins.
+/// of at least the cutoff, and the stencil reach in bins.
 struct Grid {
     lo: Vec3,
     bsz: [f64; 3],
@@ -310,7 +322,7 @@ impl Grid {
             }
         }
         let nall = x.len() + xg.len();
-        let mut binsize = 0.5 * cutneighmax;
+        let mut binsize = cutneighmax;
         let maxbins = (8 * nall).max(1000) as f64;
         let mut nb = [1usize; 3];
         loop {
@@ -437,6 +449,46 @@ fn scan_uniform(
             })
         };
         m += (rsq <= cutsq) as usize;
+    }
+    // SAFETY: entries up to m were written above
+    unsafe { out.set_len(m) };
+}
+
+/// [`scan_uniform`] for ghosts: an image pair is listed under the lower index, an
+/// atom and its own image under the positive shift (`pos_shift`).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn scan_ghosts(
+    i: usize,
+    xi: &Vec3,
+    bins: &Binned,
+    from: usize,
+    to: usize,
+    cutsq: f64,
+    pos_shift: &[bool],
+    out: &mut Vec<NeighEntry>,
+) {
+    if from >= to {
+        return;
+    }
+    out.reserve(to - from);
+    let mut m = out.len();
+    let base = out.as_mut_ptr();
+    for at in from..to {
+        let (j, sh) = (bins.j[at], bins.sh[at]);
+        let (dx, dy, dz) = (xi.x - bins.x[at], xi.y - bins.y[at], xi.z - bins.z[at]);
+        let rsq = dx * dx + dy * dy + dz * dz;
+        let mine = (j as usize > i)
+            | ((j as usize == i) & pos_shift.get(sh as usize).copied().unwrap_or(false));
+        // SAFETY: m < len + (to - from) <= capacity (reserved above)
+        unsafe {
+            base.add(m).write(NeighEntry {
+                j,
+                shift: sh,
+                special: 0,
+            })
+        };
+        m += (mine & (rsq <= cutsq)) as usize;
     }
     // SAFETY: entries up to m were written above
     unsafe { out.set_len(m) };

@@ -106,7 +106,10 @@ fn comm_warning(sim: &mut Sim) {
 /// One rebuild step of the loop: pre_exchange fixes, wrap, box reset, lost atoms,
 /// sort when due, pre_neighbor fixes, lists.
 fn rebuild(sim: &mut Sim) -> Result<()> {
+    use super::timer::Section::{Comm, Modify, Neigh};
+    sim.timer.stamp_to(Comm);
     call_fixes(sim, mask::PRE_EXCHANGE, |f, s| f.pre_exchange(s))?;
+    sim.timer.stamp_to(Modify);
     build::pbc(sim)?;
     if sim.neighbor.boxcheck {
         build::reset_box(sim)?;
@@ -116,8 +119,12 @@ fn rebuild(sim: &mut Sim) -> Result<()> {
     if sim.atoms.sortfreq > 0 && sim.update.ntimestep >= sim.neighbor.nextsort {
         sort::sort(sim);
     }
+    sim.timer.stamp_to(Comm);
     call_fixes(sim, mask::PRE_NEIGHBOR, |f, s| f.pre_neighbor(s))?;
-    build::build_lists(sim, true)
+    sim.timer.stamp_to(Modify);
+    build::build_lists(sim, true)?;
+    sim.timer.stamp_to(Neigh);
+    Ok(())
 }
 
 /// Fixes known not to read the pair energy or virial (so steps without thermo or
@@ -154,19 +161,28 @@ fn needs_ev(sim: &Sim) -> bool {
         .all(|f| EV_FREE_FIXES.contains(&f.info.style.as_str()))
 }
 
-/// `Verlet::run(n)`: `n` steps. Returns the loop's wall time in seconds.
+/// `Verlet::run(n)`: `n` steps. Returns the loop's wall time in seconds; the time
+/// per section is left in `sim.timer`.
 pub fn steps(sim: &mut Sim, n: i64) -> Result<f64> {
+    use super::timer::Section::{Comm, Modify, Output};
     let t0 = Instant::now();
+    sim.timer.reset();
     for _ in 0..n {
         sim.update.ntimestep += 1;
+        sim.timer.stamp();
         call_fixes(sim, mask::INITIAL_INTEGRATE, |f, s| f.initial_integrate(s))?;
         call_fixes(sim, mask::POST_INTEGRATE, |f, s| f.post_integrate(s))?;
+        sim.timer.stamp_to(Modify);
         let (lo, hi) = (sim.domain.boxlo, sim.domain.boxhi);
         if sim.neighbor.decide(&sim.atoms.x, &lo, &hi) {
             rebuild(sim)?;
+        } else {
+            sim.timer.stamp_to(Comm);
         }
         sim.atoms.force_clear();
+        sim.timer.stamp();
         call_fixes(sim, mask::PRE_FORCE, |f, s| f.pre_force(s))?;
+        sim.timer.stamp_to(Modify);
         sim.force.evflag = needs_ev(sim);
         let r = forces::compute(sim);
         sim.force.evflag = true;
@@ -174,8 +190,11 @@ pub fn steps(sim: &mut Sim, n: i64) -> Result<f64> {
         call_fixes(sim, mask::POST_FORCE, |f, s| f.post_force(s))?;
         call_fixes(sim, mask::FINAL_INTEGRATE, |f, s| f.final_integrate(s))?;
         call_fixes(sim, mask::END_OF_STEP, |f, s| f.end_of_step(s))?;
+        sim.timer.stamp_to(Modify);
         build::check_finite(sim)?;
+        sim.timer.stamp();
         crate::output::write_step(sim)?;
+        sim.timer.stamp_to(Output);
     }
     Ok(t0.elapsed().as_secs_f64())
 }

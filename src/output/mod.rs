@@ -208,8 +208,15 @@ pub fn finish_run(sim: &mut Sim, loop_seconds: f64, nsteps: i64) -> Result<()> {
     } else {
         text.push('\n');
     }
-    text.push_str("100.0% CPU use with 1 MPI tasks x 1 OpenMP threads\n");
-    text.push_str(&timing_table(loop_seconds, sim.atoms.style.molecular));
+    text.push_str(&format!(
+        "100.0% CPU use with 1 MPI tasks x {} OpenMP threads\n",
+        rayon::current_num_threads()
+    ));
+    text.push_str(&timing_table(
+        loop_seconds,
+        &sim.timer.sec,
+        sim.atoms.style.molecular,
+    ));
     text.push_str(&neighbor_stats(sim));
     sim.message(&text);
     for d in sim.output.dumps.iter_mut() {
@@ -230,28 +237,35 @@ fn atom_steps(rate: f64) -> String {
     }
 }
 
-/// LAMMPS's "MPI task timing breakdown" table; rlmp does not time sections, so the whole
-/// loop time is reported as "Other".
-fn timing_table(total: f64, molecular: bool) -> String {
+/// LAMMPS's "MPI task timing breakdown" table from the loop's section times (one
+/// process: min = avg = max); "Other" is the rest of the loop time.
+fn timing_table(total: f64, sec: &[f64; 6], molecular: bool) -> String {
+    use crate::engine::timer::{Section, NAMES};
     let g = |v: f64| format::format_g(v, 5, false);
+    let pct = |v: f64| if total > 0.0 { 100.0 * v / total } else { 0.0 };
     let mut t = String::from(
         "\nMPI task timing breakdown:\nSection |  min time  |  avg time  |  max time  |%varavg| %total\n---------------------------------------------------------------\n",
     );
-    let secs: &[&str] = if molecular {
-        &["Pair", "Bond", "Neigh", "Comm", "Output", "Modify"]
-    } else {
-        &["Pair", "Neigh", "Comm", "Output", "Modify"]
-    };
-    for sec in secs {
+    let mut sum = 0.0;
+    for (k, name) in NAMES.iter().enumerate() {
+        if k == Section::Bond as usize && !molecular {
+            continue;
+        }
+        let v = sec[k];
+        sum += v;
         t.push_str(&format!(
-            "{sec:<8}| {:<10} | {:<10} | {:<10} |   0.0 |  0.00\n",
-            "0", "0", "0"
+            "{name:<8}| {:<10} | {:<10} | {:<10} |   0.0 | {:5.2}\n",
+            g(v),
+            g(v),
+            g(v),
+            pct(v)
         ));
     }
-    let pct = if total > 0.0 { 100.0 } else { 0.0 };
+    let other = (total - sum).max(0.0);
     t.push_str(&format!(
-        "Other   |            | {:<10} |            |       |{pct:6.2}\n",
-        g(total)
+        "Other   |            | {:<10} |            |       | {:5.2}\n",
+        g(other),
+        pct(other)
     ));
     t
 }
