@@ -535,6 +535,7 @@ pub fn build_lists(sim: &mut Sim, count: bool) -> Result<()> {
             &sim.neighbor.cutneighsq,
             sim.neighbor.cutneighmax,
             &ghosts,
+            std::mem::take(&mut sim.neighbor.list),
         );
         sim.neighbor.list = list;
     } else {

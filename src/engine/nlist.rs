@@ -116,7 +116,8 @@ fn special_level(atoms: &Atoms, i: usize, tag_j: i64) -> usize {
 }
 
 /// Build the half list. `cutneighsq[ti][tj]` gives the list cutoff per type pair;
-/// `cutneighmax` the largest; `ghosts` from [`make_ghosts`].
+/// `cutneighmax` the largest; `ghosts` from [`make_ghosts`]; `reuse` a list whose
+/// buffers are refilled (the previous one, or an empty list).
 ///
 /// Owned atoms and ghosts are binned separately (bins of the cutoff, each
 /// bin's atoms contiguous). A pair of two owned atoms is listed under the one that
@@ -130,13 +131,15 @@ pub fn build_half(
     cutneighsq: &[Vec<f64>],
     cutneighmax: f64,
     ghosts: &Ghosts,
+    reuse: NeighList,
 ) -> NeighList {
     let nlocal = atoms.len();
-    let mut list = NeighList {
-        offsets: Vec::with_capacity(nlocal + 1),
-        entries: Vec::new(),
-        shifts: ghosts.shifts.clone(),
-    };
+    // the previous list's buffers are refilled (no fresh allocation per build)
+    let mut list = reuse;
+    list.offsets.clear();
+    list.entries.clear();
+    list.shifts.clear();
+    list.shifts.extend_from_slice(&ghosts.shifts);
     list.offsets.push(0);
     if nlocal == 0 || cutneighmax <= 0.0 {
         list.offsets.resize(nlocal + 1, 0);
@@ -292,7 +295,7 @@ pub fn build_half(
         })
         .collect();
     let total: usize = parts.iter().map(|p| p.1.len()).sum();
-    list.entries.reserve_exact(total);
+    list.entries.reserve(total);
     for (counts, ents) in parts {
         let base = list.entries.len();
         list.offsets.extend(counts.iter().map(|c| base + c));
@@ -554,7 +557,7 @@ mod tests {
             let (atoms, d) = lattice(n, 1.0);
             let g = make_ghosts(&atoms, &d, rc);
             let cut = vec![vec![rc * rc; 2]; 2];
-            let l = build_half(&atoms, &d, &force, &cut, rc, &g);
+            let l = build_half(&atoms, &d, &force, &cut, rc, &g, NeighList::default());
             assert_eq!(l.total(), brute(&atoms, &d, rc), "n={n} rc={rc}");
         }
     }

@@ -254,12 +254,20 @@ impl Atoms {
 
     /// Zero forces (and drho/desph for SPH), LAMMPS's `force_clear`.
     pub fn force_clear(&mut self) {
-        for f in self.f.iter_mut() {
-            *f = Vec3::zeros();
-        }
+        use rayon::prelude::*;
+        self.f
+            .par_iter_mut()
+            .with_min_len(8192)
+            .for_each(|f| *f = Vec3::zeros());
         if self.style.sph {
-            self.drho.iter_mut().for_each(|d| *d = 0.0);
-            self.desph.iter_mut().for_each(|d| *d = 0.0);
+            self.drho
+                .par_iter_mut()
+                .with_min_len(8192)
+                .for_each(|d| *d = 0.0);
+            self.desph
+                .par_iter_mut()
+                .with_min_len(8192)
+                .for_each(|d| *d = 0.0);
         }
     }
 }

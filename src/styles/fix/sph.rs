@@ -101,50 +101,77 @@ impl Fix for FixSph {
     /// In this order: `esph += dtf desph`, `rho += dtf drho`, `vest = v + 2 dtfm f`,
     /// `v += dtfm f`, `x += dtv v`, with `dtfm = dtf / mass[type]`.
     fn initial_integrate(&mut self, sim: &mut Sim) -> Result<()> {
-        let (dtf, dtv) = (self.dtf, self.dtv);
+        use rayon::prelude::*;
+        let (dtf, dtv, groupbit) = (self.dtf, self.dtv, self.groupbit);
         let a = &mut sim.atoms;
         let n = a.len().min(a.rho.len());
-        for i in 0..n {
-            if a.mask[i] & self.groupbit == 0 {
-                continue;
-            }
-            let dtfm = dtf / a.mass[a.typ[i] as usize];
-            a.esph[i] += dtf * a.desph[i];
-            a.rho[i] += dtf * a.drho[i];
-            let (f, v) = (a.f[i], &mut a.v[i]);
-            for d in 0..3 {
-                a.vest[i][d] = v[d] + 2.0 * dtfm * f[d];
-            }
-            for d in 0..3 {
-                v[d] += dtfm * f[d];
-            }
-            for d in 0..3 {
-                a.x[i][d] += dtv * v[d];
-            }
-        }
+        let mass = &a.mass;
+        a.x[..n]
+            .par_chunks_mut(CHUNK)
+            .zip(a.v[..n].par_chunks_mut(CHUNK))
+            .zip(a.vest[..n].par_chunks_mut(CHUNK))
+            .zip(a.rho[..n].par_chunks_mut(CHUNK))
+            .zip(a.esph[..n].par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(c, ((((x, v), vest), rho), esph))| {
+                let base = c * CHUNK;
+                for k in 0..x.len() {
+                    let i = base + k;
+                    if a.mask[i] & groupbit == 0 {
+                        continue;
+                    }
+                    let dtfm = dtf / mass[a.typ[i] as usize];
+                    esph[k] += dtf * a.desph[i];
+                    rho[k] += dtf * a.drho[i];
+                    let f = a.f[i];
+                    for d in 0..3 {
+                        vest[k][d] = v[k][d] + 2.0 * dtfm * f[d];
+                    }
+                    for d in 0..3 {
+                        v[k][d] += dtfm * f[d];
+                    }
+                    for d in 0..3 {
+                        x[k][d] += dtv * v[k][d];
+                    }
+                }
+            });
         Ok(())
     }
 
     /// `v += dtfm f`, `esph += dtf desph`, `rho += dtf drho`.
     fn final_integrate(&mut self, sim: &mut Sim) -> Result<()> {
-        let dtf = self.dtf;
+        use rayon::prelude::*;
+        let (dtf, groupbit) = (self.dtf, self.groupbit);
         let a = &mut sim.atoms;
         let n = a.len().min(a.rho.len());
-        for i in 0..n {
-            if a.mask[i] & self.groupbit == 0 {
-                continue;
-            }
-            let dtfm = dtf / a.mass[a.typ[i] as usize];
-            let f = a.f[i];
-            for d in 0..3 {
-                a.v[i][d] += dtfm * f[d];
-            }
-            a.esph[i] += dtf * a.desph[i];
-            a.rho[i] += dtf * a.drho[i];
-        }
+        let mass = &a.mass;
+        a.v[..n]
+            .par_chunks_mut(CHUNK)
+            .zip(a.rho[..n].par_chunks_mut(CHUNK))
+            .zip(a.esph[..n].par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(c, ((v, rho), esph))| {
+                let base = c * CHUNK;
+                for k in 0..v.len() {
+                    let i = base + k;
+                    if a.mask[i] & groupbit == 0 {
+                        continue;
+                    }
+                    let dtfm = dtf / mass[a.typ[i] as usize];
+                    let f = a.f[i];
+                    for d in 0..3 {
+                        v[k][d] += dtfm * f[d];
+                    }
+                    esph[k] += dtf * a.desph[i];
+                    rho[k] += dtf * a.drho[i];
+                }
+            });
         Ok(())
     }
 }
+
+/// Atoms per parallel chunk of the integration loops.
+const CHUNK: usize = 4096;
 
 #[cfg(test)]
 pub(crate) mod tests {

@@ -373,20 +373,21 @@ unsafe impl Sync for TightOut {}
 impl TightOut {
     /// Size `t` for `list` (n atoms) and point at its arrays.
     pub fn new(t: &mut TightList, list: &NeighList, n: usize) -> TightOut {
-        t.count.clear();
+        // every count is written by the loop, and entries past an atom's count are
+        // never read: only grow the arrays (no clearing, no allocation per step)
         t.count.resize(n, 0);
         let blank = NeighEntry {
             j: 0,
             shift: 0,
             special: 0,
         };
-        t.entries.clear();
-        t.entries.resize(
-            list.entries
-                .len()
-                .max(list.offsets.get(n).copied().unwrap_or(0)),
-            blank,
-        );
+        let need = list
+            .entries
+            .len()
+            .max(list.offsets.get(n).copied().unwrap_or(0));
+        if t.entries.len() < need {
+            t.entries.resize(need, blank);
+        }
         TightOut {
             count: t.count.as_mut_ptr(),
             entries: t.entries.as_mut_ptr(),
