@@ -132,9 +132,9 @@ mod x86 {
     }
 
     /// The Morris loop over atoms `lo..hi` (see the module docs).
-    #[target_feature(enable = "avx2")]
+    #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub unsafe fn morris<const EV: bool, const TIGHT: bool>(
+    unsafe fn morris_body<const EV: bool, const TIGHT: bool>(
         ps: &[SphP],
         list: &NeighList,
         tight: &TightList,
@@ -286,9 +286,9 @@ mod x86 {
 
     /// The density sums of atoms `lo..hi`; `xs` are the positions padded to four
     /// doubles.
-    #[target_feature(enable = "avx2")]
+    #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub unsafe fn rho(
+    unsafe fn rho_body(
         xs: &[[f64; 4]],
         list: &NeighList,
         shifts: &[[f64; 4]],
@@ -353,6 +353,111 @@ mod x86 {
             }
             acc[i] += hsum(sai);
             *tight.count.add(i) = m as u32;
+        }
+    }
+
+    /// Whether the CPU has AVX-512 (F and VL): the same 4-lane code then gets 32
+    /// vector registers instead of 16 (fewer spills).
+    fn wide() -> bool {
+        std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512vl")
+    }
+
+    #[target_feature(enable = "avx2")]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn morris_avx2<const EV: bool, const TIGHT: bool>(
+        ps: &[SphP],
+        list: &NeighList,
+        tight: &TightList,
+        shifts: &[[f64; 4]],
+        k: &MorrisConst,
+        lo: usize,
+        hi: usize,
+        acc: &mut [SphAcc],
+    ) -> [f64; 6] {
+        morris_body::<EV, TIGHT>(ps, list, tight, shifts, k, lo, hi, acc)
+    }
+
+    #[target_feature(enable = "avx2,avx512f,avx512vl")]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn morris_avx512<const EV: bool, const TIGHT: bool>(
+        ps: &[SphP],
+        list: &NeighList,
+        tight: &TightList,
+        shifts: &[[f64; 4]],
+        k: &MorrisConst,
+        lo: usize,
+        hi: usize,
+        acc: &mut [SphAcc],
+    ) -> [f64; 6] {
+        morris_body::<EV, TIGHT>(ps, list, tight, shifts, k, lo, hi, acc)
+    }
+
+    /// The Morris loop (see the module docs); the CPU must have AVX2.
+    #[allow(clippy::too_many_arguments)]
+    pub unsafe fn morris<const EV: bool, const TIGHT: bool>(
+        ps: &[SphP],
+        list: &NeighList,
+        tight: &TightList,
+        shifts: &[[f64; 4]],
+        k: &MorrisConst,
+        lo: usize,
+        hi: usize,
+        acc: &mut [SphAcc],
+    ) -> [f64; 6] {
+        if wide() {
+            morris_avx512::<EV, TIGHT>(ps, list, tight, shifts, k, lo, hi, acc)
+        } else {
+            morris_avx2::<EV, TIGHT>(ps, list, tight, shifts, k, lo, hi, acc)
+        }
+    }
+
+    #[target_feature(enable = "avx2")]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn rho_avx2(
+        xs: &[[f64; 4]],
+        list: &NeighList,
+        shifts: &[[f64; 4]],
+        k: &RhoConst,
+        lo: usize,
+        hi: usize,
+        acc: &mut [f64],
+        tight: &TightOut,
+    ) {
+        rho_body(xs, list, shifts, k, lo, hi, acc, tight)
+    }
+
+    #[target_feature(enable = "avx2,avx512f,avx512vl")]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn rho_avx512(
+        xs: &[[f64; 4]],
+        list: &NeighList,
+        shifts: &[[f64; 4]],
+        k: &RhoConst,
+        lo: usize,
+        hi: usize,
+        acc: &mut [f64],
+        tight: &TightOut,
+    ) {
+        rho_body(xs, list, shifts, k, lo, hi, acc, tight)
+    }
+
+    /// The density sums (see the module docs); the CPU must have AVX2.
+    #[allow(clippy::too_many_arguments)]
+    pub unsafe fn rho(
+        xs: &[[f64; 4]],
+        list: &NeighList,
+        shifts: &[[f64; 4]],
+        k: &RhoConst,
+        lo: usize,
+        hi: usize,
+        acc: &mut [f64],
+        tight: &TightOut,
+    ) {
+        if wide() {
+            rho_avx512(xs, list, shifts, k, lo, hi, acc, tight)
+        } else {
+            rho_avx2(xs, list, shifts, k, lo, hi, acc, tight)
         }
     }
 }
