@@ -323,8 +323,20 @@ pub fn check_finite(sim: &Sim) -> Result<()> {
             && a.v[i].iter().all(|c| c.is_finite())
             && a.f[i].iter().all(|c| c.is_finite())
     };
-    // fast parallel test; the first bad atom (storage order) is named
-    if (0..a.len()).into_par_iter().with_min_len(8192).all(ok) {
+    // fast parallel test without branches: 0 * c is 0 for every finite c and NaN
+    // otherwise, so a chunk's sum is 0 exactly when all its values are finite; then
+    // the first bad atom (storage order) is looked for and named
+    let n = a.len().min(a.v.len()).min(a.f.len());
+    let zero_sum = |s: &[crate::system::Vec3]| {
+        s.iter()
+            .fold(0.0, |acc, p| acc + (p.x * 0.0 + p.y * 0.0 + p.z * 0.0))
+    };
+    let finite = a.x[..n]
+        .par_chunks(8192)
+        .zip(a.v[..n].par_chunks(8192))
+        .zip(a.f[..n].par_chunks(8192))
+        .all(|((x, v), f)| zero_sum(x) + zero_sum(v) + zero_sum(f) == 0.0);
+    if finite {
         return Ok(());
     }
     for i in 0..a.len() {

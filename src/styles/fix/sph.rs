@@ -105,7 +105,9 @@ impl Fix for FixSph {
         let (dtf, dtv, groupbit) = (self.dtf, self.dtv, self.groupbit);
         let a = &mut sim.atoms;
         let n = a.len().min(a.rho.len());
-        let mass = &a.mass;
+        let dtfm = per_type_dtfm(dtf, &a.mass);
+        let (mask, typ, f) = (&a.mask[..n], &a.typ[..n], &a.f[..n]);
+        let (drho, desph) = (&a.drho[..n], &a.desph[..n]);
         a.x[..n]
             .par_chunks_mut(CHUNK)
             .zip(a.v[..n].par_chunks_mut(CHUNK))
@@ -114,25 +116,20 @@ impl Fix for FixSph {
             .zip(a.esph[..n].par_chunks_mut(CHUNK))
             .enumerate()
             .for_each(|(c, ((((x, v), vest), rho), esph))| {
-                let base = c * CHUNK;
+                let r = c * CHUNK..c * CHUNK + x.len();
+                let (mask, typ, f) = (&mask[r.clone()], &typ[r.clone()], &f[r.clone()]);
+                let (drho, desph) = (&drho[r.clone()], &desph[r]);
                 for k in 0..x.len() {
-                    let i = base + k;
-                    if a.mask[i] & groupbit == 0 {
+                    if mask[k] & groupbit == 0 {
                         continue;
                     }
-                    let dtfm = dtf / mass[a.typ[i] as usize];
-                    esph[k] += dtf * a.desph[i];
-                    rho[k] += dtf * a.drho[i];
-                    let f = a.f[i];
-                    for d in 0..3 {
-                        vest[k][d] = v[k][d] + 2.0 * dtfm * f[d];
-                    }
-                    for d in 0..3 {
-                        v[k][d] += dtfm * f[d];
-                    }
-                    for d in 0..3 {
-                        x[k][d] += dtv * v[k][d];
-                    }
+                    let dtfm = dtfm.get(typ[k] as usize).copied().unwrap_or(f64::NAN);
+                    esph[k] += dtf * desph[k];
+                    rho[k] += dtf * drho[k];
+                    let fk = f[k];
+                    vest[k] = v[k] + fk * (2.0 * dtfm);
+                    v[k] += fk * dtfm;
+                    x[k] += v[k] * dtv;
                 }
             });
         Ok(())
@@ -144,30 +141,36 @@ impl Fix for FixSph {
         let (dtf, groupbit) = (self.dtf, self.groupbit);
         let a = &mut sim.atoms;
         let n = a.len().min(a.rho.len());
-        let mass = &a.mass;
+        let dtfm = per_type_dtfm(dtf, &a.mass);
+        let (mask, typ, f) = (&a.mask[..n], &a.typ[..n], &a.f[..n]);
+        let (drho, desph) = (&a.drho[..n], &a.desph[..n]);
         a.v[..n]
             .par_chunks_mut(CHUNK)
             .zip(a.rho[..n].par_chunks_mut(CHUNK))
             .zip(a.esph[..n].par_chunks_mut(CHUNK))
             .enumerate()
             .for_each(|(c, ((v, rho), esph))| {
-                let base = c * CHUNK;
+                let r = c * CHUNK..c * CHUNK + v.len();
+                let (mask, typ, f) = (&mask[r.clone()], &typ[r.clone()], &f[r.clone()]);
+                let (drho, desph) = (&drho[r.clone()], &desph[r]);
                 for k in 0..v.len() {
-                    let i = base + k;
-                    if a.mask[i] & groupbit == 0 {
+                    if mask[k] & groupbit == 0 {
                         continue;
                     }
-                    let dtfm = dtf / mass[a.typ[i] as usize];
-                    let f = a.f[i];
-                    for d in 0..3 {
-                        v[k][d] += dtfm * f[d];
-                    }
-                    esph[k] += dtf * a.desph[i];
-                    rho[k] += dtf * a.drho[i];
+                    let dtfm = dtfm.get(typ[k] as usize).copied().unwrap_or(f64::NAN);
+                    v[k] += f[k] * dtfm;
+                    esph[k] += dtf * desph[k];
+                    rho[k] += dtf * drho[k];
                 }
             });
         Ok(())
     }
+}
+
+/// `dtf / mass[type]` for every type (LAMMPS's per-atom `dtfm`, computed once per
+/// type: the same division, so the same value).
+fn per_type_dtfm(dtf: f64, mass: &[f64]) -> Vec<f64> {
+    mass.iter().map(|m| dtf / m).collect()
 }
 
 /// Atoms per parallel chunk of the integration loops.
