@@ -531,14 +531,16 @@ pub fn bond_list(sim: &mut Sim) -> Result<Vec<BondEntry>> {
 pub fn build_lists(sim: &mut Sim, count: bool) -> Result<()> {
     let ghosts = nlist::make_ghosts(&sim.atoms, &sim.domain, sim.neighbor.cutghost);
     // LAMMPS's ghosts (its slabs are inclusive, so the count differs from ours)
-    let comm = super::comm::Comm::borders(
-        &sim.atoms,
-        &sim.domain,
-        sim.neighbor.cutghost,
-        sim.atoms.style.molecular,
-    );
-    sim.neighbor.nghost = comm.nghost();
-    sim.neighbor.comm = comm;
+    // LAMMPS's own ghosts are needed by the bond list; for atomic styles only their
+    // number is printed after the run, counted then (Neighbor::ghost_count)
+    if sim.atoms.style.molecular {
+        let comm = super::comm::Comm::borders(&sim.atoms, &sim.domain, sim.neighbor.cutghost, true);
+        sim.neighbor.nghost = Some(comm.nghost());
+        sim.neighbor.comm = comm;
+    } else {
+        sim.neighbor.nghost = None;
+        sim.neighbor.comm = Default::default();
+    }
     if sim.force.pair.is_some() {
         let list = nlist::build_half(
             &sim.atoms,

@@ -36,7 +36,12 @@ impl Comm {
     /// `with_images`: also record each local atom's ghosts (for
     /// [`Comm::closest_image`], which the bond list needs).
     pub fn borders(atoms: &Atoms, domain: &Domain, cutghost: f64, with_images: bool) -> Comm {
-        let nlocal = atoms.len();
+        Comm::borders_of(&atoms.x, domain, cutghost, with_images)
+    }
+
+    /// [`Comm::borders`] for local atoms at positions `x`.
+    pub fn borders_of(x: &[Vec3], domain: &Domain, cutghost: f64, with_images: bool) -> Comm {
+        let nlocal = x.len();
         let mut c = Comm {
             nlocal,
             images: if with_images {
@@ -68,7 +73,7 @@ impl Comm {
                 }
                 let start = c.x.len();
                 for k in nfirst..nlast {
-                    let p = c.pos(atoms, k);
+                    let p = if k < nlocal { x[k] } else { c.x[k - nlocal] };
                     if p[dim] >= lo && p[dim] <= hi {
                         let mut q = p;
                         q[dim] += sh as f64 * prd[dim];

@@ -147,8 +147,9 @@ pub struct Neighbor {
     pub list: NeighList,
     /// The active bonds, rebuilt at every build.
     pub bondlist: Vec<BondEntry>,
-    /// Number of ghost (periodic image) atoms of the last build.
-    pub nghost: usize,
+    /// Number of LAMMPS's ghost atoms at the last build (`None`: not counted yet,
+    /// see [`Neighbor::ghost_count`]).
+    pub nghost: Option<usize>,
     /// LAMMPS-order ghosts of the last build (used by the bond compute).
     pub comm: super::comm::Comm,
     /// vest as the ghosts (periodic images) carry it, when it differs from the owners'
@@ -212,7 +213,7 @@ impl Default for Neighbor {
             boxcheck: false,
             list: NeighList::default(),
             bondlist: Vec::new(),
-            nghost: 0,
+            nghost: None,
             comm: Default::default(),
             vest_ghost: None,
             tight: TightList::default(),
@@ -298,6 +299,20 @@ impl Neighbor {
             self.ndanger += 1;
         }
         flag
+    }
+
+    /// Number of LAMMPS's ghost atoms at the last build, counted from the positions
+    /// and box of that build when the build did not count them.
+    pub fn ghost_count(&mut self, domain: &crate::system::Domain) -> usize {
+        if let Some(n) = self.nghost {
+            return n;
+        }
+        let mut d = domain.clone();
+        d.boxlo = self.boxlo_hold;
+        d.boxhi = self.boxhi_hold;
+        let c = super::comm::Comm::borders_of(&self.xhold, &d, self.cutghost, false);
+        self.nghost = Some(c.nghost());
+        c.nghost()
     }
 
     /// Record a build: reset `ago`, remember positions and box for the next check.

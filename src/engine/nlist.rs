@@ -67,18 +67,38 @@ pub fn make_ghosts(atoms: &Atoms, domain: &Domain, cutghost: f64) -> Ghosts {
             n[d] == 0 || (p[d] >= domain.boxlo[d] + margin && p[d] < domain.boxhi[d] - margin)
         })
     };
-    for (i, xi) in atoms.x.iter().enumerate() {
-        if n[0] + n[1] + n[2] > 0 && g.shifts.len() > 1 && inner(xi) {
-            continue;
-        }
-        for (k, s) in g.shifts.iter().enumerate().skip(1) {
-            let p = xi + s;
-            if (0..3).all(|d| n[d] == 0 || (p[d] >= lo[d] && p[d] < hi[d])) {
-                g.owner.push(i as u32);
-                g.shift.push(k as u16);
-                g.x.push(p);
+    // parallel over chunks of atoms, concatenated in atom order
+    use rayon::prelude::*;
+    const CH: usize = 4096;
+    let shifts = &g.shifts;
+    let parts: Vec<Vec<(u32, u16, Vec3)>> = atoms
+        .x
+        .par_chunks(CH)
+        .enumerate()
+        .map(|(c, xs)| {
+            let mut out = Vec::new();
+            for (o, xi) in xs.iter().enumerate() {
+                if n[0] + n[1] + n[2] > 0 && shifts.len() > 1 && inner(xi) {
+                    continue;
+                }
+                for (k, s) in shifts.iter().enumerate().skip(1) {
+                    let p = xi + s;
+                    if (0..3).all(|d| n[d] == 0 || (p[d] >= lo[d] && p[d] < hi[d])) {
+                        out.push(((c * CH + o) as u32, k as u16, p));
+                    }
+                }
             }
-        }
+            out
+        })
+        .collect();
+    let total: usize = parts.iter().map(|p| p.len()).sum();
+    g.owner.reserve(total);
+    g.shift.reserve(total);
+    g.x.reserve(total);
+    for (owner, shift, p) in parts.into_iter().flatten() {
+        g.owner.push(owner);
+        g.shift.push(shift);
+        g.x.push(p);
     }
     g
 }
@@ -385,7 +405,12 @@ struct Binned {
 impl Binned {
     fn new(grid: &Grid, x: &[Vec3], id: impl Fn(usize) -> (u32, u16, i32)) -> Binned {
         let nbins = grid.nb[0] * grid.nb[1] * grid.nb[2];
-        let bin_of: Vec<usize> = x.iter().map(|p| grid.index(p)).collect();
+        use rayon::prelude::*;
+        let bin_of: Vec<usize> = x
+            .par_iter()
+            .with_min_len(4096)
+            .map(|p| grid.index(p))
+            .collect();
         let mut start = vec![0usize; nbins + 1];
         for &b in &bin_of {
             start[b + 1] += 1;

@@ -271,10 +271,10 @@ fn timing_table(total: f64, sec: &[f64; 6], molecular: bool) -> String {
 }
 
 /// The per-processor statistics and neighbour counts printed after the timing table.
-fn neighbor_stats(sim: &Sim) -> String {
+fn neighbor_stats(sim: &mut Sim) -> String {
     let g = |v: f64| format::format_g(v, 6, false);
     let nlocal = sim.atoms.len() as f64;
-    let nghost = sim.neighbor.nghost as f64;
+    let nghost = sim.neighbor.ghost_count(&sim.domain) as f64;
     let nall = sim.neighbor.list.total();
     let mut t = String::from("\n");
     for (label, v) in [
