@@ -288,12 +288,18 @@ pub fn morris_loop(
         Some(k) => {
             let shifts = super::sph_simd::padded_shifts(list);
             let t = &sim.neighbor.tight;
-            let tight = t.valid(sim.force.neval, k.cutsq).then_some(t);
+            let inp = super::sph_simd::MorrisIn {
+                ps,
+                list,
+                tight: t.valid(sim.force.neval, k.cutsq).then_some(t),
+                shifts: &shifts,
+                k,
+            };
             blocks.run(n, nall, |lo, hi, acc| {
                 if ev {
-                    super::sph_simd::morris::<true>(ps, list, tight, &shifts, &k, lo, hi, acc)
+                    super::sph_simd::morris::<true>(&inp, lo, hi, acc)
                 } else {
-                    super::sph_simd::morris::<false>(ps, list, tight, &shifts, &k, lo, hi, acc)
+                    super::sph_simd::morris::<false>(&inp, lo, hi, acc)
                 }
             })
         }

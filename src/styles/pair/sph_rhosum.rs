@@ -48,22 +48,30 @@ fn quartic_c(dim: usize) -> f64 {
     }
 }
 
+/// The inputs of the general density loop [`rho_block`].
+struct RhoScalar<'a> {
+    x: &'a [Vec3],
+    typ: &'a [i32],
+    /// Per type pair constants, `(n+1)^2`, and n + 1.
+    qk: &'a [RhoTab],
+    n1: usize,
+    mass: &'a [f64],
+    list: &'a NeighList,
+}
+
 /// Density sums of atoms `lo..hi` over the half list: `acc[i]` and `acc[j]` get the
 /// other atom's mass times the quartic kernel. Branch-free: a candidate outside the
 /// cutoff adds an exact zero (the hot loop of SPH decks pays no mispredictions).
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn rho_block(
-    x: &[Vec3],
-    typ: &[i32],
-    qk: &[RhoTab],
-    n1: usize,
-    mass: &[f64],
-    list: &NeighList,
-    lo: usize,
-    hi: usize,
-    acc: &mut [f64],
-) {
+fn rho_block(inp: &RhoScalar, lo: usize, hi: usize, acc: &mut [f64]) {
+    let RhoScalar {
+        x,
+        typ,
+        qk,
+        n1,
+        mass,
+        list,
+    } = *inp;
     let nall = x.len().min(typ.len()).min(acc.len());
     for i in lo..hi.min(nall) {
         let xi = x[i];
@@ -102,39 +110,18 @@ fn rho_block(
 /// [`rho_block`] compiled for AVX2 (same arithmetic, no FMA contraction).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)]
-unsafe fn rho_block_avx2(
-    x: &[Vec3],
-    typ: &[i32],
-    qk: &[RhoTab],
-    n1: usize,
-    mass: &[f64],
-    list: &NeighList,
-    lo: usize,
-    hi: usize,
-    acc: &mut [f64],
-) {
-    rho_block(x, typ, qk, n1, mass, list, lo, hi, acc)
+unsafe fn rho_block_avx2(inp: &RhoScalar, lo: usize, hi: usize, acc: &mut [f64]) {
+    rho_block(inp, lo, hi, acc)
 }
 
-#[allow(clippy::too_many_arguments)]
-fn rho_block_best(
-    x: &[Vec3],
-    typ: &[i32],
-    qk: &[RhoTab],
-    n1: usize,
-    mass: &[f64],
-    list: &NeighList,
-    lo: usize,
-    hi: usize,
-    acc: &mut [f64],
-) {
+/// [`rho_block`] in the best build this CPU runs.
+fn rho_block_best(inp: &RhoScalar, lo: usize, hi: usize, acc: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2 (checked just above)
-        return unsafe { rho_block_avx2(x, typ, qk, n1, mass, list, lo, hi, acc) };
+        return unsafe { rho_block_avx2(inp, lo, hi, acc) };
     }
-    rho_block(x, typ, qk, n1, mass, list, lo, hi, acc)
+    rho_block(inp, lo, hi, acc)
 }
 
 /// The one set of density constants when every type pair and every type share them.
@@ -249,16 +236,31 @@ impl Pair for PairSphRhosum {
                     let shifts = super::sph_simd::padded_shifts(list);
                     let tight = &mut sim.neighbor.tight;
                     let out = super::sph_simd::TightOut::new(tight, list, n);
+                    let inp = super::sph_simd::RhoIn {
+                        xs: &xs,
+                        list,
+                        shifts: &shifts,
+                        k,
+                        tight: &out,
+                    };
                     self.blocks.run(n, nlocal, |lo, hi, acc| {
-                        super::sph_simd::rho(&xs, list, &shifts, &k, lo, hi, acc, &out);
+                        super::sph_simd::rho(&inp, lo, hi, acc);
                         [0.0; 6]
                     });
                     tight.neval = sim.force.neval;
                     tight.cutsq = k.cutsq;
                 }
                 None => {
+                    let inp = RhoScalar {
+                        x,
+                        typ,
+                        qk,
+                        n1,
+                        mass: &mass,
+                        list,
+                    };
                     self.blocks.run(n, nlocal, |lo, hi, acc| {
-                        rho_block_best(x, typ, qk, n1, &mass, list, lo, hi, acc);
+                        rho_block_best(&inp, lo, hi, acc);
                         [0.0; 6]
                     });
                 }

@@ -133,17 +133,14 @@ mod x86 {
 
     /// The Morris loop over atoms `lo..hi` (see the module docs).
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
     unsafe fn morris_body<const EV: bool, const TIGHT: bool>(
-        ps: &[SphP],
-        list: &NeighList,
+        inp: &MorrisIn,
         tight: &TightList,
-        shifts: &[[f64; 4]],
-        k: &MorrisConst,
         lo: usize,
         hi: usize,
         acc: &mut [SphAcc],
     ) -> [f64; 6] {
+        let (ps, list, shifts, k) = (inp.ps, inp.list, inp.shifts, &inp.k);
         let nall = ps.len().min(acc.len());
         let mut vir = [_mm256_setzero_pd(); 6];
         if nall == 0 || shifts.is_empty() {
@@ -287,17 +284,8 @@ mod x86 {
     /// The density sums of atoms `lo..hi`; `xs` are the positions padded to four
     /// doubles.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    unsafe fn rho_body(
-        xs: &[[f64; 4]],
-        list: &NeighList,
-        shifts: &[[f64; 4]],
-        k: &RhoConst,
-        lo: usize,
-        hi: usize,
-        acc: &mut [f64],
-        tight: &TightOut,
-    ) {
+    unsafe fn rho_body(inp: &RhoIn, lo: usize, hi: usize, acc: &mut [f64]) {
+        let (xs, list, shifts, k, tight) = (inp.xs, inp.list, inp.shifts, &inp.k, inp.tight);
         let nall = xs.len().min(acc.len());
         if nall == 0 || shifts.is_empty() {
             return;
@@ -363,101 +351,52 @@ mod x86 {
             && std::arch::is_x86_feature_detected!("avx512vl")
     }
 
-    #[target_feature(enable = "avx2")]
-    #[allow(clippy::too_many_arguments)]
-    unsafe fn morris_avx2<const EV: bool, const TIGHT: bool>(
-        ps: &[SphP],
-        list: &NeighList,
-        tight: &TightList,
-        shifts: &[[f64; 4]],
-        k: &MorrisConst,
-        lo: usize,
-        hi: usize,
-        acc: &mut [SphAcc],
-    ) -> [f64; 6] {
-        morris_body::<EV, TIGHT>(ps, list, tight, shifts, k, lo, hi, acc)
+    /// Defines two builds of one loop body: `$a` for AVX2 and `$b` for AVX2 with
+    /// AVX-512VL (the same 4-lane code with 32 vector registers).
+    macro_rules! isa_twins {
+        ($a:ident, $b:ident, [$($cg:tt)*], ($($p:ident: $t:ty),*) $(-> $r:ty)?,
+         $body:ident [$($ca:tt)*]) => {
+            #[target_feature(enable = "avx2")]
+            #[allow(clippy::too_many_arguments)]
+            unsafe fn $a<$($cg)*>($($p: $t),*) $(-> $r)? {
+                $body::<$($ca)*>($($p),*)
+            }
+            #[target_feature(enable = "avx2,avx512f,avx512vl")]
+            #[allow(clippy::too_many_arguments)]
+            unsafe fn $b<$($cg)*>($($p: $t),*) $(-> $r)? {
+                $body::<$($ca)*>($($p),*)
+            }
+        };
     }
 
-    #[target_feature(enable = "avx2,avx512f,avx512vl")]
-    #[allow(clippy::too_many_arguments)]
-    unsafe fn morris_avx512<const EV: bool, const TIGHT: bool>(
-        ps: &[SphP],
-        list: &NeighList,
-        tight: &TightList,
-        shifts: &[[f64; 4]],
-        k: &MorrisConst,
-        lo: usize,
-        hi: usize,
-        acc: &mut [SphAcc],
-    ) -> [f64; 6] {
-        morris_body::<EV, TIGHT>(ps, list, tight, shifts, k, lo, hi, acc)
-    }
+    isa_twins!(morris_avx2, morris_avx512, [const EV: bool, const TIGHT: bool],
+        (inp: &MorrisIn, tight: &TightList, lo: usize, hi: usize, acc: &mut [SphAcc])
+        -> [f64; 6], morris_body [EV, TIGHT]);
 
     /// The Morris loop (see the module docs); the CPU must have AVX2.
-    #[allow(clippy::too_many_arguments)]
     pub unsafe fn morris<const EV: bool, const TIGHT: bool>(
-        ps: &[SphP],
-        list: &NeighList,
+        inp: &MorrisIn,
         tight: &TightList,
-        shifts: &[[f64; 4]],
-        k: &MorrisConst,
         lo: usize,
         hi: usize,
         acc: &mut [SphAcc],
     ) -> [f64; 6] {
         if wide() {
-            morris_avx512::<EV, TIGHT>(ps, list, tight, shifts, k, lo, hi, acc)
+            morris_avx512::<EV, TIGHT>(inp, tight, lo, hi, acc)
         } else {
-            morris_avx2::<EV, TIGHT>(ps, list, tight, shifts, k, lo, hi, acc)
+            morris_avx2::<EV, TIGHT>(inp, tight, lo, hi, acc)
         }
     }
 
-    #[target_feature(enable = "avx2")]
-    #[allow(clippy::too_many_arguments)]
-    unsafe fn rho_avx2(
-        xs: &[[f64; 4]],
-        list: &NeighList,
-        shifts: &[[f64; 4]],
-        k: &RhoConst,
-        lo: usize,
-        hi: usize,
-        acc: &mut [f64],
-        tight: &TightOut,
-    ) {
-        rho_body(xs, list, shifts, k, lo, hi, acc, tight)
-    }
-
-    #[target_feature(enable = "avx2,avx512f,avx512vl")]
-    #[allow(clippy::too_many_arguments)]
-    unsafe fn rho_avx512(
-        xs: &[[f64; 4]],
-        list: &NeighList,
-        shifts: &[[f64; 4]],
-        k: &RhoConst,
-        lo: usize,
-        hi: usize,
-        acc: &mut [f64],
-        tight: &TightOut,
-    ) {
-        rho_body(xs, list, shifts, k, lo, hi, acc, tight)
-    }
+    isa_twins!(rho_avx2, rho_avx512, [],
+        (inp: &RhoIn, lo: usize, hi: usize, acc: &mut [f64]), rho_body []);
 
     /// The density sums (see the module docs); the CPU must have AVX2.
-    #[allow(clippy::too_many_arguments)]
-    pub unsafe fn rho(
-        xs: &[[f64; 4]],
-        list: &NeighList,
-        shifts: &[[f64; 4]],
-        k: &RhoConst,
-        lo: usize,
-        hi: usize,
-        acc: &mut [f64],
-        tight: &TightOut,
-    ) {
+    pub unsafe fn rho(inp: &RhoIn, lo: usize, hi: usize, acc: &mut [f64]) {
         if wide() {
-            rho_avx512(xs, list, shifts, k, lo, hi, acc, tight)
+            rho_avx512(inp, lo, hi, acc)
         } else {
-            rho_avx2(xs, list, shifts, k, lo, hi, acc, tight)
+            rho_avx2(inp, lo, hi, acc)
         }
     }
 }
@@ -500,70 +439,279 @@ impl TightOut {
     }
 }
 
+/// The inputs of [`morris`]: the packed particles (x, vest, P/ρ², 1/ρ), the half
+/// list, the in-cutoff pairs of this evaluation and cutoff when sph/rhosum found
+/// them, the padded shifts and the constants.
+pub struct MorrisIn<'a> {
+    pub ps: &'a [SphP],
+    pub list: &'a NeighList,
+    pub tight: Option<&'a TightList>,
+    pub shifts: &'a [[f64; 4]],
+    pub k: MorrisConst,
+}
+
+/// The inputs of [`rho`]: positions padded to four doubles, the half list, the
+/// padded shifts, the constants, and where the in-cutoff pairs go.
+pub struct RhoIn<'a> {
+    pub xs: &'a [[f64; 4]],
+    pub list: &'a NeighList,
+    pub shifts: &'a [[f64; 4]],
+    pub k: RhoConst,
+    pub tight: &'a TightOut,
+}
+
 /// The Morris loop over atoms `lo..hi` with one set of constants: forces, drho and
-/// desph added to `acc`; returns the virial (zero unless `EV`). Call only when
-/// [`available`] says so.
-/// With `tight` (a [`TightList`] of this evaluation and cutoff) only its pairs are
-/// visited.
-#[allow(clippy::too_many_arguments)]
+/// desph added to `acc`; returns the virial (zero unless `EV`). With a tight list
+/// only its pairs are visited. Call only when [`available`] says so.
 pub fn morris<const EV: bool>(
-    ps: &[SphP],
-    list: &NeighList,
-    tight: Option<&TightList>,
-    shifts: &[[f64; 4]],
-    k: &MorrisConst,
+    inp: &MorrisIn,
     lo: usize,
     hi: usize,
     acc: &mut [SphAcc],
 ) -> [f64; 6] {
     #[cfg(target_arch = "x86_64")]
     if available() {
-        let hi = hi.min(list.inum());
+        let (list, hi) = (inp.list, hi.min(inp.list.inum()));
         // SAFETY: AVX2 is present; indices are clamped to the arrays inside, and a
         // tight list covers the atoms of the list (checked here)
         return unsafe {
-            match tight {
+            match inp.tight {
                 Some(t) if t.count.len() >= hi && t.entries.len() >= list.entries.len() => {
-                    x86::morris::<EV, true>(ps, list, t, shifts, k, lo, hi, acc)
+                    x86::morris::<EV, true>(inp, t, lo, hi, acc)
                 }
-                _ => x86::morris::<EV, false>(
-                    ps,
-                    list,
-                    &TightList::default(),
-                    shifts,
-                    k,
-                    lo,
-                    hi,
-                    acc,
-                ),
+                _ => x86::morris::<EV, false>(inp, &TightList::default(), lo, hi, acc),
             }
         };
     }
-    let _ = (ps, list, tight, shifts, k, lo, hi, acc);
+    let _ = (inp, lo, hi, acc);
     unreachable!("sph_simd::morris without AVX2")
 }
 
 /// The density sums of atoms `lo..hi` with one set of constants, added to `acc`;
-/// the pairs inside the cutoff go to `tight` (made by [`TightOut::new`] for this
+/// the pairs inside the cutoff go to `inp.tight` (made by [`TightOut::new`] for this
 /// list). Call only when [`available`] says so.
-#[allow(clippy::too_many_arguments)]
-pub fn rho(
-    xs: &[[f64; 4]],
-    list: &NeighList,
-    shifts: &[[f64; 4]],
-    k: &RhoConst,
-    lo: usize,
-    hi: usize,
-    acc: &mut [f64],
-    tight: &TightOut,
-) {
+pub fn rho(inp: &RhoIn, lo: usize, hi: usize, acc: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     if available() {
-        let hi = hi.min(list.inum());
+        let hi = hi.min(inp.list.inum());
         // SAFETY: AVX2 is present; indices are clamped to the arrays inside; `tight`
         // was sized for this list and this block writes only its own range
-        return unsafe { x86::rho(xs, list, shifts, k, lo, hi, acc, tight) };
+        return unsafe { x86::rho(inp, lo, hi, acc) };
     }
-    let _ = (xs, list, shifts, k, lo, hi, acc, tight);
+    let _ = (inp, lo, hi, acc);
     unreachable!("sph_simd::rho without AVX2")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::styles::pair::sph_common::Blocks;
+
+    /// A disordered cloud of `n` particles in a periodic cube of side `l`, with every
+    /// pair within `rc` (images included) in a half list.
+    fn cloud(n: usize, l: f64, rc: f64) -> (Vec<SphP>, NeighList) {
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let ps: Vec<SphP> = (0..n)
+            .map(|_| SphP {
+                x: Vec3::new(rnd() * l, rnd() * l, rnd() * l),
+                v: Vec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5),
+                s0: 0.5 + rnd(),
+                s1: 0.8 + 0.4 * rnd(),
+            })
+            .collect();
+        let mut list = NeighList {
+            offsets: vec![0],
+            entries: Vec::new(),
+            shifts: Vec::new(),
+        };
+        let mut offs = vec![[0i32; 3]];
+        for sx in -1..=1 {
+            for sy in -1..=1 {
+                for sz in -1..=1 {
+                    if (sx, sy, sz) != (0, 0, 0) {
+                        offs.push([sx, sy, sz]);
+                    }
+                }
+            }
+        }
+        list.shifts = offs
+            .iter()
+            .map(|o| Vec3::new(o[0] as f64 * l, o[1] as f64 * l, o[2] as f64 * l))
+            .collect();
+        for i in 0..n {
+            for j in i..n {
+                for (k, s) in list.shifts.iter().enumerate() {
+                    if j == i && offs[k] <= [0, 0, 0] {
+                        continue;
+                    }
+                    if (ps[i].x - ps[j].x - s).norm_squared() <= rc * rc {
+                        list.entries.push(NeighEntry {
+                            j: j as u32,
+                            shift: k as u16,
+                            special: 0,
+                        });
+                    }
+                }
+            }
+            list.offsets.push(list.entries.len());
+        }
+        (ps, list)
+    }
+
+    const K: MorrisConst = MorrisConst {
+        cutsq: 1.5 * 1.5,
+        h: 1.5,
+        kw: -0.7,
+        visc: 0.3,
+        m: 1.1,
+    };
+
+    /// The Morris terms pair by pair, written out plainly.
+    fn reference(ps: &[SphP], list: &NeighList) -> Vec<SphAcc> {
+        let mut acc = vec![SphAcc::default(); ps.len()];
+        for i in 0..ps.len() {
+            for e in list.neighbors(i) {
+                let (pi, pj) = (&ps[i], &ps[e.j as usize]);
+                let del = pi.x - (pj.x + list.shifts[e.shift as usize]);
+                let rsq = del.norm_squared();
+                if rsq >= K.cutsq {
+                    continue;
+                }
+                let w = K.h - rsq.sqrt();
+                let wfd = w * w * K.kw;
+                let dv = pi.v - pj.v;
+                let mm = K.m * K.m;
+                let fvisc = 2.0 * K.visc * pi.s1 * pj.s1 * mm * wfd;
+                let fpair = -mm * (pi.s0 + pj.s0) * wfd;
+                let f = del * fpair + dv * fvisc;
+                let de = -0.5 * (fpair * del.dot(&dv) + fvisc * dv.dot(&dv));
+                let a = K.m * del.dot(&dv) * wfd;
+                acc[i].f += f;
+                acc[i].drho += a;
+                acc[i].de += de;
+                let q = &mut acc[e.j as usize];
+                q.f -= f;
+                q.drho += a;
+                q.de += de;
+            }
+        }
+        acc
+    }
+
+    /// Block sums of `Blocks` added up (what add_accumulators gives the atoms).
+    fn total(b: &Blocks<SphAcc>, n: usize) -> Vec<SphAcc> {
+        let mut out = vec![SphAcc::default(); n];
+        for acc in b.bufs() {
+            for (o, q) in out.iter_mut().zip(acc) {
+                o.f += q.f;
+                o.drho += q.drho;
+                o.de += q.de;
+            }
+        }
+        out
+    }
+
+    fn close(a: &[SphAcc], b: &[SphAcc]) {
+        let scale = a
+            .iter()
+            .map(|q| q.f.norm().max(q.drho.abs()))
+            .fold(0.0, f64::max);
+        for (p, q) in a.iter().zip(b) {
+            assert!((p.f - q.f).norm() <= 1e-12 * scale, "{p:?} {q:?}");
+            assert!((p.drho - q.drho).abs() <= 1e-12 * scale);
+            assert!((p.de - q.de).abs() <= 1e-12 * scale.max(1.0));
+        }
+    }
+
+    #[test]
+    fn simd_loops_match_plain_pair_sums_for_any_thread_count() {
+        if !available() {
+            return;
+        }
+        // 5000 atoms (parallel blocks), and 40 in a box of 2.6 with a list cutoff of
+        // 1.8, where atoms meet an atom and its image in one group of lanes
+        for (n, l) in [(5000, 13.0), (40, 2.6)] {
+            check_cloud(n, l);
+        }
+    }
+
+    fn check_cloud(n: usize, l: f64) {
+        let (ps, list) = cloud(n, l, 1.8);
+        let want = reference(&ps, &list);
+        assert!(want.iter().any(|q| q.f.norm() > 0.0));
+        let shifts = padded_shifts(&list);
+        let xs: Vec<[f64; 4]> = ps.iter().map(|p| [p.x.x, p.x.y, p.x.z, 0.0]).collect();
+        for threads in [1, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                // without a tight list: every list pair, masked by the cutoff
+                let inp = MorrisIn {
+                    ps: &ps,
+                    list: &list,
+                    tight: None,
+                    shifts: &shifts,
+                    k: K,
+                };
+                let mut b = Blocks::default();
+                b.run(n, n, |lo, hi, acc| morris::<true>(&inp, lo, hi, acc));
+                close(&want, &total(&b, n));
+                // with the tight list that the density loop hands over
+                let mut tight = TightList::default();
+                let out = TightOut::new(&mut tight, &list, n);
+                let rin = RhoIn {
+                    xs: &xs,
+                    list: &list,
+                    shifts: &shifts,
+                    k: RhoConst {
+                        cutsq: K.cutsq,
+                        ihsq: 1.0 / K.cutsq,
+                        c: 1.0,
+                        m: K.m,
+                    },
+                    tight: &out,
+                };
+                let mut rb = Blocks::<f64>::default();
+                rb.run(n, n, |lo, hi, acc| {
+                    rho(&rin, lo, hi, acc);
+                    [0.0; 6]
+                });
+                // the density sums, pair by pair: m (1 - r²/cutsq)^4 to both atoms
+                let mut rho_want = vec![0.0; n];
+                for i in 0..n {
+                    for e in list.neighbors(i) {
+                        let d = ps[i].x - (ps[e.j as usize].x + list.shifts[e.shift as usize]);
+                        let rsq = d.norm_squared();
+                        if rsq < K.cutsq {
+                            let w = (1.0 - rsq / K.cutsq).powi(4) * K.m;
+                            rho_want[i] += w;
+                            rho_want[e.j as usize] += w;
+                        }
+                    }
+                }
+                let rho_got: Vec<f64> = (0..n)
+                    .map(|i| rb.bufs().iter().map(|a| a[i]).sum())
+                    .collect();
+                for (a, b) in rho_want.iter().zip(&rho_got) {
+                    assert!((a - b).abs() <= 1e-12 * a.abs().max(1.0), "{a} {b}");
+                }
+                let inside: usize = tight.count.iter().map(|&c| c as usize).sum();
+                assert!(inside < list.entries.len() && inside > 0);
+                let inp = MorrisIn {
+                    tight: Some(&tight),
+                    ..inp
+                };
+                b.run(n, n, |lo, hi, acc| morris::<true>(&inp, lo, hi, acc));
+                close(&want, &total(&b, n));
+            });
+        }
+    }
 }
