@@ -445,7 +445,8 @@ impl Binned {
 }
 
 /// The points `from..to` of `bins` within `cutsq` of `xi`, appended to `out`:
-/// the common case (one cutoff, no special pairs, owned atoms), branch-free.
+/// the common case (one cutoff, no special pairs, owned atoms), branch-free, four
+/// candidates at a time with AVX2.
 #[inline(always)]
 fn scan_uniform(
     xi: &Vec3,
@@ -455,31 +456,100 @@ fn scan_uniform(
     cutsq: f64,
     out: &mut Vec<NeighEntry>,
 ) {
-    let (px, py, pz, pj) = (
-        &bins.x[from..to],
-        &bins.y[from..to],
-        &bins.z[from..to],
-        &bins.j[from..to],
-    );
-    let n = px.len().min(py.len()).min(pz.len()).min(pj.len());
-    out.reserve(n);
-    let mut m = out.len();
+    let to = to
+        .min(bins.x.len())
+        .min(bins.y.len())
+        .min(bins.z.len())
+        .min(bins.j.len());
+    if from >= to {
+        return;
+    }
+    out.reserve(to - from);
+    let m = out.len();
     let base = out.as_mut_ptr();
-    for k in 0..n {
-        let (dx, dy, dz) = (xi.x - px[k], xi.y - py[k], xi.z - pz[k]);
+    #[cfg(target_arch = "x86_64")]
+    let m = if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: AVX2 present; from < to <= the lengths of the binned arrays, and
+        // `out` has room for to - from more entries
+        unsafe { scan_avx2(xi, bins, from, to, cutsq, base, m) }
+    } else {
+        scan_plain(xi, bins, from, to, cutsq, base, m)
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let m = scan_plain(xi, bins, from, to, cutsq, base, m);
+    // SAFETY: entries up to m were written
+    unsafe { out.set_len(m) };
+}
+
+/// [`scan_uniform`]'s loop for candidates `from..to`: writes each candidate at
+/// `base + m` and moves `m` on when it is inside the cutoff; returns the new `m`.
+#[inline(always)]
+fn scan_plain(
+    xi: &Vec3,
+    bins: &Binned,
+    from: usize,
+    to: usize,
+    cutsq: f64,
+    base: *mut NeighEntry,
+    mut m: usize,
+) -> usize {
+    for k in from..to {
+        let (dx, dy, dz) = (xi.x - bins.x[k], xi.y - bins.y[k], xi.z - bins.z[k]);
         let rsq = dx * dx + dy * dy + dz * dz;
-        // SAFETY: m < len + n <= capacity (reserved above)
-        unsafe {
-            base.add(m).write(NeighEntry {
-                j: pj[k],
-                shift: 0,
-                special: 0,
-            })
+        let e = NeighEntry {
+            j: bins.j[k],
+            shift: 0,
+            special: 0,
         };
+        // SAFETY: the caller reserved room for every candidate
+        unsafe { base.add(m).write(e) };
         m += (rsq <= cutsq) as usize;
     }
-    // SAFETY: entries up to m were written above
-    unsafe { out.set_len(m) };
+    m
+}
+
+/// [`scan_plain`] four candidates at a time (same arithmetic).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn scan_avx2(
+    xi: &Vec3,
+    bins: &Binned,
+    from: usize,
+    to: usize,
+    cutsq: f64,
+    base: *mut NeighEntry,
+    mut m: usize,
+) -> usize {
+    use std::arch::x86_64::*;
+    let (vx, vy, vz) = (
+        _mm256_set1_pd(xi.x),
+        _mm256_set1_pd(xi.y),
+        _mm256_set1_pd(xi.z),
+    );
+    let vc = _mm256_set1_pd(cutsq);
+    let (px, py, pz) = (bins.x.as_ptr(), bins.y.as_ptr(), bins.z.as_ptr());
+    let mut k = from;
+    while k + 4 <= to {
+        let dx = _mm256_sub_pd(vx, _mm256_loadu_pd(px.add(k)));
+        let dy = _mm256_sub_pd(vy, _mm256_loadu_pd(py.add(k)));
+        let dz = _mm256_sub_pd(vz, _mm256_loadu_pd(pz.add(k)));
+        let rsq = _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+            _mm256_mul_pd(dz, dz),
+        );
+        let bits = _mm256_movemask_pd(_mm256_cmp_pd(rsq, vc, _CMP_LE_OQ)) as usize;
+        for l in 0..4 {
+            let e = NeighEntry {
+                j: *bins.j.get_unchecked(k + l),
+                shift: 0,
+                special: 0,
+            };
+            base.add(m).write(e);
+            m += (bits >> l) & 1;
+        }
+        k += 4;
+    }
+    scan_plain(xi, bins, k, to, cutsq, base, m)
 }
 
 /// [`scan_uniform`] for ghosts: an image pair is listed under the lower index, an
