@@ -10,7 +10,6 @@ use std::time::Instant;
 
 fn main() {
     let start = Instant::now();
-    init_threads();
     let opts = match cli::parse(std::env::args().skip(1)) {
         Ok(o) => o,
         Err(e) => {
@@ -23,25 +22,31 @@ fn main() {
         let _ = std::io::stdout().flush();
         std::process::exit(0);
     }
-    let code = run(&opts, start);
+    // The whole run happens on a worker of the pool, so that the parallel loops it
+    // starts run inline there instead of handing work to another thread and waiting.
+    let code = match thread_pool() {
+        Some(pool) => pool.install(|| run(&opts, start)),
+        None => run(&opts, start),
+    };
     std::process::exit(code);
 }
 
-/// Thread count for the rayon pool: `RAYON_NUM_THREADS` (rayon reads it itself), else
-/// `OMP_NUM_THREADS` as LAMMPS users set it, else all cores.
-fn init_threads() {
-    if std::env::var_os("RAYON_NUM_THREADS").is_some() {
-        return;
+/// The rayon pool: `RAYON_NUM_THREADS` threads (rayon reads it itself), else
+/// `OMP_NUM_THREADS` as LAMMPS users set it, else all cores. Workers get a large stack
+/// (deeply nested decks recurse). `None` when the pool cannot be built (the run then
+/// uses rayon's global pool).
+fn thread_pool() -> Option<rayon::ThreadPool> {
+    let mut b = rayon::ThreadPoolBuilder::new().stack_size(256 << 20);
+    if std::env::var_os("RAYON_NUM_THREADS").is_none() {
+        let n = std::env::var("OMP_NUM_THREADS")
+            .ok()
+            .and_then(|v| v.trim().parse::<usize>().ok())
+            .filter(|&n| n > 0);
+        if let Some(n) = n {
+            b = b.num_threads(n);
+        }
     }
-    let n = std::env::var("OMP_NUM_THREADS")
-        .ok()
-        .and_then(|v| v.trim().parse::<usize>().ok())
-        .filter(|&n| n > 0);
-    if let Some(n) = n {
-        let _ = rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global();
-    }
+    b.build().ok()
 }
 
 /// Build the console from `-screen` and `-log`.

@@ -21,6 +21,8 @@ pub struct PairSphRhosum {
     qk: Vec<RhoTab>,
     /// Per-thread density accumulators.
     blocks: Blocks<f64>,
+    /// Positions padded to four doubles (kept to reuse the allocation).
+    xs: Vec<[f64; 4]>,
 }
 
 /// Constants of one type pair of the density summation.
@@ -228,16 +230,16 @@ impl Pair for PairSphRhosum {
             match uniform(qk, n1, &mass).filter(|_| super::sph_simd::available()) {
                 Some(k) => {
                     use rayon::prelude::*;
-                    let xs: Vec<[f64; 4]> = x
-                        .par_iter()
+                    let xs = &mut self.xs;
+                    x.par_iter()
                         .with_min_len(4096)
                         .map(|p| [p.x, p.y, p.z, 0.0])
-                        .collect();
+                        .collect_into_vec(xs);
                     let shifts = super::sph_simd::padded_shifts(list);
                     let tight = &mut sim.neighbor.tight;
                     let out = super::sph_simd::TightOut::new(tight, list, n);
                     let inp = super::sph_simd::RhoIn {
-                        xs: &xs,
+                        xs,
                         list,
                         shifts: &shifts,
                         k,

@@ -15,6 +15,8 @@ use crate::system::Vec3;
 pub struct PairSphTaitwaterMorris {
     co: SphCoeffs,
     blocks: super::sph_common::Blocks<super::sph_common::SphAcc>,
+    /// The packed particles of the last step (kept to reuse the allocation).
+    ps: Vec<SphP>,
 }
 
 /// Factory for the registry.
@@ -91,7 +93,8 @@ impl Pair for PairSphTaitwaterMorris {
             let a = &sim.atoms;
             // one pass: position, vest, P/ρ² (LAMMPS's operation order) and 1/ρ
             use rayon::prelude::*;
-            let ps: Vec<SphP> = (0..a.len())
+            let mut ps = std::mem::take(&mut self.ps);
+            (0..a.len())
                 .into_par_iter()
                 .with_min_len(4096)
                 .map(|i| {
@@ -106,8 +109,9 @@ impl Pair for PairSphTaitwaterMorris {
                         s1: 1.0 / rho,
                     }
                 })
-                .collect();
+                .collect_into_vec(&mut ps);
             let vir = super::sph_batch::morris_loop(sim, &ps, co, &mass, &mut self.blocks);
+            self.ps = ps;
             for k in 0..6 {
                 sim.force.virial[k] += vir[k];
             }
