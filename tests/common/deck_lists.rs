@@ -76,6 +76,7 @@ macro_rules! sph_deck_tests {
             step_images => "sph/step_images.in",
             step_uniform => "sph/step_uniform.in",
             step_uniform_images => "sph/step_uniform_images.in",
+            step_uniform_2d => "sph/step_uniform_2d.in",
             water_collapse_2d => "sph/water_collapse_2d.in",
             water_collapse_3d => "sph/water_collapse_3d.in",
             cavity_2d => "sph/cavity_2d.in",
