@@ -315,12 +315,29 @@ pub fn build_half(
         })
         .collect();
     let total: usize = parts.iter().map(|p| p.1.len()).sum();
-    list.entries.reserve(total);
-    for (counts, ents) in parts {
-        let base = list.entries.len();
+    let mut base = 0;
+    for (counts, ents) in &parts {
         list.offsets.extend(counts.iter().map(|c| base + c));
-        list.entries.extend(ents);
+        base += ents.len();
     }
+    // the blocks' entries copied into place in parallel
+    list.entries.reserve(total);
+    {
+        let mut rest = &mut list.entries.spare_capacity_mut()[..total];
+        let mut dst = Vec::with_capacity(parts.len());
+        for (_, ents) in &parts {
+            let (a, b) = rest.split_at_mut(ents.len());
+            dst.push(a);
+            rest = b;
+        }
+        dst.into_par_iter().zip(&parts).for_each(|(d, (_, ents))| {
+            for (slot, e) in d.iter_mut().zip(ents) {
+                slot.write(*e);
+            }
+        });
+    }
+    // SAFETY: the first `total` elements were all written just above
+    unsafe { list.entries.set_len(total) };
     list
 }
 
@@ -338,11 +355,24 @@ impl Grid {
         let ext = cutneighmax.max(0.0);
         let mut lo = domain.boxlo.add_scalar(-ext);
         let mut hi = domain.boxhi.add_scalar(ext);
-        for p in x.iter().chain(xg) {
-            for d in 0..3 {
-                lo[d] = lo[d].min(p[d]);
-                hi[d] = hi[d].max(p[d]);
-            }
+        use rayon::prelude::*;
+        let (lo0, hi0) = (lo, hi);
+        let ext_of = |pts: &[Vec3]| {
+            pts.par_chunks(8192)
+                .map(|c| {
+                    let (mut a, mut b) = (lo0, hi0);
+                    for p in c {
+                        a = a.inf(p);
+                        b = b.sup(p);
+                    }
+                    (a, b)
+                })
+                .reduce(|| (lo0, hi0), |(a, b), (c, d)| (a.inf(&c), b.sup(&d)))
+        };
+        for pts in [x, xg] {
+            let (a, b) = ext_of(pts);
+            lo = lo.inf(&a);
+            hi = hi.sup(&b);
         }
         let nall = x.len() + xg.len();
         let mut binsize = cutneighmax;
