@@ -85,6 +85,12 @@ impl TightList {
     pub fn valid(&self, neval: u64, cutsq: f64) -> bool {
         self.neval != 0 && self.neval == neval && self.cutsq == cutsq
     }
+
+    /// Does this list of evaluation `neval` hold every pair within cutoff² `cutsq`
+    /// (its own cutoff is at least that)?
+    pub fn covers(&self, neval: u64, cutsq: f64) -> bool {
+        self.neval != 0 && self.neval == neval && self.cutsq >= cutsq
+    }
 }
 
 /// One active bond of the bond list: the owning local atom `i`, the partner's

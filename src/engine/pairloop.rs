@@ -14,7 +14,7 @@
 //!
 //! Rayon's global pool chooses T: `RAYON_NUM_THREADS` (or all cores).
 
-use super::neighbor::NeighList;
+use super::neighbor::{NeighList, TightList};
 use crate::system::Vec3;
 use rayon::prelude::*;
 
@@ -103,6 +103,7 @@ const PAR_MIN: usize = 4000;
 fn block<K: PairKernel>(
     x: &[Vec3],
     list: &NeighList,
+    tight: Option<&TightList>,
     k: &K,
     lo: usize,
     hi: usize,
@@ -117,7 +118,14 @@ fn block<K: PairKernel>(
         let mut fi = Vec3::zeros();
         let mut ai = 0.0;
         let mut bi = 0.0;
-        for e in list.neighbors(i) {
+        let nbrs = match tight {
+            Some(t) => {
+                let o = list.offsets[i];
+                &t.entries[o..o + t.count[i] as usize]
+            }
+            None => list.neighbors(i),
+        };
+        for e in nbrs {
             let j = e.j as usize;
             let image = e.shift != 0;
             let xj = if image {
@@ -159,18 +167,22 @@ fn block<K: PairKernel>(
 }
 
 /// Run `k` over every pair of the half list and add the results to `out`. `ev`:
-/// tally virial and energy.
+/// tally virial and energy. With `tight` (the in-cutoff pairs of this evaluation,
+/// see [`TightList`], for a cutoff at least the kernel's) only those pairs are
+/// visited.
 pub fn half_loop<K: PairKernel>(
     x: &[Vec3],
     list: &NeighList,
+    tight: Option<&TightList>,
     k: &K,
     out: Outputs<'_>,
     ev: bool,
 ) -> Tallies {
     let n = list.inum().min(x.len());
+    let tight = tight.filter(|t| t.count.len() >= n && t.entries.len() >= list.entries.len());
     let nthreads = rayon::current_num_threads();
     if nthreads <= 1 || n < PAR_MIN {
-        return block(x, list, k, 0, n, out.f, out.a, out.b, ev);
+        return block(x, list, tight, k, 0, n, out.f, out.a, out.b, ev);
     }
     let nall = x.len();
     let chunk = n.div_ceil(nthreads);
@@ -186,7 +198,7 @@ pub fn half_loop<K: PairKernel>(
             };
             let mut a = if K::A { vec![0.0; nall] } else { Vec::new() };
             let mut b = if K::B { vec![0.0; nall] } else { Vec::new() };
-            let tl = block(x, list, k, lo, hi, &mut f, &mut a, &mut b, ev);
+            let tl = block(x, list, tight, k, lo, hi, &mut f, &mut a, &mut b, ev);
             (f, a, b, tl)
         })
         .collect();
@@ -315,6 +327,7 @@ mod tests {
                 let t = half_loop(
                     &x,
                     &list,
+                    None,
                     &Spring,
                     Outputs {
                         f: &mut f,

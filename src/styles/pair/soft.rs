@@ -187,6 +187,7 @@ impl Pair for PairSoft {
             half_loop(
                 &sim.atoms.x,
                 &sim.neighbor.list,
+                None,
                 &k,
                 Outputs {
                     f: &mut f,

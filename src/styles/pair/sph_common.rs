@@ -228,6 +228,17 @@ impl<'a> VestView<'a> {
     }
 }
 
+/// The in-cutoff pairs that sph/rhosum found in this force evaluation, when they
+/// include every pair this style's cutoffs reach (the style then skips the skin).
+pub fn tight_for<'a>(
+    sim: &'a Sim,
+    co: &SphCoeffs,
+) -> Option<&'a crate::engine::neighbor::TightList> {
+    let maxsq = co.tab.iter().map(|t| t.cutsq).fold(0.0, f64::max);
+    let t = &sim.neighbor.tight;
+    t.covers(sim.force.neval, maxsq).then_some(t)
+}
+
 /// Per-type masses as a slice indexed by type (LAMMPS's `mass[type]`; rmass ignored).
 pub fn type_masses(sim: &Sim) -> Vec<f64> {
     let mut m = sim.atoms.mass.clone();

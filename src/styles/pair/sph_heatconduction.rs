@@ -89,7 +89,14 @@ impl Pair for PairSphHeatconduction {
                 irho: &irho,
                 e: &sim.atoms.esph,
             };
-            half_loop(&sim.atoms.x, &sim.neighbor.list, &k, out, false)
+            half_loop(
+                &sim.atoms.x,
+                &sim.neighbor.list,
+                super::sph_common::tight_for(sim, co),
+                &k,
+                out,
+                false,
+            )
         });
         Ok(())
     }

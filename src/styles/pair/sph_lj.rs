@@ -84,7 +84,14 @@ impl Pair for PairSphLj {
                 vest: VestView::new(sim),
                 lrc: Some(lrc),
             };
-            half_loop(&sim.atoms.x, &sim.neighbor.list, &k, out, sim.force.evflag)
+            half_loop(
+                &sim.atoms.x,
+                &sim.neighbor.list,
+                super::sph_common::tight_for(sim, co),
+                &k,
+                out,
+                sim.force.evflag,
+            )
         });
         add_tallies(sim, &t);
         Ok(())
