@@ -74,18 +74,14 @@ impl NeighList {
 pub struct TightList {
     /// Force evaluation the list belongs to (`Force::neval`); 0: none.
     pub neval: u64,
-    /// The cutoff squared it was filtered with.
+    /// Every pair within this cutoff squared is in the list (the smallest cutoff
+    /// of the type pairs it was filtered with).
     pub cutsq: f64,
     pub count: Vec<u32>,
     pub entries: Vec<NeighEntry>,
 }
 
 impl TightList {
-    /// Is this the list of force evaluation `neval` with cutoff² `cutsq`?
-    pub fn valid(&self, neval: u64, cutsq: f64) -> bool {
-        self.neval != 0 && self.neval == neval && self.cutsq == cutsq
-    }
-
     /// Does this list of evaluation `neval` hold every pair within cutoff² `cutsq`
     /// (its own cutoff is at least that)?
     pub fn covers(&self, neval: u64, cutsq: f64) -> bool {

@@ -7,7 +7,7 @@
 //! does not depend on the batching.
 
 use super::sph_common::{Blocks, SphAcc, SphCoeffs, SphP};
-use crate::engine::neighbor::NeighList;
+use crate::engine::neighbor::{NeighList, TightList};
 use crate::sim::Sim;
 use crate::system::Vec3;
 
@@ -127,16 +127,15 @@ fn scatter<const EV: bool>(
 /// Atoms `lo..hi`: gather, compute, scatter.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn block<const EV: bool>(
-    ps: &[SphP],
-    typ: &[i32],
-    co: &SphCoeffs,
-    mass: &[f64],
-    list: &NeighList,
-    lo: usize,
-    hi: usize,
-    acc: &mut [SphAcc],
-) -> [f64; 6] {
+fn block<const EV: bool>(inp: &BatchIn, lo: usize, hi: usize, acc: &mut [SphAcc]) -> [f64; 6] {
+    let BatchIn {
+        ps,
+        typ,
+        co,
+        mass,
+        list,
+        tight,
+    } = *inp;
     let mut vir = [0.0f64; 6];
     let n1 = co.n + 1;
     let nall = ps.len().min(typ.len());
@@ -152,7 +151,14 @@ fn block<const EV: bool>(
         let mut ai = 0.0;
         let mut bi = 0.0;
         let mut m = 0;
-        for e in list.neighbors(i) {
+        let nbrs = match tight {
+            Some(t) => {
+                let o = list.offsets[i];
+                &t.entries[o..o + t.count[i] as usize]
+            }
+            None => list.neighbors(i),
+        };
+        for e in nbrs {
             let j = e.j as usize;
             if j >= nall {
                 continue;
@@ -201,41 +207,39 @@ fn block<const EV: bool>(
     vir
 }
 
+/// The inputs of the batched loop: packed particles, types, coefficients, masses,
+/// the half list and, when sph/rhosum found them, the in-cutoff pairs.
+#[derive(Clone, Copy)]
+struct BatchIn<'a> {
+    ps: &'a [SphP],
+    typ: &'a [i32],
+    co: &'a SphCoeffs,
+    mass: &'a [f64],
+    list: &'a NeighList,
+    tight: Option<&'a TightList>,
+}
+
 /// [`block`] compiled with AVX2 so the batch loop runs 4 lanes wide (no FMA
 /// contraction: the results equal the baseline build's).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)]
 unsafe fn block_avx2<const EV: bool>(
-    ps: &[SphP],
-    typ: &[i32],
-    co: &SphCoeffs,
-    mass: &[f64],
-    list: &NeighList,
+    inp: &BatchIn,
     lo: usize,
     hi: usize,
     acc: &mut [SphAcc],
 ) -> [f64; 6] {
-    block::<EV>(ps, typ, co, mass, list, lo, hi, acc)
+    block::<EV>(inp, lo, hi, acc)
 }
 
-#[allow(clippy::too_many_arguments)]
-fn block_best<const EV: bool>(
-    ps: &[SphP],
-    typ: &[i32],
-    co: &SphCoeffs,
-    mass: &[f64],
-    list: &NeighList,
-    lo: usize,
-    hi: usize,
-    acc: &mut [SphAcc],
-) -> [f64; 6] {
+/// [`block`] in the best build this CPU runs.
+fn block_best<const EV: bool>(inp: &BatchIn, lo: usize, hi: usize, acc: &mut [SphAcc]) -> [f64; 6] {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2 (checked just above)
-        return unsafe { block_avx2::<EV>(ps, typ, co, mass, list, lo, hi, acc) };
+        return unsafe { block_avx2::<EV>(inp, lo, hi, acc) };
     }
-    block::<EV>(ps, typ, co, mass, list, lo, hi, acc)
+    block::<EV>(inp, lo, hi, acc)
 }
 
 /// The one set of Morris constants when every type pair and every type share them.
@@ -291,7 +295,7 @@ pub fn morris_loop(
             let inp = super::sph_simd::MorrisIn {
                 ps,
                 list,
-                tight: t.valid(sim.force.neval, k.cutsq).then_some(t),
+                tight: t.covers(sim.force.neval, k.cutsq).then_some(t),
                 shifts: &shifts,
                 k,
             };
@@ -303,13 +307,23 @@ pub fn morris_loop(
                 }
             })
         }
-        None => blocks.run(n, nall, |lo, hi, acc| {
-            if ev {
-                block_best::<true>(ps, typ, co, mass, list, lo, hi, acc)
-            } else {
-                block_best::<false>(ps, typ, co, mass, list, lo, hi, acc)
-            }
-        }),
+        None => {
+            let inp = BatchIn {
+                ps,
+                typ,
+                co,
+                mass,
+                list,
+                tight: super::sph_common::tight_for(sim, co),
+            };
+            blocks.run(n, nall, |lo, hi, acc| {
+                if ev {
+                    block_best::<true>(&inp, lo, hi, acc)
+                } else {
+                    block_best::<false>(&inp, lo, hi, acc)
+                }
+            })
+        }
     };
     super::sph_common::add_accumulators(sim, blocks.bufs());
     vir

@@ -235,8 +235,9 @@ pub fn tight_for<'a>(
     co: &SphCoeffs,
 ) -> Option<&'a crate::engine::neighbor::TightList> {
     let maxsq = co.tab.iter().map(|t| t.cutsq).fold(0.0, f64::max);
-    let t = &sim.neighbor.tight;
-    t.covers(sim.force.neval, maxsq).then_some(t)
+    let (t, list) = (&sim.neighbor.tight, &sim.neighbor.list);
+    let sized = t.count.len() >= list.inum() && t.entries.len() >= list.entries.len();
+    (sized && t.covers(sim.force.neval, maxsq)).then_some(t)
 }
 
 /// Per-type masses as a slice indexed by type (LAMMPS's `mass[type]`; rmass ignored).

@@ -227,45 +227,74 @@ impl Pair for PairSphRhosum {
             sim.neighbor.tight.neval = 0;
             let (qk, n1) = (&self.qk[..], self.co.n + 1);
             let n = list.inum().min(nlocal);
-            match uniform(qk, n1, &mass).filter(|_| super::sph_simd::available()) {
-                Some(k) => {
-                    use rayon::prelude::*;
-                    let xs = &mut self.xs;
-                    x.par_iter()
-                        .with_min_len(4096)
-                        .map(|p| [p.x, p.y, p.z, 0.0])
-                        .collect_into_vec(xs);
-                    let shifts = super::sph_simd::padded_shifts(list);
-                    let tight = &mut sim.neighbor.tight;
-                    let out = super::sph_simd::TightOut::new(tight, list, n);
-                    let inp = super::sph_simd::RhoIn {
-                        xs,
-                        list,
-                        shifts: &shifts,
-                        k,
-                        tight: &out,
-                    };
-                    self.blocks.run(n, nlocal, |lo, hi, acc| {
-                        super::sph_simd::rho(&inp, lo, hi, acc);
-                        [0.0; 6]
-                    });
-                    tight.neval = sim.force.neval;
-                    tight.cutsq = k.cutsq;
-                }
-                None => {
-                    let inp = RhoScalar {
-                        x,
+            if super::sph_simd::available() {
+                use rayon::prelude::*;
+                let xs = &mut self.xs;
+                x.par_iter()
+                    .with_min_len(4096)
+                    .map(|p| [p.x, p.y, p.z, 0.0])
+                    .collect_into_vec(xs);
+                let shifts = super::sph_simd::padded_shifts(list);
+                let uni = uniform(qk, n1, &mass);
+                // per type pair [cutsq, 1/h², C', m_j] when the pairs differ
+                let tab: Vec<[f64; 4]> = if uni.is_some() {
+                    Vec::new()
+                } else {
+                    (0..n1 * n1)
+                        .map(|k| {
+                            let t = qk[k];
+                            [
+                                t.cutsq,
+                                t.ihsq,
+                                t.c,
+                                mass.get(k % n1).copied().unwrap_or(0.0),
+                            ]
+                        })
+                        .collect()
+                };
+                let tight = &mut sim.neighbor.tight;
+                let out = super::sph_simd::TightOut::new(tight, list, n);
+                let inp = super::sph_simd::RhoIn {
+                    xs,
+                    list,
+                    shifts: &shifts,
+                    k: uni.unwrap_or(super::sph_simd::RhoConst {
+                        cutsq: 0.0,
+                        ihsq: 0.0,
+                        c: 0.0,
+                        m: 0.0,
+                    }),
+                    typed: uni.is_none().then_some(super::sph_simd::RhoTyped {
                         typ,
-                        qk,
-                        n1,
+                        tab: &tab,
                         mass: &mass,
-                        list,
-                    };
-                    self.blocks.run(n, nlocal, |lo, hi, acc| {
-                        rho_block_best(&inp, lo, hi, acc);
-                        [0.0; 6]
-                    });
-                }
+                        n1,
+                    }),
+                    tight: &out,
+                };
+                self.blocks.run(n, nlocal, |lo, hi, acc| {
+                    super::sph_simd::rho(&inp, lo, hi, acc);
+                    [0.0; 6]
+                });
+                // the list holds every pair within the smallest cutoff of any type pair
+                tight.neval = sim.force.neval;
+                tight.cutsq = (1..n1)
+                    .flat_map(|i| (1..n1).map(move |j| i * n1 + j))
+                    .map(|k| qk[k].cutsq)
+                    .fold(f64::INFINITY, f64::min);
+            } else {
+                let inp = RhoScalar {
+                    x,
+                    typ,
+                    qk,
+                    n1,
+                    mass: &mass,
+                    list,
+                };
+                self.blocks.run(n, nlocal, |lo, hi, acc| {
+                    rho_block_best(&inp, lo, hi, acc);
+                    [0.0; 6]
+                });
             }
         }
         let accs = self.blocks.bufs();

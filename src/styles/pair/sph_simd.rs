@@ -196,12 +196,7 @@ mod x86 {
                     _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
                     _mm256_mul_pd(dz, dz),
                 );
-                // the tight list holds only pairs inside the cutoff
-                let inside = if TIGHT {
-                    valid(g.n)
-                } else {
-                    _mm256_and_pd(_mm256_cmp_pd(rsq, cutsq, _CMP_LT_OQ), valid(g.n))
-                };
+                let inside = _mm256_and_pd(_mm256_cmp_pd(rsq, cutsq, _CMP_LT_OQ), valid(g.n));
                 let w = _mm256_sub_pd(h, _mm256_sqrt_pd(rsq));
                 let wfd = _mm256_mul_pd(_mm256_mul_pd(w, w), kw);
                 let dvx = _mm256_sub_pd(vxi, vxj);
@@ -284,10 +279,20 @@ mod x86 {
     /// The density sums of atoms `lo..hi`; `xs` are the positions padded to four
     /// doubles.
     #[inline(always)]
-    unsafe fn rho_body(inp: &RhoIn, lo: usize, hi: usize, acc: &mut [f64]) {
+    unsafe fn rho_body<const TYPED: bool>(inp: &RhoIn, lo: usize, hi: usize, acc: &mut [f64]) {
         let (xs, list, shifts, k, tight) = (inp.xs, inp.list, inp.shifts, &inp.k, inp.tight);
         let nall = xs.len().min(acc.len());
         if nall == 0 || shifts.is_empty() {
+            return;
+        }
+        let empty = RhoTyped {
+            typ: &[],
+            tab: &[],
+            mass: &[],
+            n1: 0,
+        };
+        let ty = inp.typed.as_ref().unwrap_or(&empty);
+        if TYPED && (ty.n1 == 0 || ty.typ.len() < nall || ty.tab.len() < ty.n1 * ty.n1) {
             return;
         }
         let cutsq = _mm256_set1_pd(k.cutsq);
@@ -306,6 +311,16 @@ mod x86 {
             let mut sai = _mm256_setzero_pd();
             let base = list.offsets[i];
             let mut m = 0usize;
+            // with several types: i's row of the table and i's mass
+            let (row, vmi) = if TYPED {
+                let ti = (*ty.typ.get_unchecked(i) as usize).min(ty.n1 - 1);
+                (
+                    ty.tab.as_ptr().add(ti * ty.n1),
+                    _mm256_set1_pd(ty.mass.get(ti).copied().unwrap_or(0.0)),
+                )
+            } else {
+                (std::ptr::null(), vm)
+            };
             for g in groups(list.neighbors(i), nall, shifts.len()) {
                 let mut r = [_mm256_setzero_pd(); 4];
                 for l in 0..4 {
@@ -313,6 +328,16 @@ mod x86 {
                     r[l] = _mm256_add_pd(_mm256_loadu_pd(xs.get_unchecked(g.j[l]).as_ptr()), s);
                 }
                 let (xj, yj, zj, _) = transpose(r[0], r[1], r[2], r[3]);
+                // per lane (cutsq, 1/h², C', m_j) of the type pair
+                let (cutsq, ihsq, c, vmj) = if TYPED {
+                    let t = |l: usize| {
+                        let tj = (*ty.typ.get_unchecked(g.j[l]) as usize).min(ty.n1 - 1);
+                        _mm256_loadu_pd((*row.add(tj)).as_ptr())
+                    };
+                    transpose(t(0), t(1), t(2), t(3))
+                } else {
+                    (cutsq, ihsq, c, vm)
+                };
                 let dx = _mm256_sub_pd(xi, xj);
                 let dy = _mm256_sub_pd(yi, yj);
                 let dz = _mm256_sub_pd(zi, zj);
@@ -325,8 +350,14 @@ mod x86 {
                 wf = _mm256_mul_pd(wf, wf);
                 wf = _mm256_mul_pd(wf, wf);
                 wf = _mm256_mul_pd(wf, c);
-                let a = _mm256_and_pd(inside, _mm256_mul_pd(vm, wf));
+                // i gets m_j W, j gets m_i W
+                let a = _mm256_and_pd(inside, _mm256_mul_pd(vmj, wf));
                 sai = _mm256_add_pd(sai, a);
+                let aj = if TYPED {
+                    _mm256_and_pd(inside, _mm256_mul_pd(vmi, wf))
+                } else {
+                    a
+                };
                 // branch-free compaction of the pairs inside the cutoff
                 let bits = _mm256_movemask_pd(inside) as usize;
                 for l in 0..g.n {
@@ -334,7 +365,7 @@ mod x86 {
                     m += (bits >> l) & 1;
                 }
                 let mut av = [0.0f64; 4];
-                _mm256_storeu_pd(av.as_mut_ptr(), a);
+                _mm256_storeu_pd(av.as_mut_ptr(), aj);
                 for l in 0..g.n {
                     *ap.add(g.j[l]) += av[l];
                 }
@@ -388,15 +419,16 @@ mod x86 {
         }
     }
 
-    isa_twins!(rho_avx2, rho_avx512, [],
-        (inp: &RhoIn, lo: usize, hi: usize, acc: &mut [f64]), rho_body []);
+    isa_twins!(rho_avx2, rho_avx512, [const TYPED: bool],
+        (inp: &RhoIn, lo: usize, hi: usize, acc: &mut [f64]), rho_body [TYPED]);
 
     /// The density sums (see the module docs); the CPU must have AVX2.
     pub unsafe fn rho(inp: &RhoIn, lo: usize, hi: usize, acc: &mut [f64]) {
-        if wide() {
-            rho_avx512(inp, lo, hi, acc)
-        } else {
-            rho_avx2(inp, lo, hi, acc)
+        match (wide(), inp.typed.is_some()) {
+            (true, true) => rho_avx512::<true>(inp, lo, hi, acc),
+            (true, false) => rho_avx512::<false>(inp, lo, hi, acc),
+            (false, true) => rho_avx2::<true>(inp, lo, hi, acc),
+            (false, false) => rho_avx2::<false>(inp, lo, hi, acc),
         }
     }
 }
@@ -451,13 +483,25 @@ pub struct MorrisIn<'a> {
 }
 
 /// The inputs of [`rho`]: positions padded to four doubles, the half list, the
-/// padded shifts, the constants, and where the in-cutoff pairs go.
+/// padded shifts, the constants (one set in `k`, or per type pair in `typed`), and
+/// where the in-cutoff pairs go.
 pub struct RhoIn<'a> {
     pub xs: &'a [[f64; 4]],
     pub list: &'a NeighList,
     pub shifts: &'a [[f64; 4]],
     pub k: RhoConst,
+    pub typed: Option<RhoTyped<'a>>,
     pub tight: &'a TightOut,
+}
+
+/// Per type pair density constants: `tab[ti * n1 + tj] = [cutsq, 1/h², C'/h^d,
+/// mass[tj]]` (cutsq 0 where the pair takes no part), the atoms' types and the
+/// per-type masses.
+pub struct RhoTyped<'a> {
+    pub typ: &'a [i32],
+    pub tab: &'a [[f64; 4]],
+    pub mass: &'a [f64],
+    pub n1: usize,
 }
 
 /// The Morris loop over atoms `lo..hi` with one set of constants: forces, drho and
@@ -677,6 +721,7 @@ mod tests {
                         c: 1.0,
                         m: K.m,
                     },
+                    typed: None,
                     tight: &out,
                 };
                 let mut rb = Blocks::<f64>::default();
