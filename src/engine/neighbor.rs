@@ -57,6 +57,19 @@ impl NeighList {
         self.offsets.len().saturating_sub(1)
     }
 
+    /// Atom i's pairs: those of `tight` when given (the in-cutoff pairs of this
+    /// list), else all of the list's.
+    #[inline]
+    pub fn pairs<'a>(&'a self, tight: Option<&'a TightList>, i: usize) -> &'a [NeighEntry] {
+        match tight {
+            Some(t) => {
+                let o = self.offsets[i];
+                &t.entries[o..o + t.count[i] as usize]
+            }
+            None => self.neighbors(i),
+        }
+    }
+
     /// Total number of pairs in the list.
     pub fn total(&self) -> usize {
         self.entries.len()

@@ -118,13 +118,7 @@ fn block<K: PairKernel>(
         let mut fi = Vec3::zeros();
         let mut ai = 0.0;
         let mut bi = 0.0;
-        let nbrs = match tight {
-            Some(t) => {
-                let o = list.offsets[i];
-                &t.entries[o..o + t.count[i] as usize]
-            }
-            None => list.neighbors(i),
-        };
+        let nbrs = list.pairs(tight, i);
         for e in nbrs {
             let j = e.j as usize;
             let image = e.shift != 0;

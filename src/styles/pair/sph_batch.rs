@@ -151,13 +151,7 @@ fn block<const EV: bool>(inp: &BatchIn, lo: usize, hi: usize, acc: &mut [SphAcc]
         let mut ai = 0.0;
         let mut bi = 0.0;
         let mut m = 0;
-        let nbrs = match tight {
-            Some(t) => {
-                let o = list.offsets[i];
-                &t.entries[o..o + t.count[i] as usize]
-            }
-            None => list.neighbors(i),
-        };
+        let nbrs = list.pairs(tight, i);
         for e in nbrs {
             let j = e.j as usize;
             if j >= nall {

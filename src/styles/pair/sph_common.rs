@@ -240,6 +240,25 @@ pub fn tight_for<'a>(
     (sized && t.covers(sim.force.neval, maxsq)).then_some(t)
 }
 
+/// [`crate::engine::pairloop::half_loop`] of an SPH style: over the in-cutoff pairs
+/// when [`tight_for`] finds them, else over the whole half list.
+pub fn sph_half_loop<K: crate::engine::pairloop::PairKernel>(
+    sim: &Sim,
+    co: &SphCoeffs,
+    k: &K,
+    out: crate::engine::pairloop::Outputs<'_>,
+    ev: bool,
+) -> crate::engine::pairloop::Tallies {
+    crate::engine::pairloop::half_loop(
+        &sim.atoms.x,
+        &sim.neighbor.list,
+        tight_for(sim, co),
+        k,
+        out,
+        ev,
+    )
+}
+
 /// Per-type masses as a slice indexed by type (LAMMPS's `mass[type]`; rmass ignored).
 pub fn type_masses(sim: &Sim) -> Vec<f64> {
     let mut m = sim.atoms.mass.clone();

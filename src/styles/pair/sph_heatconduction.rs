@@ -4,7 +4,7 @@
 use super::sph_common::sph_pair_lifecycle;
 use super::sph_common::{type_masses, with_outputs, SphCoeffs};
 use super::{Pair, PairInit};
-use crate::engine::pairloop::{half_loop, PairKernel, PairOut};
+use crate::engine::pairloop::{PairKernel, PairOut};
 use crate::error::Result;
 use crate::sim::Sim;
 use crate::system::Vec3;
@@ -89,14 +89,7 @@ impl Pair for PairSphHeatconduction {
                 irho: &irho,
                 e: &sim.atoms.esph,
             };
-            half_loop(
-                &sim.atoms.x,
-                &sim.neighbor.list,
-                super::sph_common::tight_for(sim, co),
-                &k,
-                out,
-                false,
-            )
+            super::sph_common::sph_half_loop(sim, co, &k, out, false)
         });
         Ok(())
     }

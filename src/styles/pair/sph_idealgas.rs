@@ -5,7 +5,6 @@ use super::sph_common::sph_pair_lifecycle;
 use super::sph_common::{add_tallies, type_masses, with_outputs, SphCoeffs, VestView};
 use super::sph_taitwater::MonaghanKernel;
 use super::{Pair, PairInit};
-use crate::engine::pairloop::half_loop;
 use crate::error::Result;
 use crate::sim::Sim;
 
@@ -50,14 +49,7 @@ impl Pair for PairSphIdealgas {
                 vest: VestView::new(sim),
                 lrc: None,
             };
-            half_loop(
-                &sim.atoms.x,
-                &sim.neighbor.list,
-                super::sph_common::tight_for(sim, co),
-                &k,
-                out,
-                sim.force.evflag,
-            )
+            super::sph_common::sph_half_loop(sim, co, &k, out, sim.force.evflag)
         });
         add_tallies(sim, &t);
         Ok(())

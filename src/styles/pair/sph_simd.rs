@@ -119,6 +119,36 @@ mod x86 {
         })
     }
 
+    /// `a · b` per lane, in the scalar order (ax bx + ay by) + az bz.
+    #[inline(always)]
+    unsafe fn dot3(
+        (ax, ay, az): (__m256d, __m256d, __m256d),
+        (bx, by, bz): (__m256d, __m256d, __m256d),
+    ) -> __m256d {
+        _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(ax, bx), _mm256_mul_pd(ay, by)),
+            _mm256_mul_pd(az, bz),
+        )
+    }
+
+    /// `del = x_i - x_j`, `rsq = |del|²` (the scalar order: (dx² + dy²) + dz²) and
+    /// the mask of the first `n` lanes with `rsq < cutsq`.
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    unsafe fn separation(
+        (xi, yi, zi): (__m256d, __m256d, __m256d),
+        (xj, yj, zj): (__m256d, __m256d, __m256d),
+        cutsq: __m256d,
+        n: usize,
+    ) -> (__m256d, __m256d, __m256d, __m256d, __m256d) {
+        let dx = _mm256_sub_pd(xi, xj);
+        let dy = _mm256_sub_pd(yi, yj);
+        let dz = _mm256_sub_pd(zi, zj);
+        let rsq = dot3((dx, dy, dz), (dx, dy, dz));
+        let inside = _mm256_and_pd(_mm256_cmp_pd(rsq, cutsq, _CMP_LT_OQ), valid(n));
+        (dx, dy, dz, rsq, inside)
+    }
+
     /// Lane mask of the first `n` lanes.
     #[inline(always)]
     unsafe fn valid(n: usize) -> __m256d {
@@ -173,12 +203,7 @@ mod x86 {
             // fvisc = 2 mu (1/ρi) (1/ρj) mi mj wfd, left to right
             let ci = _mm256_set1_pd(2.0 * k.visc * pi.s1);
             let (mut sfx, mut sfy, mut sfz, mut sai, mut sde) = (zero, zero, zero, zero, zero);
-            let nbrs = if TIGHT {
-                let o = list.offsets[i];
-                &tight.entries[o..o + tight.count[i] as usize]
-            } else {
-                list.neighbors(i)
-            };
+            let nbrs = list.pairs(TIGHT.then_some(tight), i);
             for g in groups(nbrs, nall, shifts.len()) {
                 let mut r = [[zero; 2]; 4];
                 for l in 0..4 {
@@ -189,29 +214,16 @@ mod x86 {
                 }
                 let (xj, yj, zj, vxj) = transpose(r[0][0], r[1][0], r[2][0], r[3][0]);
                 let (vyj, vzj, s0j, s1j) = transpose(r[0][1], r[1][1], r[2][1], r[3][1]);
-                let dx = _mm256_sub_pd(xi, xj);
-                let dy = _mm256_sub_pd(yi, yj);
-                let dz = _mm256_sub_pd(zi, zj);
-                let rsq = _mm256_add_pd(
-                    _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-                    _mm256_mul_pd(dz, dz),
-                );
-                let inside = _mm256_and_pd(_mm256_cmp_pd(rsq, cutsq, _CMP_LT_OQ), valid(g.n));
+                let (dx, dy, dz, rsq, inside) = separation((xi, yi, zi), (xj, yj, zj), cutsq, g.n);
                 let w = _mm256_sub_pd(h, _mm256_sqrt_pd(rsq));
                 let wfd = _mm256_mul_pd(_mm256_mul_pd(w, w), kw);
                 let dvx = _mm256_sub_pd(vxi, vxj);
                 let dvy = _mm256_sub_pd(vyi, vyj);
                 let dvz = _mm256_sub_pd(vzi, vzj);
-                let dvdr = _mm256_add_pd(
-                    _mm256_add_pd(_mm256_mul_pd(dx, dvx), _mm256_mul_pd(dy, dvy)),
-                    _mm256_mul_pd(dz, dvz),
-                );
+                let dvdr = dot3((dx, dy, dz), (dvx, dvy, dvz));
                 let fvisc = _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(ci, s1j), vmm), wfd);
                 let fpair = _mm256_mul_pd(_mm256_mul_pd(nmm, _mm256_add_pd(s0i, s0j)), wfd);
-                let dvsq = _mm256_add_pd(
-                    _mm256_add_pd(_mm256_mul_pd(dvx, dvx), _mm256_mul_pd(dvy, dvy)),
-                    _mm256_mul_pd(dvz, dvz),
-                );
+                let dvsq = dot3((dvx, dvy, dvz), (dvx, dvy, dvz));
                 let de = _mm256_and_pd(
                     inside,
                     _mm256_mul_pd(
@@ -338,14 +350,7 @@ mod x86 {
                 } else {
                     (cutsq, ihsq, c, vm)
                 };
-                let dx = _mm256_sub_pd(xi, xj);
-                let dy = _mm256_sub_pd(yi, yj);
-                let dz = _mm256_sub_pd(zi, zj);
-                let rsq = _mm256_add_pd(
-                    _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-                    _mm256_mul_pd(dz, dz),
-                );
-                let inside = _mm256_and_pd(_mm256_cmp_pd(rsq, cutsq, _CMP_LT_OQ), valid(g.n));
+                let (_, _, _, rsq, inside) = separation((xi, yi, zi), (xj, yj, zj), cutsq, g.n);
                 let mut wf = _mm256_sub_pd(one, _mm256_mul_pd(rsq, ihsq));
                 wf = _mm256_mul_pd(wf, wf);
                 wf = _mm256_mul_pd(wf, wf);

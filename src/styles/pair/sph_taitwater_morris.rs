@@ -5,7 +5,7 @@ use super::sph_common::sph_pair_lifecycle;
 use super::sph_common::{add_tallies, type_masses, with_outputs, SphCoeffs, SphP, VestView};
 use super::sph_taitwater::tait_p_over_rho2;
 use super::{Pair, PairInit};
-use crate::engine::pairloop::{half_loop, PairKernel, PairOut};
+use crate::engine::pairloop::{PairKernel, PairOut};
 use crate::error::Result;
 use crate::sim::Sim;
 use crate::system::Vec3;
@@ -128,14 +128,7 @@ impl Pair for PairSphTaitwaterMorris {
                 pr: &pr,
                 vest: VestView::new(sim),
             };
-            half_loop(
-                &sim.atoms.x,
-                &sim.neighbor.list,
-                super::sph_common::tight_for(sim, co),
-                &k,
-                out,
-                sim.force.evflag,
-            )
+            super::sph_common::sph_half_loop(sim, co, &k, out, sim.force.evflag)
         });
         add_tallies(sim, &t);
         Ok(())
