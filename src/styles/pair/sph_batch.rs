@@ -282,42 +282,61 @@ pub fn morris_loop(
     let typ = &sim.atoms.typ;
     let n = list.inum().min(nall);
     let ev = sim.force.evflag;
-    let vir = match uniform(co, mass).filter(|_| super::sph_simd::available()) {
-        Some(k) => {
-            let shifts = super::sph_simd::padded_shifts(list);
-            let t = &sim.neighbor.tight;
-            let inp = super::sph_simd::MorrisIn {
-                ps,
-                list,
-                tight: t.covers(sim.force.neval, k.cutsq).then_some(t),
-                shifts: &shifts,
-                k,
-            };
-            blocks.run(n, nall, |lo, hi, acc| {
-                if ev {
-                    super::sph_simd::morris::<true>(&inp, lo, hi, acc)
-                } else {
-                    super::sph_simd::morris::<false>(&inp, lo, hi, acc)
-                }
-            })
-        }
-        None => {
-            let inp = BatchIn {
-                ps,
+    let vir = if super::sph_simd::available() {
+        let uni = uniform(co, mass);
+        let n1 = co.n + 1;
+        // per type pair [cutsq, h, kw, mu] when the pairs differ
+        let tab: Vec<[f64; 4]> = if uni.is_some() {
+            Vec::new()
+        } else {
+            co.tab
+                .iter()
+                .map(|t| [t.cutsq, t.h, t.kw, t.visc])
+                .collect()
+        };
+        let shifts = super::sph_simd::padded_shifts(list);
+        let inp = super::sph_simd::MorrisIn {
+            ps,
+            list,
+            tight: super::sph_common::tight_for(sim, co),
+            shifts: &shifts,
+            k: uni.unwrap_or(super::sph_simd::MorrisConst {
+                cutsq: 0.0,
+                h: 0.0,
+                kw: 0.0,
+                visc: 0.0,
+                m: 0.0,
+            }),
+            typed: uni.is_none().then_some(super::sph_simd::MorrisTyped {
                 typ,
-                co,
+                tab: &tab,
                 mass,
-                list,
-                tight: super::sph_common::tight_for(sim, co),
-            };
-            blocks.run(n, nall, |lo, hi, acc| {
-                if ev {
-                    block_best::<true>(&inp, lo, hi, acc)
-                } else {
-                    block_best::<false>(&inp, lo, hi, acc)
-                }
-            })
-        }
+                n1,
+            }),
+        };
+        blocks.run(n, nall, |lo, hi, acc| {
+            if ev {
+                super::sph_simd::morris::<true>(&inp, lo, hi, acc)
+            } else {
+                super::sph_simd::morris::<false>(&inp, lo, hi, acc)
+            }
+        })
+    } else {
+        let inp = BatchIn {
+            ps,
+            typ,
+            co,
+            mass,
+            list,
+            tight: super::sph_common::tight_for(sim, co),
+        };
+        blocks.run(n, nall, |lo, hi, acc| {
+            if ev {
+                block_best::<true>(&inp, lo, hi, acc)
+            } else {
+                block_best::<false>(&inp, lo, hi, acc)
+            }
+        })
     };
     super::sph_common::add_accumulators(sim, blocks.bufs());
     vir

@@ -163,7 +163,7 @@ mod x86 {
 
     /// The Morris loop over atoms `lo..hi` (see the module docs).
     #[inline(always)]
-    unsafe fn morris_body<const EV: bool, const TIGHT: bool>(
+    unsafe fn morris_body<const EV: bool, const TIGHT: bool, const TYPED: bool>(
         inp: &MorrisIn,
         tight: &TightList,
         lo: usize,
@@ -176,6 +176,23 @@ mod x86 {
         if nall == 0 || shifts.is_empty() {
             return [0.0; 6];
         }
+        let empty = MorrisTyped {
+            typ: &[],
+            tab: &[],
+            mass: &[],
+            n1: 0,
+        };
+        let ty = inp.typed.as_ref().unwrap_or(&empty);
+        if TYPED
+            && (ty.n1 == 0
+                || ty.typ.len() < nall
+                || ty.tab.len() < ty.n1 * ty.n1
+                || ty.mass.len() < ty.n1)
+        {
+            return [0.0; 6];
+        }
+        let two = _mm256_set1_pd(2.0);
+        let sign = _mm256_set1_pd(-0.0);
         let pp = ps.as_ptr() as *const f64;
         let ap = acc.as_mut_ptr() as *mut f64;
         let cutsq = _mm256_set1_pd(k.cutsq);
@@ -202,6 +219,15 @@ mod x86 {
             let s0i = _mm256_set1_pd(pi.s0);
             // fvisc = 2 mu (1/ρi) (1/ρj) mi mj wfd, left to right
             let ci = _mm256_set1_pd(2.0 * k.visc * pi.s1);
+            let s1i = _mm256_set1_pd(pi.s1);
+            // with several types: i's row of the table and i's mass
+            let (row, mi) = if TYPED {
+                let ti = (*ty.typ.get_unchecked(i) as usize).min(ty.n1 - 1);
+                (ty.tab.as_ptr().add(ti * ty.n1), *ty.mass.get_unchecked(ti))
+            } else {
+                (std::ptr::null(), k.m)
+            };
+            let vmi = _mm256_set1_pd(mi);
             let (mut sfx, mut sfy, mut sfz, mut sai, mut sde) = (zero, zero, zero, zero, zero);
             let nbrs = list.pairs(TIGHT.then_some(tight), i);
             for g in groups(nbrs, nall, shifts.len()) {
@@ -214,6 +240,19 @@ mod x86 {
                 }
                 let (xj, yj, zj, vxj) = transpose(r[0][0], r[1][0], r[2][0], r[3][0]);
                 let (vyj, vzj, s0j, s1j) = transpose(r[0][1], r[1][1], r[2][1], r[3][1]);
+                // per lane constants of the type pair, and the masses
+                let (cutsq, h, kw, ci, vmm, nmm, vmj) = if TYPED {
+                    let tj = |l: usize| (*ty.typ.get_unchecked(g.j[l]) as usize).min(ty.n1 - 1);
+                    let t = |l: usize| _mm256_loadu_pd((*row.add(tj(l))).as_ptr());
+                    let (cutsq, h, kw, visc) = transpose(t(0), t(1), t(2), t(3));
+                    let m = |l: usize| *ty.mass.get_unchecked(tj(l));
+                    let vmj = _mm256_set_pd(m(3), m(2), m(1), m(0));
+                    let vmm = _mm256_mul_pd(vmi, vmj);
+                    let ci = _mm256_mul_pd(_mm256_mul_pd(two, visc), s1i);
+                    (cutsq, h, kw, ci, vmm, _mm256_xor_pd(vmm, sign), vmj)
+                } else {
+                    (cutsq, h, kw, ci, vmm, nmm, vm)
+                };
                 let (dx, dy, dz, rsq, inside) = separation((xi, yi, zi), (xj, yj, zj), cutsq, g.n);
                 let w = _mm256_sub_pd(h, _mm256_sqrt_pd(rsq));
                 let wfd = _mm256_mul_pd(_mm256_mul_pd(w, w), kw);
@@ -243,8 +282,13 @@ mod x86 {
                     inside,
                     _mm256_add_pd(_mm256_mul_pd(dz, fpair), _mm256_mul_pd(dvz, fvisc)),
                 );
-                // drho of i and of j (equal masses): m dvdr wfd
-                let a = _mm256_and_pd(inside, _mm256_mul_pd(_mm256_mul_pd(vm, dvdr), wfd));
+                // drho of i (m_j dvdr wfd) and of j (m_i dvdr wfd)
+                let a = _mm256_and_pd(inside, _mm256_mul_pd(_mm256_mul_pd(vmj, dvdr), wfd));
+                let aj = if TYPED {
+                    _mm256_and_pd(inside, _mm256_mul_pd(_mm256_mul_pd(vmi, dvdr), wfd))
+                } else {
+                    a
+                };
                 sfx = _mm256_add_pd(sfx, fx);
                 sfy = _mm256_add_pd(sfy, fy);
                 sfz = _mm256_add_pd(sfz, fz);
@@ -263,7 +307,7 @@ mod x86 {
                     _mm256_sub_pd(zero, fx),
                     _mm256_sub_pd(zero, fy),
                     _mm256_sub_pd(zero, fz),
-                    a,
+                    aj,
                 );
                 let q = [q0, q1, q2, q3];
                 let mut des = [0.0f64; 4];
@@ -405,9 +449,9 @@ mod x86 {
         };
     }
 
-    isa_twins!(morris_avx2, morris_avx512, [const EV: bool, const TIGHT: bool],
+    isa_twins!(morris_avx2, morris_avx512, [const EV: bool, const TIGHT: bool, const TYPED: bool],
         (inp: &MorrisIn, tight: &TightList, lo: usize, hi: usize, acc: &mut [SphAcc])
-        -> [f64; 6], morris_body [EV, TIGHT]);
+        -> [f64; 6], morris_body [EV, TIGHT, TYPED]);
 
     /// The Morris loop (see the module docs); the CPU must have AVX2.
     pub unsafe fn morris<const EV: bool, const TIGHT: bool>(
@@ -417,10 +461,11 @@ mod x86 {
         hi: usize,
         acc: &mut [SphAcc],
     ) -> [f64; 6] {
-        if wide() {
-            morris_avx512::<EV, TIGHT>(inp, tight, lo, hi, acc)
-        } else {
-            morris_avx2::<EV, TIGHT>(inp, tight, lo, hi, acc)
+        match (wide(), inp.typed.is_some()) {
+            (true, true) => morris_avx512::<EV, TIGHT, true>(inp, tight, lo, hi, acc),
+            (true, false) => morris_avx512::<EV, TIGHT, false>(inp, tight, lo, hi, acc),
+            (false, true) => morris_avx2::<EV, TIGHT, true>(inp, tight, lo, hi, acc),
+            (false, false) => morris_avx2::<EV, TIGHT, false>(inp, tight, lo, hi, acc),
         }
     }
 
@@ -484,7 +529,19 @@ pub struct MorrisIn<'a> {
     pub list: &'a NeighList,
     pub tight: Option<&'a TightList>,
     pub shifts: &'a [[f64; 4]],
+    /// One set of constants, or (with `typed`) only `k.cutsq`, unused.
     pub k: MorrisConst,
+    pub typed: Option<MorrisTyped<'a>>,
+}
+
+/// Per type pair Morris constants: `tab[ti * n1 + tj] = [cutsq, h, kw, mu]`
+/// (cutsq 0 where the pair does not interact), the atoms' types and the per-type
+/// masses.
+pub struct MorrisTyped<'a> {
+    pub typ: &'a [i32],
+    pub tab: &'a [[f64; 4]],
+    pub mass: &'a [f64],
+    pub n1: usize,
 }
 
 /// The inputs of [`rho`]: positions padded to four doubles, the half list, the
@@ -623,34 +680,96 @@ mod tests {
 
     /// The Morris terms pair by pair, written out plainly.
     fn reference(ps: &[SphP], list: &NeighList) -> Vec<SphAcc> {
+        reference_typed(ps, list, |_, _| (K, K.m, K.m))
+    }
+
+    /// The same with constants `(k, mi, mj)` per pair of atoms.
+    fn reference_typed(
+        ps: &[SphP],
+        list: &NeighList,
+        consts: impl Fn(usize, usize) -> (MorrisConst, f64, f64),
+    ) -> Vec<SphAcc> {
         let mut acc = vec![SphAcc::default(); ps.len()];
         for i in 0..ps.len() {
             for e in list.neighbors(i) {
-                let (pi, pj) = (&ps[i], &ps[e.j as usize]);
+                let j = e.j as usize;
+                let (k, mi, mj) = consts(i, j);
+                let (pi, pj) = (&ps[i], &ps[j]);
                 let del = pi.x - (pj.x + list.shifts[e.shift as usize]);
                 let rsq = del.norm_squared();
-                if rsq >= K.cutsq {
+                if rsq >= k.cutsq {
                     continue;
                 }
-                let w = K.h - rsq.sqrt();
-                let wfd = w * w * K.kw;
+                let w = k.h - rsq.sqrt();
+                let wfd = w * w * k.kw;
                 let dv = pi.v - pj.v;
-                let mm = K.m * K.m;
-                let fvisc = 2.0 * K.visc * pi.s1 * pj.s1 * mm * wfd;
+                let mm = mi * mj;
+                let fvisc = 2.0 * k.visc * pi.s1 * pj.s1 * mm * wfd;
                 let fpair = -mm * (pi.s0 + pj.s0) * wfd;
                 let f = del * fpair + dv * fvisc;
                 let de = -0.5 * (fpair * del.dot(&dv) + fvisc * dv.dot(&dv));
-                let a = K.m * del.dot(&dv) * wfd;
                 acc[i].f += f;
-                acc[i].drho += a;
+                acc[i].drho += mj * del.dot(&dv) * wfd;
                 acc[i].de += de;
-                let q = &mut acc[e.j as usize];
+                let q = &mut acc[j];
                 q.f -= f;
-                q.drho += a;
+                q.drho += mi * del.dot(&dv) * wfd;
                 q.de += de;
             }
         }
         acc
+    }
+
+    #[test]
+    fn typed_morris_matches_plain_pair_sums() {
+        if !available() {
+            return;
+        }
+        // two types (alternating), their own masses, and per type pair cutoffs and
+        // viscosities; the 1-2 pair interacts at a shorter range
+        let n = 5000;
+        let (ps, list) = cloud(n, 13.0, 1.8);
+        let typ: Vec<i32> = (0..n).map(|i| 1 + (i % 2) as i32).collect();
+        let mass = [0.0, 1.1, 0.7];
+        let pair = |a: usize, b: usize| {
+            let h = if a == b { 1.5 } else { 1.2 };
+            MorrisConst {
+                cutsq: h * h,
+                h,
+                kw: -0.7 / h,
+                visc: 0.1 * (a + b) as f64,
+                m: 0.0,
+            }
+        };
+        let n1 = 3;
+        let mut tab = vec![[0.0; 4]; n1 * n1];
+        for a in 1..n1 {
+            for b in 1..n1 {
+                let k = pair(a, b);
+                tab[a * n1 + b] = [k.cutsq, k.h, k.kw, k.visc];
+            }
+        }
+        let want = reference_typed(&ps, &list, |i, j| {
+            let (a, b) = (typ[i] as usize, typ[j] as usize);
+            (pair(a, b), mass[a], mass[b])
+        });
+        let shifts = padded_shifts(&list);
+        let inp = MorrisIn {
+            ps: &ps,
+            list: &list,
+            tight: None,
+            shifts: &shifts,
+            k: pair(1, 1),
+            typed: Some(MorrisTyped {
+                typ: &typ,
+                tab: &tab,
+                mass: &mass,
+                n1,
+            }),
+        };
+        let mut b = Blocks::default();
+        b.run(n, n, |lo, hi, acc| morris::<true>(&inp, lo, hi, acc));
+        close(&want, &total(&b, n));
     }
 
     /// Block sums of `Blocks` added up (what add_accumulators gives the atoms).
@@ -709,6 +828,7 @@ mod tests {
                     tight: None,
                     shifts: &shifts,
                     k: K,
+                    typed: None,
                 };
                 let mut b = Blocks::default();
                 b.run(n, n, |lo, hi, acc| morris::<true>(&inp, lo, hi, acc));
