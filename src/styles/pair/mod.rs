@@ -21,10 +21,10 @@
 //! [`crate::engine::force::Force::virial_tally`].
 //!
 //! The styles run their per-pair kernels through [`crate::engine::pairloop`] (and the
-//! batched Morris loop [`sph_batch`]; with one set of SPH pair constants the 4-lane
-//! AVX2 loops of [`sph_simd`], where sph/rhosum hands the pairs inside its cutoff to
-//! sph/taitwater/morris through [`crate::engine::neighbor::TightList`]), parallel over
-//! atoms with rayon's global pool:
+//! Morris loop [`sph_batch`], which runs the 4-lane AVX2 loops of [`sph_simd`] as does
+//! sph/rhosum; sph/rhosum hands the pairs inside its cutoff to the SPH force styles
+//! through [`crate::engine::neighbor::TightList`]), parallel over
+//! atoms with the rayon pool the run executes on:
 //! `RAYON_NUM_THREADS` selects the number of threads (default: all cores). Energy and
 //! virial are tallied only when `sim.force.evflag` is set (the run loop sets it on
 //! steps whose output needs them). The virial is LAMMPS's default f·r sum, so the

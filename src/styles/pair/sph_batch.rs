@@ -1,5 +1,6 @@
-//! The batched sph/taitwater/morris loop used during steps (the hot loop of SPH
-//! decks). For each atom i its neighbours within the cutoff are first gathered into
+//! The sph/taitwater/morris loop during steps: [`morris_loop`] runs the 4-lane loop
+//! of [`super::sph_simd`] where the CPU has AVX2, else the batched loop here. For
+//! each atom i its neighbours within the cutoff are first gathered into
 //! small structure-of-arrays buffers, then the pair terms are computed in one
 //! branch-free loop the compiler vectorises (4 lanes with AVX2, chosen at run time),
 //! then the results are added to i and scattered to the j's in list order. The

@@ -1,7 +1,9 @@
-//! Hand-vectorised (AVX2, 4 lanes) SPH pair loops for the common case of one set of
-//! pair constants: every type pair has the same cutoff, kernel and viscosity, and
-//! every type the same mass (one-type decks, the benchmark). Other cases take the
-//! batched loops of [`super::sph_batch`] and [`super::sph_rhosum`].
+//! Hand-vectorised (AVX2, 4 lanes; AVX-512VL's 32 registers when present) loops of
+//! sph/rhosum and sph/taitwater/morris during steps. With one set of pair constants
+//! (every type pair alike, one mass: one-fluid decks, the benchmark) the constants
+//! are broadcast; otherwise ("typed") each lane loads its type pair's row of a small
+//! table and its masses. Without AVX2 the batched loop of [`super::sph_batch`] and
+//! the scalar loop of [`super::sph_rhosum`] run instead.
 //!
 //! Four neighbours are handled at once: their packed particle records are loaded as
 //! rows and transposed into lanes, the pair terms are computed with the scalar
