@@ -80,7 +80,14 @@ impl Pair for PairSphHeatconduction {
                 mred[i * (n + 1) + j] = 2.0 * mass[i] * mass[j] / (mass[i] + mass[j]);
             }
         }
-        let irho: Vec<f64> = sim.atoms.rho.iter().map(|r| 1.0 / r).collect();
+        use rayon::prelude::*;
+        let irho: Vec<f64> = sim
+            .atoms
+            .rho
+            .par_iter()
+            .with_min_len(4096)
+            .map(|r| 1.0 / r)
+            .collect();
         with_outputs(sim, |sim, out| {
             let k = HeatKernel {
                 co,

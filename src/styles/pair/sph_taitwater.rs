@@ -23,8 +23,11 @@ pub fn create() -> Box<dyn Pair> {
 /// Per-particle `P/ρ²` of the Tait EOS, with LAMMPS's operation order:
 /// `tmp = ρ/ρ0; f = tmp³; f = B (f·f·tmp − 1)/(ρ·ρ)`.
 pub fn tait_p_over_rho2(sim: &Sim, co: &SphCoeffs) -> Vec<f64> {
+    use rayon::prelude::*;
     let a = &sim.atoms;
     (0..a.len())
+        .into_par_iter()
+        .with_min_len(4096)
         .map(|i| {
             let t = a.typ[i] as usize;
             let rho = a.rho[i];
@@ -114,7 +117,14 @@ impl Pair for PairSphTaitwater {
     fn compute(&mut self, sim: &mut Sim) -> Result<()> {
         let co = &self.co;
         let pr = tait_p_over_rho2(sim, co);
-        let c: Vec<f64> = sim.atoms.typ.iter().map(|&t| co.c0[t as usize]).collect();
+        use rayon::prelude::*;
+        let c: Vec<f64> = sim
+            .atoms
+            .typ
+            .par_iter()
+            .with_min_len(4096)
+            .map(|&t| co.c0[t as usize])
+            .collect();
         let mass = type_masses(sim);
         let t = with_outputs(sim, |sim, out| {
             let k = MonaghanKernel {
