@@ -428,7 +428,7 @@ mod x86 {
 
     /// Whether the CPU has AVX-512 (F and VL): the same 4-lane code then gets 32
     /// vector registers instead of 16 (fewer spills).
-    fn wide() -> bool {
+    pub(super) fn wide() -> bool {
         std::arch::is_x86_feature_detected!("avx512f")
             && std::arch::is_x86_feature_detected!("avx512vl")
     }
@@ -440,12 +440,12 @@ mod x86 {
          $body:ident [$($ca:tt)*]) => {
             #[target_feature(enable = "avx2")]
             #[allow(clippy::too_many_arguments)]
-            unsafe fn $a<$($cg)*>($($p: $t),*) $(-> $r)? {
+            pub(super) unsafe fn $a<$($cg)*>($($p: $t),*) $(-> $r)? {
                 $body::<$($ca)*>($($p),*)
             }
             #[target_feature(enable = "avx2,avx512f,avx512vl")]
             #[allow(clippy::too_many_arguments)]
-            unsafe fn $b<$($cg)*>($($p: $t),*) $(-> $r)? {
+            pub(super) unsafe fn $b<$($cg)*>($($p: $t),*) $(-> $r)? {
                 $body::<$($ca)*>($($p),*)
             }
         };
@@ -772,6 +772,27 @@ mod tests {
         let mut b = Blocks::default();
         b.run(n, n, |lo, hi, acc| morris::<true>(&inp, lo, hi, acc));
         close(&want, &total(&b, n));
+        // the AVX2 build (what CPUs without AVX-512 run) gives the same bits
+        #[cfg(target_arch = "x86_64")]
+        {
+            let mut acc2 = vec![SphAcc::default(); n];
+            let no_tight = TightList::default();
+            // SAFETY: AVX2 is available (checked above)
+            let v2 =
+                unsafe { x86::morris_avx2::<true, false, true>(&inp, &no_tight, 0, n, &mut acc2) };
+            if x86::wide() {
+                let mut acc5 = vec![SphAcc::default(); n];
+                // SAFETY: AVX-512F/VL present (x86::wide)
+                let v5 = unsafe {
+                    x86::morris_avx512::<true, false, true>(&inp, &no_tight, 0, n, &mut acc5)
+                };
+                assert_eq!(v2, v5);
+                for (p, q) in acc2.iter().zip(&acc5) {
+                    assert_eq!((p.f, p.drho, p.de), (q.f, q.drho, q.de));
+                }
+            }
+            close(&want, &acc2);
+        }
     }
 
     /// Block sums of `Blocks` added up (what add_accumulators gives the atoms).
