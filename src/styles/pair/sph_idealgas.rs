@@ -12,6 +12,8 @@ use crate::sim::Sim;
 #[derive(Debug, Default)]
 pub struct PairSphIdealgas {
     co: SphCoeffs,
+    blocks: super::sph_common::Blocks<super::sph_common::SphAcc>,
+    ps: Vec<super::sph_common::SphP>,
 }
 
 /// Factory for the registry.
@@ -38,6 +40,9 @@ impl Pair for PairSphIdealgas {
         let c: Vec<f64> = (0..a.len())
             .map(|i| (0.4 * a.esph[i] / mass[a.typ[i] as usize]).sqrt())
             .collect();
+        if super::sph_taitwater::monaghan_step(sim, co, &pr, &c, &mut self.blocks, &mut self.ps) {
+            return Ok(());
+        }
         let t = with_outputs(sim, |sim, out| {
             let k = MonaghanKernel {
                 co,

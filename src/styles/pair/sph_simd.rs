@@ -304,21 +304,7 @@ mod x86 {
                     vir[4] = _mm256_add_pd(vir[4], _mm256_mul_pd(dx, fz));
                     vir[5] = _mm256_add_pd(vir[5], _mm256_mul_pd(dy, fz));
                 }
-                // rows [-fx, -fy, -fz, a] per lane, added to acc[j][0..4]
-                let (q0, q1, q2, q3) = transpose(
-                    _mm256_sub_pd(zero, fx),
-                    _mm256_sub_pd(zero, fy),
-                    _mm256_sub_pd(zero, fz),
-                    aj,
-                );
-                let q = [q0, q1, q2, q3];
-                let mut des = [0.0f64; 4];
-                _mm256_storeu_pd(des.as_mut_ptr(), de);
-                for l in 0..g.n {
-                    let p = ap.add(g.j[l] * 5);
-                    _mm256_storeu_pd(p, _mm256_add_pd(_mm256_loadu_pd(p), q[l]));
-                    *p.add(4) += des[l];
-                }
+                scatter(ap, &g, (fx, fy, fz, aj), de);
             }
             let q = &mut acc[i];
             q.f += Vec3::new(hsum(sfx), hsum(sfy), hsum(sfz));
@@ -471,6 +457,181 @@ mod x86 {
         }
     }
 
+    /// The Monaghan (sph/taitwater, sph/idealgas) loop over atoms `lo..hi`.
+    #[inline(always)]
+    unsafe fn monaghan_body<const EV: bool, const TIGHT: bool>(
+        inp: &MonaghanIn,
+        tight: &TightList,
+        lo: usize,
+        hi: usize,
+        acc: &mut [SphAcc],
+    ) -> [f64; 6] {
+        let (ps, list, shifts) = (inp.ps, inp.list, inp.shifts);
+        let nall = ps
+            .len()
+            .min(acc.len())
+            .min(inp.rho.len())
+            .min(inp.typ.len());
+        let mut vir = [_mm256_setzero_pd(); 6];
+        let n1 = inp.n1;
+        if nall == 0
+            || shifts.is_empty()
+            || n1 == 0
+            || inp.tab.len() < n1 * n1
+            || inp.mass.len() < n1
+        {
+            return [0.0; 6];
+        }
+        let (pp, ap) = (ps.as_ptr() as *const f64, acc.as_mut_ptr() as *mut f64);
+        let (rho, typ, mass) = (inp.rho, inp.typ, inp.mass);
+        let zero = _mm256_setzero_pd();
+        let (half, reg_c) = (_mm256_set1_pd(-0.5), _mm256_set1_pd(0.01));
+        let sign = _mm256_set1_pd(-0.0);
+        for i in lo..hi.min(nall) {
+            let pi = ps[i];
+            let (xi, yi, zi) = (
+                _mm256_set1_pd(pi.x.x),
+                _mm256_set1_pd(pi.x.y),
+                _mm256_set1_pd(pi.x.z),
+            );
+            let (vxi, vyi, vzi) = (
+                _mm256_set1_pd(pi.v.x),
+                _mm256_set1_pd(pi.v.y),
+                _mm256_set1_pd(pi.v.z),
+            );
+            let (pri, ci, rhoi) = (
+                _mm256_set1_pd(pi.s0),
+                _mm256_set1_pd(pi.s1),
+                _mm256_set1_pd(*rho.get_unchecked(i)),
+            );
+            let ti = (*typ.get_unchecked(i) as usize).min(n1 - 1);
+            let row = inp.tab.as_ptr().add(ti * n1);
+            let mi = *mass.get_unchecked(ti);
+            let (vmi, nmi) = (_mm256_set1_pd(mi), _mm256_set1_pd(-mi));
+            let (mut sfx, mut sfy, mut sfz, mut sai, mut sde) = (zero, zero, zero, zero, zero);
+            for g in groups(list.pairs(TIGHT.then_some(tight), i), nall, shifts.len()) {
+                let mut r = [[zero; 2]; 4];
+                for l in 0..4 {
+                    let p = pp.add(g.j[l] * 8);
+                    let s = _mm256_loadu_pd(shifts.get_unchecked(g.sh[l]).as_ptr());
+                    r[l][0] = _mm256_add_pd(_mm256_loadu_pd(p), s);
+                    r[l][1] = _mm256_loadu_pd(p.add(4));
+                }
+                let (xj, yj, zj, vxj) = transpose(r[0][0], r[1][0], r[2][0], r[3][0]);
+                let (vyj, vzj, prj, cj) = transpose(r[0][1], r[1][1], r[2][1], r[3][1]);
+                let tj = |l: usize| (*typ.get_unchecked(g.j[l]) as usize).min(n1 - 1);
+                let t = |l: usize| _mm256_loadu_pd((*row.add(tj(l))).as_ptr());
+                let (cutsq, h, kw, visc) = transpose(t(0), t(1), t(2), t(3));
+                let m = |l: usize| *mass.get_unchecked(tj(l));
+                let vmj = _mm256_set_pd(m(3), m(2), m(1), m(0));
+                let rr = |l: usize| *rho.get_unchecked(g.j[l]);
+                let rhoj = _mm256_set_pd(rr(3), rr(2), rr(1), rr(0));
+                let (dx, dy, dz, rsq, inside) = separation((xi, yi, zi), (xj, yj, zj), cutsq, g.n);
+                let w = _mm256_sub_pd(h, _mm256_sqrt_pd(rsq));
+                let wfd = _mm256_mul_pd(_mm256_mul_pd(w, w), kw);
+                let dvx = _mm256_sub_pd(vxi, vxj);
+                let dvy = _mm256_sub_pd(vyi, vyj);
+                let dvz = _mm256_sub_pd(vzi, vzj);
+                let dvdr = dot3((dx, dy, dz), (dvx, dvy, dvz));
+                // artificial viscosity where the pair approaches (dvdr < 0), else 0
+                let reg = _mm256_mul_pd(_mm256_mul_pd(reg_c, h), h);
+                let mu = _mm256_div_pd(_mm256_mul_pd(h, dvdr), _mm256_add_pd(rsq, reg));
+                let fv = _mm256_div_pd(
+                    _mm256_mul_pd(
+                        _mm256_mul_pd(_mm256_xor_pd(visc, sign), _mm256_add_pd(ci, cj)),
+                        mu,
+                    ),
+                    _mm256_add_pd(rhoi, rhoj),
+                );
+                let fvisc = _mm256_and_pd(_mm256_cmp_pd(dvdr, zero, _CMP_LT_OQ), fv);
+                // fpair = -mi mj (fi + fj + fvisc) wfd, left to right
+                let fpair = _mm256_mul_pd(
+                    _mm256_mul_pd(
+                        _mm256_mul_pd(nmi, vmj),
+                        _mm256_add_pd(_mm256_add_pd(pri, prj), fvisc),
+                    ),
+                    wfd,
+                );
+                let de = _mm256_and_pd(inside, _mm256_mul_pd(_mm256_mul_pd(half, fpair), dvdr));
+                let fx = _mm256_and_pd(inside, _mm256_mul_pd(dx, fpair));
+                let fy = _mm256_and_pd(inside, _mm256_mul_pd(dy, fpair));
+                let fz = _mm256_and_pd(inside, _mm256_mul_pd(dz, fpair));
+                let a = _mm256_and_pd(inside, _mm256_mul_pd(_mm256_mul_pd(vmj, dvdr), wfd));
+                let aj = _mm256_and_pd(inside, _mm256_mul_pd(_mm256_mul_pd(vmi, dvdr), wfd));
+                sfx = _mm256_add_pd(sfx, fx);
+                sfy = _mm256_add_pd(sfy, fy);
+                sfz = _mm256_add_pd(sfz, fz);
+                sai = _mm256_add_pd(sai, a);
+                sde = _mm256_add_pd(sde, de);
+                if EV {
+                    vir[0] = _mm256_add_pd(vir[0], _mm256_mul_pd(dx, fx));
+                    vir[1] = _mm256_add_pd(vir[1], _mm256_mul_pd(dy, fy));
+                    vir[2] = _mm256_add_pd(vir[2], _mm256_mul_pd(dz, fz));
+                    vir[3] = _mm256_add_pd(vir[3], _mm256_mul_pd(dx, fy));
+                    vir[4] = _mm256_add_pd(vir[4], _mm256_mul_pd(dx, fz));
+                    vir[5] = _mm256_add_pd(vir[5], _mm256_mul_pd(dy, fz));
+                }
+                scatter(ap, &g, (fx, fy, fz, aj), de);
+            }
+            let q = &mut acc[i];
+            q.f += Vec3::new(hsum(sfx), hsum(sfy), hsum(sfz));
+            q.drho += hsum(sai);
+            q.de += hsum(sde);
+        }
+        let mut out = [0.0; 6];
+        if EV {
+            for c in 0..6 {
+                out[c] = hsum(vir[c]);
+            }
+        }
+        out
+    }
+
+    /// Add `[-fx, -fy, -fz, aj]` and `de` of each valid lane to `acc[j]` (records of
+    /// five doubles at `ap`), lane by lane.
+    #[inline(always)]
+    unsafe fn scatter(
+        ap: *mut f64,
+        g: &Group,
+        (fx, fy, fz, aj): (__m256d, __m256d, __m256d, __m256d),
+        de: __m256d,
+    ) {
+        let zero = _mm256_setzero_pd();
+        let (q0, q1, q2, q3) = transpose(
+            _mm256_sub_pd(zero, fx),
+            _mm256_sub_pd(zero, fy),
+            _mm256_sub_pd(zero, fz),
+            aj,
+        );
+        let q = [q0, q1, q2, q3];
+        let mut des = [0.0f64; 4];
+        _mm256_storeu_pd(des.as_mut_ptr(), de);
+        for l in 0..g.n {
+            let p = ap.add(g.j[l] * 5);
+            _mm256_storeu_pd(p, _mm256_add_pd(_mm256_loadu_pd(p), q[l]));
+            *p.add(4) += des[l];
+        }
+    }
+
+    isa_twins!(monaghan_avx2, monaghan_avx512, [const EV: bool, const TIGHT: bool],
+        (inp: &MonaghanIn, tight: &TightList, lo: usize, hi: usize, acc: &mut [SphAcc])
+        -> [f64; 6], monaghan_body [EV, TIGHT]);
+
+    /// The Monaghan loop; the CPU must have AVX2.
+    pub unsafe fn monaghan<const EV: bool, const TIGHT: bool>(
+        inp: &MonaghanIn,
+        tight: &TightList,
+        lo: usize,
+        hi: usize,
+        acc: &mut [SphAcc],
+    ) -> [f64; 6] {
+        if wide() {
+            monaghan_avx512::<EV, TIGHT>(inp, tight, lo, hi, acc)
+        } else {
+            monaghan_avx2::<EV, TIGHT>(inp, tight, lo, hi, acc)
+        }
+    }
+
     isa_twins!(rho_avx2, rho_avx512, [const TYPED: bool],
         (inp: &RhoIn, lo: usize, hi: usize, acc: &mut [f64]), rho_body [TYPED]);
 
@@ -566,6 +727,49 @@ pub struct RhoTyped<'a> {
     pub tab: &'a [[f64; 4]],
     pub mass: &'a [f64],
     pub n1: usize,
+}
+
+/// The inputs of [`monaghan`]: packed particles (x, vest, P/ρ² in `s0`, sound speed
+/// in `s1`), densities, the half list, the in-cutoff pairs when sph/rhosum found
+/// them, the padded shifts, and per type pair `tab[ti * n1 + tj] = [cutsq, h, kw,
+/// alpha]` with the atoms' types and the per-type masses.
+pub struct MonaghanIn<'a> {
+    pub ps: &'a [SphP],
+    pub rho: &'a [f64],
+    pub list: &'a NeighList,
+    pub tight: Option<&'a TightList>,
+    pub shifts: &'a [[f64; 4]],
+    pub typ: &'a [i32],
+    pub tab: &'a [[f64; 4]],
+    pub mass: &'a [f64],
+    pub n1: usize,
+}
+
+/// The Monaghan loop (sph/taitwater, sph/idealgas: pressure and artificial
+/// viscosity) over atoms `lo..hi`: forces, drho and desph added to `acc`; returns the
+/// virial (zero unless `EV`). Call only when [`available`] says so.
+pub fn monaghan<const EV: bool>(
+    inp: &MonaghanIn,
+    lo: usize,
+    hi: usize,
+    acc: &mut [SphAcc],
+) -> [f64; 6] {
+    #[cfg(target_arch = "x86_64")]
+    if available() {
+        let (list, hi) = (inp.list, hi.min(inp.list.inum()));
+        // SAFETY: AVX2 is present; indices are clamped to the arrays inside, and a
+        // tight list covers the atoms of the list (checked here)
+        return unsafe {
+            match inp.tight {
+                Some(t) if t.count.len() >= hi && t.entries.len() >= list.entries.len() => {
+                    x86::monaghan::<EV, true>(inp, t, lo, hi, acc)
+                }
+                _ => x86::monaghan::<EV, false>(inp, &TightList::default(), lo, hi, acc),
+            }
+        };
+    }
+    let _ = (inp, lo, hi, acc);
+    unreachable!("sph_simd::monaghan without AVX2")
 }
 
 /// The Morris loop over atoms `lo..hi` with one set of constants: forces, drho and

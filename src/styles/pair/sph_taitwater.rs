@@ -13,6 +13,8 @@ use crate::system::Vec3;
 #[derive(Debug, Default)]
 pub struct PairSphTaitwater {
     co: SphCoeffs,
+    blocks: super::sph_common::Blocks<super::sph_common::SphAcc>,
+    ps: Vec<super::sph_common::SphP>,
 }
 
 /// Factory for the registry.
@@ -36,6 +38,68 @@ pub fn tait_p_over_rho2(sim: &Sim, co: &SphCoeffs) -> Vec<f64> {
             co.b[t] * (f * f * tmp - 1.0) / (rho * rho)
         })
         .collect()
+}
+
+/// The Monaghan pass of a step (sph/taitwater, sph/idealgas) on the 4-lane loop of
+/// [`super::sph_simd`], with P/ρ² `pr` and sound speed `c` per particle; false (and
+/// nothing done) at run setup, where ghosts may hold a stale vest, or without AVX2.
+pub fn monaghan_step(
+    sim: &mut Sim,
+    co: &SphCoeffs,
+    pr: &[f64],
+    c: &[f64],
+    blocks: &mut super::sph_common::Blocks<super::sph_common::SphAcc>,
+    ps: &mut Vec<super::sph_common::SphP>,
+) -> bool {
+    use rayon::prelude::*;
+    if sim.neighbor.vest_ghost.is_some() || !super::sph_simd::available() {
+        return false;
+    }
+    let mass = type_masses(sim);
+    let a = &sim.atoms;
+    let nall = a.len().min(pr.len()).min(c.len());
+    (0..nall)
+        .into_par_iter()
+        .with_min_len(4096)
+        .map(|i| super::sph_common::SphP {
+            x: a.x[i],
+            v: a.vest[i],
+            s0: pr[i],
+            s1: c[i],
+        })
+        .collect_into_vec(ps);
+    let list = &sim.neighbor.list;
+    let tab: Vec<[f64; 4]> = co
+        .tab
+        .iter()
+        .map(|t| [t.cutsq, t.h, t.kw, t.visc])
+        .collect();
+    let shifts = super::sph_simd::padded_shifts(list);
+    let inp = super::sph_simd::MonaghanIn {
+        ps,
+        rho: &a.rho,
+        list,
+        tight: super::sph_common::tight_for(sim, co),
+        shifts: &shifts,
+        typ: &a.typ,
+        tab: &tab,
+        mass: &mass,
+        n1: co.n + 1,
+    };
+    let ev = sim.force.evflag;
+    let n = list.inum().min(nall);
+    let vir = blocks.run(n, nall, |lo, hi, acc| {
+        if ev {
+            super::sph_simd::monaghan::<true>(&inp, lo, hi, acc)
+        } else {
+            super::sph_simd::monaghan::<false>(&inp, lo, hi, acc)
+        }
+    });
+    super::sph_common::add_accumulators(sim, blocks.bufs());
+    for k in 0..6 {
+        sim.force.virial[k] += vir[k];
+    }
+    true
 }
 
 /// The taitwater pair kernel (also used by sph/idealgas and sph/lj, which differ only
@@ -125,6 +189,9 @@ impl Pair for PairSphTaitwater {
             .with_min_len(4096)
             .map(|&t| co.c0[t as usize])
             .collect();
+        if monaghan_step(sim, co, &pr, &c, &mut self.blocks, &mut self.ps) {
+            return Ok(());
+        }
         let mass = type_masses(sim);
         let t = with_outputs(sim, |sim, out| {
             let k = MonaghanKernel {
