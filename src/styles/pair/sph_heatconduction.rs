@@ -13,6 +13,8 @@ use crate::system::Vec3;
 #[derive(Debug, Default)]
 pub struct PairSphHeatconduction {
     co: SphCoeffs,
+    blocks: super::sph_common::Blocks<f64>,
+    ps: Vec<[f64; 8]>,
 }
 
 /// Factory for the registry.
@@ -62,6 +64,59 @@ impl PairKernel for HeatKernel<'_> {
     }
 }
 
+impl PairSphHeatconduction {
+    /// The pass on the 4-lane loop of [`super::sph_simd`]: desph added to the atoms.
+    fn simd(&mut self, sim: &mut Sim, mred: &[f64], irho: &[f64]) {
+        use rayon::prelude::*;
+        let a = &sim.atoms;
+        let nall = a.len().min(irho.len());
+        (0..nall)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|i| {
+                let x = a.x[i];
+                [x.x, x.y, x.z, a.esph[i], irho[i], 0.0, 0.0, 0.0]
+            })
+            .collect_into_vec(&mut self.ps);
+        let co = &self.co;
+        let list = &sim.neighbor.list;
+        let tab: Vec<[f64; 4]> = co
+            .tab
+            .iter()
+            .map(|t| [t.cutsq, t.h, t.kw, t.visc])
+            .collect();
+        let shifts = super::sph_simd::padded_shifts(list);
+        let inp = super::sph_simd::HeatIn {
+            ps: &self.ps,
+            list,
+            tight: super::sph_common::tight_for(sim, co),
+            shifts: &shifts,
+            typ: &a.typ,
+            tab: &tab,
+            mred,
+            n1: co.n + 1,
+        };
+        let n = list.inum().min(nall);
+        self.blocks.run(n, nall, |lo, hi, acc| {
+            super::sph_simd::heat(&inp, lo, hi, acc);
+            [0.0; 6]
+        });
+        let bufs = self.blocks.bufs();
+        sim.atoms.desph[..nall]
+            .par_chunks_mut(4096)
+            .enumerate()
+            .for_each(|(c, de)| {
+                for (o, d) in de.iter_mut().enumerate() {
+                    let mut s = *d;
+                    for b in bufs {
+                        s += b[c * 4096 + o];
+                    }
+                    *d = s;
+                }
+            });
+    }
+}
+
 impl Pair for PairSphHeatconduction {
     sph_pair_lifecycle!(
         "sph/heatconduction",
@@ -88,6 +143,10 @@ impl Pair for PairSphHeatconduction {
             .with_min_len(4096)
             .map(|r| 1.0 / r)
             .collect();
+        if super::sph_simd::available() {
+            self.simd(sim, &mred, &irho);
+            return Ok(());
+        }
         with_outputs(sim, |sim, out| {
             let k = HeatKernel {
                 co,

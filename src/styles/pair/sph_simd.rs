@@ -632,6 +632,98 @@ mod x86 {
         }
     }
 
+    /// The sph/heatconduction loop over atoms `lo..hi`: `acc[i] += de`, `acc[j] -= de`.
+    #[inline(always)]
+    unsafe fn heat_body<const TIGHT: bool>(
+        inp: &HeatIn,
+        tight: &TightList,
+        lo: usize,
+        hi: usize,
+        acc: &mut [f64],
+    ) {
+        let (ps, list, shifts, n1) = (inp.ps, inp.list, inp.shifts, inp.n1);
+        let nall = ps.len().min(acc.len()).min(inp.typ.len());
+        if nall == 0
+            || shifts.is_empty()
+            || n1 == 0
+            || inp.tab.len() < n1 * n1
+            || inp.mred.len() < n1 * n1
+        {
+            return;
+        }
+        let (xp, typ) = (ps.as_ptr(), inp.typ);
+        let zero = _mm256_setzero_pd();
+        for i in lo..hi.min(nall) {
+            let pi = ps[i];
+            let (xi, yi, zi) = (
+                _mm256_set1_pd(pi[0]),
+                _mm256_set1_pd(pi[1]),
+                _mm256_set1_pd(pi[2]),
+            );
+            let (ei, iri) = (_mm256_set1_pd(pi[3]), _mm256_set1_pd(pi[4]));
+            let ti = (*typ.get_unchecked(i) as usize).min(n1 - 1);
+            let (row, mrow) = (
+                inp.tab.as_ptr().add(ti * n1),
+                inp.mred.as_ptr().add(ti * n1),
+            );
+            let mut sde = zero;
+            for g in groups(list.pairs(TIGHT.then_some(tight), i), nall, shifts.len()) {
+                let mut r = [[zero; 2]; 4];
+                for l in 0..4 {
+                    let p = (*xp.add(g.j[l])).as_ptr();
+                    let s = _mm256_loadu_pd(shifts.get_unchecked(g.sh[l]).as_ptr());
+                    r[l][0] = _mm256_add_pd(_mm256_loadu_pd(p), s);
+                    r[l][1] = _mm256_loadu_pd(p.add(4));
+                }
+                let (xj, yj, zj, ej) = transpose(r[0][0], r[1][0], r[2][0], r[3][0]);
+                let (irj, _, _, _) = transpose(r[0][1], r[1][1], r[2][1], r[3][1]);
+                let tj = |l: usize| (*typ.get_unchecked(g.j[l]) as usize).min(n1 - 1);
+                let t = |l: usize| _mm256_loadu_pd((*row.add(tj(l))).as_ptr());
+                let (cutsq, h, kw, d) = transpose(t(0), t(1), t(2), t(3));
+                let m = |l: usize| *mrow.add(tj(l));
+                let mred = _mm256_set_pd(m(3), m(2), m(1), m(0));
+                let (_, _, _, rsq, inside) = separation((xi, yi, zi), (xj, yj, zj), cutsq, g.n);
+                let w = _mm256_sub_pd(h, _mm256_sqrt_pd(rsq));
+                let wfd = _mm256_mul_pd(_mm256_mul_pd(w, w), kw);
+                // de = mred (1/ρi + 1/ρj) (D (ei - ej) wfd), left to right
+                let de = _mm256_and_pd(
+                    inside,
+                    _mm256_mul_pd(
+                        _mm256_mul_pd(mred, _mm256_add_pd(iri, irj)),
+                        _mm256_mul_pd(_mm256_mul_pd(d, _mm256_sub_pd(ei, ej)), wfd),
+                    ),
+                );
+                sde = _mm256_add_pd(sde, de);
+                let mut des = [0.0f64; 4];
+                _mm256_storeu_pd(des.as_mut_ptr(), de);
+                let ap = acc.as_mut_ptr();
+                for l in 0..g.n {
+                    *ap.add(g.j[l]) += -des[l];
+                }
+            }
+            acc[i] += hsum(sde);
+        }
+    }
+
+    isa_twins!(heat_avx2, heat_avx512, [const TIGHT: bool],
+        (inp: &HeatIn, tight: &TightList, lo: usize, hi: usize, acc: &mut [f64]),
+        heat_body [TIGHT]);
+
+    /// The heat-conduction loop; the CPU must have AVX2.
+    pub unsafe fn heat<const TIGHT: bool>(
+        inp: &HeatIn,
+        tight: &TightList,
+        lo: usize,
+        hi: usize,
+        acc: &mut [f64],
+    ) {
+        if wide() {
+            heat_avx512::<TIGHT>(inp, tight, lo, hi, acc)
+        } else {
+            heat_avx2::<TIGHT>(inp, tight, lo, hi, acc)
+        }
+    }
+
     isa_twins!(rho_avx2, rho_avx512, [const TYPED: bool],
         (inp: &RhoIn, lo: usize, hi: usize, acc: &mut [f64]), rho_body [TYPED]);
 
@@ -770,6 +862,42 @@ pub fn monaghan<const EV: bool>(
     }
     let _ = (inp, lo, hi, acc);
     unreachable!("sph_simd::monaghan without AVX2")
+}
+
+/// The inputs of [`heat`]: per particle `[x, y, z, esph, 1/ρ, 0, 0, 0]`, the half
+/// list, the in-cutoff pairs when sph/rhosum found them, the padded shifts, per type
+/// pair `tab[ti * n1 + tj] = [cutsq, h, kw, D]` and `mred` (2 mi mj / (mi + mj)), and
+/// the atoms' types.
+pub struct HeatIn<'a> {
+    pub ps: &'a [[f64; 8]],
+    pub list: &'a NeighList,
+    pub tight: Option<&'a TightList>,
+    pub shifts: &'a [[f64; 4]],
+    pub typ: &'a [i32],
+    pub tab: &'a [[f64; 4]],
+    pub mred: &'a [f64],
+    pub n1: usize,
+}
+
+/// The sph/heatconduction loop over atoms `lo..hi`: the desph of both atoms of each
+/// pair added to `acc`. Call only when [`available`] says so.
+pub fn heat(inp: &HeatIn, lo: usize, hi: usize, acc: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if available() {
+        let (list, hi) = (inp.list, hi.min(inp.list.inum()));
+        // SAFETY: AVX2 is present; indices are clamped to the arrays inside, and a
+        // tight list covers the atoms of the list (checked here)
+        return unsafe {
+            match inp.tight {
+                Some(t) if t.count.len() >= hi && t.entries.len() >= list.entries.len() => {
+                    x86::heat::<true>(inp, t, lo, hi, acc)
+                }
+                _ => x86::heat::<false>(inp, &TightList::default(), lo, hi, acc),
+            }
+        };
+    }
+    let _ = (inp, lo, hi, acc);
+    unreachable!("sph_simd::heat without AVX2")
 }
 
 /// The Morris loop over atoms `lo..hi` with one set of constants: forces, drho and
