@@ -163,6 +163,87 @@ mod x86 {
         _mm256_castsi256_pd(_mm256_loadu_si256(m.as_ptr() as *const __m256i))
     }
 
+    type V3 = (__m256d, __m256d, __m256d);
+
+    /// A vector broadcast to all lanes.
+    #[inline(always)]
+    unsafe fn splat3(v: &Vec3) -> V3 {
+        (
+            _mm256_set1_pd(v.x),
+            _mm256_set1_pd(v.y),
+            _mm256_set1_pd(v.z),
+        )
+    }
+
+    /// The packed particles of a group's lanes (`pp`: [`SphP`] records, images
+    /// shifted), as columns: (x, y, z, vx) and (vy, vz, s0, s1).
+    #[inline(always)]
+    unsafe fn load_particles(
+        pp: *const f64,
+        shifts: &[[f64; 4]],
+        g: &Group,
+    ) -> ([__m256d; 4], [__m256d; 4]) {
+        let zero = _mm256_setzero_pd();
+        let mut r = [[zero; 2]; 4];
+        for l in 0..4 {
+            let p = pp.add(g.j[l] * 8);
+            let s = _mm256_loadu_pd(shifts.get_unchecked(g.sh[l]).as_ptr());
+            r[l][0] = _mm256_add_pd(_mm256_loadu_pd(p), s);
+            r[l][1] = _mm256_loadu_pd(p.add(4));
+        }
+        let a = transpose(r[0][0], r[1][0], r[2][0], r[3][0]);
+        let b = transpose(r[0][1], r[1][1], r[2][1], r[3][1]);
+        ([a.0, a.1, a.2, a.3], [b.0, b.1, b.2, b.3])
+    }
+
+    /// Per lane: the type pair's row `[a, b, c, d]` of a per-type-pair table (row of
+    /// type i at `row`) as four columns, and `mass[tj]`.
+    #[inline(always)]
+    unsafe fn lane_table(
+        typ: &[i32],
+        row: *const [f64; 4],
+        mass: &[f64],
+        n1: usize,
+        g: &Group,
+    ) -> ([__m256d; 4], __m256d) {
+        let tj = |l: usize| (*typ.get_unchecked(g.j[l]) as usize).min(n1 - 1);
+        let t = |l: usize| _mm256_loadu_pd((*row.add(tj(l))).as_ptr());
+        let c = transpose(t(0), t(1), t(2), t(3));
+        let m = |l: usize| *mass.get_unchecked(tj(l));
+        ([c.0, c.1, c.2, c.3], _mm256_set_pd(m(3), m(2), m(1), m(0)))
+    }
+
+    /// Add `del ⊗ f` of the lanes to the virial sums.
+    #[inline(always)]
+    unsafe fn add_virial(vir: &mut [__m256d; 6], (dx, dy, dz): V3, (fx, fy, fz): V3) {
+        vir[0] = _mm256_add_pd(vir[0], _mm256_mul_pd(dx, fx));
+        vir[1] = _mm256_add_pd(vir[1], _mm256_mul_pd(dy, fy));
+        vir[2] = _mm256_add_pd(vir[2], _mm256_mul_pd(dz, fz));
+        vir[3] = _mm256_add_pd(vir[3], _mm256_mul_pd(dx, fy));
+        vir[4] = _mm256_add_pd(vir[4], _mm256_mul_pd(dx, fz));
+        vir[5] = _mm256_add_pd(vir[5], _mm256_mul_pd(dy, fz));
+    }
+
+    /// The lane sums of atom i (force, drho, desph), added to `acc[i]`.
+    #[inline(always)]
+    unsafe fn add_own(q: &mut SphAcc, (fx, fy, fz): V3, drho: __m256d, de: __m256d) {
+        q.f += Vec3::new(hsum(fx), hsum(fy), hsum(fz));
+        q.drho += hsum(drho);
+        q.de += hsum(de);
+    }
+
+    /// The virial from its lane sums (zero unless `ev`).
+    #[inline(always)]
+    unsafe fn virial_out(vir: &[__m256d; 6], ev: bool) -> [f64; 6] {
+        let mut out = [0.0; 6];
+        if ev {
+            for c in 0..6 {
+                out[c] = hsum(vir[c]);
+            }
+        }
+        out
+    }
+
     /// The Morris loop over atoms `lo..hi` (see the module docs).
     #[inline(always)]
     unsafe fn morris_body<const EV: bool, const TIGHT: bool, const TYPED: bool>(
@@ -208,16 +289,8 @@ mod x86 {
         let zero = _mm256_setzero_pd();
         for i in lo..hi.min(nall) {
             let pi = ps[i];
-            let (xi, yi, zi) = (
-                _mm256_set1_pd(pi.x.x),
-                _mm256_set1_pd(pi.x.y),
-                _mm256_set1_pd(pi.x.z),
-            );
-            let (vxi, vyi, vzi) = (
-                _mm256_set1_pd(pi.v.x),
-                _mm256_set1_pd(pi.v.y),
-                _mm256_set1_pd(pi.v.z),
-            );
+            let (xi, yi, zi) = splat3(&pi.x);
+            let (vxi, vyi, vzi) = splat3(&pi.v);
             let s0i = _mm256_set1_pd(pi.s0);
             // fvisc = 2 mu (1/ρi) (1/ρj) mi mj wfd, left to right
             let ci = _mm256_set1_pd(2.0 * k.visc * pi.s1);
@@ -233,22 +306,10 @@ mod x86 {
             let (mut sfx, mut sfy, mut sfz, mut sai, mut sde) = (zero, zero, zero, zero, zero);
             let nbrs = list.pairs(TIGHT.then_some(tight), i);
             for g in groups(nbrs, nall, shifts.len()) {
-                let mut r = [[zero; 2]; 4];
-                for l in 0..4 {
-                    let p = pp.add(g.j[l] * 8);
-                    let s = _mm256_loadu_pd(shifts.get_unchecked(g.sh[l]).as_ptr());
-                    r[l][0] = _mm256_add_pd(_mm256_loadu_pd(p), s);
-                    r[l][1] = _mm256_loadu_pd(p.add(4));
-                }
-                let (xj, yj, zj, vxj) = transpose(r[0][0], r[1][0], r[2][0], r[3][0]);
-                let (vyj, vzj, s0j, s1j) = transpose(r[0][1], r[1][1], r[2][1], r[3][1]);
+                let ([xj, yj, zj, vxj], [vyj, vzj, s0j, s1j]) = load_particles(pp, shifts, &g);
                 // per lane constants of the type pair, and the masses
                 let (cutsq, h, kw, ci, vmm, nmm, vmj) = if TYPED {
-                    let tj = |l: usize| (*ty.typ.get_unchecked(g.j[l]) as usize).min(ty.n1 - 1);
-                    let t = |l: usize| _mm256_loadu_pd((*row.add(tj(l))).as_ptr());
-                    let (cutsq, h, kw, visc) = transpose(t(0), t(1), t(2), t(3));
-                    let m = |l: usize| *ty.mass.get_unchecked(tj(l));
-                    let vmj = _mm256_set_pd(m(3), m(2), m(1), m(0));
+                    let ([cutsq, h, kw, visc], vmj) = lane_table(ty.typ, row, ty.mass, ty.n1, &g);
                     let vmm = _mm256_mul_pd(vmi, vmj);
                     let ci = _mm256_mul_pd(_mm256_mul_pd(two, visc), s1i);
                     (cutsq, h, kw, ci, vmm, _mm256_xor_pd(vmm, sign), vmj)
@@ -297,27 +358,13 @@ mod x86 {
                 sai = _mm256_add_pd(sai, a);
                 sde = _mm256_add_pd(sde, de);
                 if EV {
-                    vir[0] = _mm256_add_pd(vir[0], _mm256_mul_pd(dx, fx));
-                    vir[1] = _mm256_add_pd(vir[1], _mm256_mul_pd(dy, fy));
-                    vir[2] = _mm256_add_pd(vir[2], _mm256_mul_pd(dz, fz));
-                    vir[3] = _mm256_add_pd(vir[3], _mm256_mul_pd(dx, fy));
-                    vir[4] = _mm256_add_pd(vir[4], _mm256_mul_pd(dx, fz));
-                    vir[5] = _mm256_add_pd(vir[5], _mm256_mul_pd(dy, fz));
+                    add_virial(&mut vir, (dx, dy, dz), (fx, fy, fz));
                 }
                 scatter(ap, &g, (fx, fy, fz, aj), de);
             }
-            let q = &mut acc[i];
-            q.f += Vec3::new(hsum(sfx), hsum(sfy), hsum(sfz));
-            q.drho += hsum(sai);
-            q.de += hsum(sde);
+            add_own(&mut acc[i], (sfx, sfy, sfz), sai, sde);
         }
-        let mut out = [0.0; 6];
-        if EV {
-            for c in 0..6 {
-                out[c] = hsum(vir[c]);
-            }
-        }
-        out
+        virial_out(&vir, EV)
     }
 
     /// The density sums of atoms `lo..hi`; `xs` are the positions padded to four
@@ -489,16 +536,8 @@ mod x86 {
         let sign = _mm256_set1_pd(-0.0);
         for i in lo..hi.min(nall) {
             let pi = ps[i];
-            let (xi, yi, zi) = (
-                _mm256_set1_pd(pi.x.x),
-                _mm256_set1_pd(pi.x.y),
-                _mm256_set1_pd(pi.x.z),
-            );
-            let (vxi, vyi, vzi) = (
-                _mm256_set1_pd(pi.v.x),
-                _mm256_set1_pd(pi.v.y),
-                _mm256_set1_pd(pi.v.z),
-            );
+            let (xi, yi, zi) = splat3(&pi.x);
+            let (vxi, vyi, vzi) = splat3(&pi.v);
             let (pri, ci, rhoi) = (
                 _mm256_set1_pd(pi.s0),
                 _mm256_set1_pd(pi.s1),
@@ -510,20 +549,8 @@ mod x86 {
             let (vmi, nmi) = (_mm256_set1_pd(mi), _mm256_set1_pd(-mi));
             let (mut sfx, mut sfy, mut sfz, mut sai, mut sde) = (zero, zero, zero, zero, zero);
             for g in groups(list.pairs(TIGHT.then_some(tight), i), nall, shifts.len()) {
-                let mut r = [[zero; 2]; 4];
-                for l in 0..4 {
-                    let p = pp.add(g.j[l] * 8);
-                    let s = _mm256_loadu_pd(shifts.get_unchecked(g.sh[l]).as_ptr());
-                    r[l][0] = _mm256_add_pd(_mm256_loadu_pd(p), s);
-                    r[l][1] = _mm256_loadu_pd(p.add(4));
-                }
-                let (xj, yj, zj, vxj) = transpose(r[0][0], r[1][0], r[2][0], r[3][0]);
-                let (vyj, vzj, prj, cj) = transpose(r[0][1], r[1][1], r[2][1], r[3][1]);
-                let tj = |l: usize| (*typ.get_unchecked(g.j[l]) as usize).min(n1 - 1);
-                let t = |l: usize| _mm256_loadu_pd((*row.add(tj(l))).as_ptr());
-                let (cutsq, h, kw, visc) = transpose(t(0), t(1), t(2), t(3));
-                let m = |l: usize| *mass.get_unchecked(tj(l));
-                let vmj = _mm256_set_pd(m(3), m(2), m(1), m(0));
+                let ([xj, yj, zj, vxj], [vyj, vzj, prj, cj]) = load_particles(pp, shifts, &g);
+                let ([cutsq, h, kw, visc], vmj) = lane_table(typ, row, mass, n1, &g);
                 let rr = |l: usize| *rho.get_unchecked(g.j[l]);
                 let rhoj = _mm256_set_pd(rr(3), rr(2), rr(1), rr(0));
                 let (dx, dy, dz, rsq, inside) = separation((xi, yi, zi), (xj, yj, zj), cutsq, g.n);
@@ -564,27 +591,13 @@ mod x86 {
                 sai = _mm256_add_pd(sai, a);
                 sde = _mm256_add_pd(sde, de);
                 if EV {
-                    vir[0] = _mm256_add_pd(vir[0], _mm256_mul_pd(dx, fx));
-                    vir[1] = _mm256_add_pd(vir[1], _mm256_mul_pd(dy, fy));
-                    vir[2] = _mm256_add_pd(vir[2], _mm256_mul_pd(dz, fz));
-                    vir[3] = _mm256_add_pd(vir[3], _mm256_mul_pd(dx, fy));
-                    vir[4] = _mm256_add_pd(vir[4], _mm256_mul_pd(dx, fz));
-                    vir[5] = _mm256_add_pd(vir[5], _mm256_mul_pd(dy, fz));
+                    add_virial(&mut vir, (dx, dy, dz), (fx, fy, fz));
                 }
                 scatter(ap, &g, (fx, fy, fz, aj), de);
             }
-            let q = &mut acc[i];
-            q.f += Vec3::new(hsum(sfx), hsum(sfy), hsum(sfz));
-            q.drho += hsum(sai);
-            q.de += hsum(sde);
+            add_own(&mut acc[i], (sfx, sfy, sfz), sai, sde);
         }
-        let mut out = [0.0; 6];
-        if EV {
-            for c in 0..6 {
-                out[c] = hsum(vir[c]);
-            }
-        }
-        out
+        virial_out(&vir, EV)
     }
 
     /// Add `[-fx, -fy, -fz, aj]` and `de` of each valid lane to `acc[j]` (records of
@@ -651,7 +664,7 @@ mod x86 {
         {
             return;
         }
-        let (xp, typ) = (ps.as_ptr(), inp.typ);
+        let (pp, typ) = (ps.as_ptr() as *const f64, inp.typ);
         let zero = _mm256_setzero_pd();
         for i in lo..hi.min(nall) {
             let pi = ps[i];
@@ -662,26 +675,13 @@ mod x86 {
             );
             let (ei, iri) = (_mm256_set1_pd(pi[3]), _mm256_set1_pd(pi[4]));
             let ti = (*typ.get_unchecked(i) as usize).min(n1 - 1);
-            let (row, mrow) = (
-                inp.tab.as_ptr().add(ti * n1),
-                inp.mred.as_ptr().add(ti * n1),
-            );
+            let row = inp.tab.as_ptr().add(ti * n1);
+            let mrow = &inp.mred[ti * n1..(ti + 1) * n1];
             let mut sde = zero;
             for g in groups(list.pairs(TIGHT.then_some(tight), i), nall, shifts.len()) {
-                let mut r = [[zero; 2]; 4];
-                for l in 0..4 {
-                    let p = (*xp.add(g.j[l])).as_ptr();
-                    let s = _mm256_loadu_pd(shifts.get_unchecked(g.sh[l]).as_ptr());
-                    r[l][0] = _mm256_add_pd(_mm256_loadu_pd(p), s);
-                    r[l][1] = _mm256_loadu_pd(p.add(4));
-                }
-                let (xj, yj, zj, ej) = transpose(r[0][0], r[1][0], r[2][0], r[3][0]);
-                let (irj, _, _, _) = transpose(r[0][1], r[1][1], r[2][1], r[3][1]);
-                let tj = |l: usize| (*typ.get_unchecked(g.j[l]) as usize).min(n1 - 1);
-                let t = |l: usize| _mm256_loadu_pd((*row.add(tj(l))).as_ptr());
-                let (cutsq, h, kw, d) = transpose(t(0), t(1), t(2), t(3));
-                let m = |l: usize| *mrow.add(tj(l));
-                let mred = _mm256_set_pd(m(3), m(2), m(1), m(0));
+                // records [x, y, z, e | 1/ρ, ...]
+                let ([xj, yj, zj, ej], [irj, ..]) = load_particles(pp, shifts, &g);
+                let ([cutsq, h, kw, d], mred) = lane_table(typ, row, mrow, n1, &g);
                 let (_, _, _, rsq, inside) = separation((xi, yi, zi), (xj, yj, zj), cutsq, g.n);
                 let w = _mm256_sub_pd(h, _mm256_sqrt_pd(rsq));
                 let wfd = _mm256_mul_pd(_mm256_mul_pd(w, w), kw);
