@@ -1127,6 +1127,130 @@ mod tests {
         }
     }
 
+    /// Two types alternating, their masses, and per type pair [cutsq, h, kw, coeff]
+    /// (the 1-2 pair with a shorter cutoff).
+    fn two_types(n: usize) -> (Vec<i32>, [f64; 3], Vec<[f64; 4]>) {
+        let typ: Vec<i32> = (0..n).map(|i| 1 + (i % 2) as i32).collect();
+        let mut tab = vec![[0.0; 4]; 9];
+        for a in 1..3 {
+            for b in 1..3 {
+                let h: f64 = if a == b { 1.5 } else { 1.2 };
+                tab[a * 3 + b] = [h * h, h, -0.7 / h, 0.1 * (a + b) as f64];
+            }
+        }
+        (typ, [0.0, 1.1, 0.7], tab)
+    }
+
+    #[test]
+    fn monaghan_and_heat_loops_match_plain_pair_sums() {
+        if !available() {
+            return;
+        }
+        let n = 5000;
+        let (ps, list) = cloud(n, 13.0, 1.8);
+        let (typ, mass, tab) = two_types(n);
+        let rho: Vec<f64> = (0..n).map(|i| 0.9 + 0.2 * ps[i].s1).collect();
+        let shifts = padded_shifts(&list);
+        // plain sums, pair by pair, in the scalar kernels' order
+        let mut want = vec![SphAcc::default(); n];
+        let mut want_de = vec![0.0; n];
+        for i in 0..n {
+            for e in list.neighbors(i) {
+                let j = e.j as usize;
+                let (ti, tj) = (typ[i] as usize, typ[j] as usize);
+                let [cutsq, h, kw, visc] = tab[ti * 3 + tj];
+                let (pi, pj) = (&ps[i], &ps[j]);
+                let del = pi.x - (pj.x + list.shifts[e.shift as usize]);
+                let rsq = del.norm_squared();
+                if rsq >= cutsq {
+                    continue;
+                }
+                let w = h - rsq.sqrt();
+                let wfd = w * w * kw;
+                let dv = pi.v - pj.v;
+                let dvdr = del.dot(&dv);
+                let fvisc = if dvdr < 0.0 {
+                    let mu = h * dvdr / (rsq + 0.01 * h * h);
+                    -visc * (pi.s1 + pj.s1) * mu / (rho[i] + rho[j])
+                } else {
+                    0.0
+                };
+                let (mi, mj) = (mass[ti], mass[tj]);
+                let fpair = -mi * mj * (pi.s0 + pj.s0 + fvisc) * wfd;
+                let de = -0.5 * fpair * dvdr;
+                want[i].f += del * fpair;
+                want[i].drho += mj * dvdr * wfd;
+                want[i].de += de;
+                want[j].f -= del * fpair;
+                want[j].drho += mi * dvdr * wfd;
+                want[j].de += de;
+                // heat conduction with the same table (D in the last column)
+                let mred = 2.0 * mi * mj / (mi + mj);
+                let q = mred * (1.0 / rho[i] + 1.0 / rho[j]) * (visc * (pi.s0 - pj.s0) * wfd);
+                want_de[i] += q;
+                want_de[j] -= q;
+            }
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(3)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let inp = MonaghanIn {
+                ps: &ps,
+                rho: &rho,
+                list: &list,
+                tight: None,
+                shifts: &shifts,
+                typ: &typ,
+                tab: &tab,
+                mass: &mass,
+                n1: 3,
+            };
+            let mut b = Blocks::default();
+            b.run(n, n, |lo, hi, acc| monaghan::<true>(&inp, lo, hi, acc));
+            close(&want, &total(&b, n));
+            // heat: esph = s0 of the cloud, 1/ρ from rho
+            let hp: Vec<[f64; 8]> = (0..n)
+                .map(|i| {
+                    let x = ps[i].x;
+                    [x.x, x.y, x.z, ps[i].s0, 1.0 / rho[i], 0.0, 0.0, 0.0]
+                })
+                .collect();
+            let mut mred = vec![0.0; 9];
+            for a in 1..3 {
+                for c in 1..3 {
+                    mred[a * 3 + c] = 2.0 * mass[a] * mass[c] / (mass[a] + mass[c]);
+                }
+            }
+            let hin = HeatIn {
+                ps: &hp,
+                list: &list,
+                tight: None,
+                shifts: &shifts,
+                typ: &typ,
+                tab: &tab,
+                mred: &mred,
+                n1: 3,
+            };
+            let mut hb = Blocks::<f64>::default();
+            hb.run(n, n, |lo, hi, acc| {
+                heat(&hin, lo, hi, acc);
+                [0.0; 6]
+            });
+            let scale = want_de.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            assert!(scale > 0.0);
+            for i in 0..n {
+                let got: f64 = hb.bufs().iter().map(|a| a[i]).sum();
+                assert!(
+                    (got - want_de[i]).abs() <= 1e-12 * scale,
+                    "{i}: {got} {}",
+                    want_de[i]
+                );
+            }
+        });
+    }
+
     /// Block sums of `Blocks` added up (what add_accumulators gives the atoms).
     fn total(b: &Blocks<SphAcc>, n: usize) -> Vec<SphAcc> {
         let mut out = vec![SphAcc::default(); n];
