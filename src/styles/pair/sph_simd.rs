@@ -133,6 +133,28 @@ mod x86 {
         )
     }
 
+    /// The Lucy kernel factor `(h - r)² kw` (LAMMPS's wfd).
+    #[inline(always)]
+    unsafe fn lucy(h: __m256d, kw: __m256d, rsq: __m256d) -> __m256d {
+        let w = _mm256_sub_pd(h, _mm256_sqrt_pd(rsq));
+        _mm256_mul_pd(_mm256_mul_pd(w, w), kw)
+    }
+
+    /// `dv = v_i - v_j` and `del · dv`.
+    #[inline(always)]
+    unsafe fn approach(
+        (vxi, vyi, vzi): (__m256d, __m256d, __m256d),
+        (vxj, vyj, vzj): (__m256d, __m256d, __m256d),
+        del: (__m256d, __m256d, __m256d),
+    ) -> (__m256d, __m256d, __m256d, __m256d) {
+        let dv = (
+            _mm256_sub_pd(vxi, vxj),
+            _mm256_sub_pd(vyi, vyj),
+            _mm256_sub_pd(vzi, vzj),
+        );
+        (dv.0, dv.1, dv.2, dot3(del, dv))
+    }
+
     /// `del = x_i - x_j`, `rsq = |del|²` (the scalar order: (dx² + dy²) + dz²) and
     /// the mask of the first `n` lanes with `rsq < cutsq`.
     #[inline(always)]
@@ -224,12 +246,58 @@ mod x86 {
         vir[5] = _mm256_add_pd(vir[5], _mm256_mul_pd(dy, fz));
     }
 
-    /// The lane sums of atom i (force, drho, desph), added to `acc[i]`.
-    #[inline(always)]
-    unsafe fn add_own(q: &mut SphAcc, (fx, fy, fz): V3, drho: __m256d, de: __m256d) {
-        q.f += Vec3::new(hsum(fx), hsum(fy), hsum(fz));
-        q.drho += hsum(drho);
-        q.de += hsum(de);
+    /// The lane sums of the current atom i: force, drho, desph.
+    struct Own {
+        f: V3,
+        drho: __m256d,
+        de: __m256d,
+    }
+
+    impl Own {
+        #[inline(always)]
+        unsafe fn new() -> Own {
+            let z = _mm256_setzero_pd();
+            Own {
+                f: (z, z, z),
+                drho: z,
+                de: z,
+            }
+        }
+
+        /// One group's pair terms: force `f` and drho `a` to i, the virial (when
+        /// `EV`), and `-f`, `aj`, `de` to the j's.
+        #[inline(always)]
+        #[allow(clippy::too_many_arguments)]
+        unsafe fn add<const EV: bool>(
+            &mut self,
+            vir: &mut [__m256d; 6],
+            ap: *mut f64,
+            g: &Group,
+            del: V3,
+            f: V3,
+            (a, aj): (__m256d, __m256d),
+            de: __m256d,
+        ) {
+            self.f = (
+                _mm256_add_pd(self.f.0, f.0),
+                _mm256_add_pd(self.f.1, f.1),
+                _mm256_add_pd(self.f.2, f.2),
+            );
+            self.drho = _mm256_add_pd(self.drho, a);
+            self.de = _mm256_add_pd(self.de, de);
+            if EV {
+                add_virial(vir, del, f);
+            }
+            scatter(ap, g, (f.0, f.1, f.2, aj), de);
+        }
+
+        /// Add the lane sums to `acc[i]`.
+        #[inline(always)]
+        unsafe fn finish(self, q: &mut SphAcc) {
+            q.f += Vec3::new(hsum(self.f.0), hsum(self.f.1), hsum(self.f.2));
+            q.drho += hsum(self.drho);
+            q.de += hsum(self.de);
+        }
     }
 
     /// The virial from its lane sums (zero unless `ev`).
@@ -286,7 +354,6 @@ mod x86 {
         let nmm = _mm256_set1_pd(-mm);
         let vm = _mm256_set1_pd(k.m);
         let half = _mm256_set1_pd(-0.5);
-        let zero = _mm256_setzero_pd();
         for i in lo..hi.min(nall) {
             let pi = ps[i];
             let (xi, yi, zi) = splat3(&pi.x);
@@ -303,7 +370,7 @@ mod x86 {
                 (std::ptr::null(), k.m)
             };
             let vmi = _mm256_set1_pd(mi);
-            let (mut sfx, mut sfy, mut sfz, mut sai, mut sde) = (zero, zero, zero, zero, zero);
+            let mut own = Own::new();
             let nbrs = list.pairs(TIGHT.then_some(tight), i);
             for g in groups(nbrs, nall, shifts.len()) {
                 let ([xj, yj, zj, vxj], [vyj, vzj, s0j, s1j]) = load_particles(pp, shifts, &g);
@@ -317,12 +384,9 @@ mod x86 {
                     (cutsq, h, kw, ci, vmm, nmm, vm)
                 };
                 let (dx, dy, dz, rsq, inside) = separation((xi, yi, zi), (xj, yj, zj), cutsq, g.n);
-                let w = _mm256_sub_pd(h, _mm256_sqrt_pd(rsq));
-                let wfd = _mm256_mul_pd(_mm256_mul_pd(w, w), kw);
-                let dvx = _mm256_sub_pd(vxi, vxj);
-                let dvy = _mm256_sub_pd(vyi, vyj);
-                let dvz = _mm256_sub_pd(vzi, vzj);
-                let dvdr = dot3((dx, dy, dz), (dvx, dvy, dvz));
+                let wfd = lucy(h, kw, rsq);
+                let (dvx, dvy, dvz, dvdr) =
+                    approach((vxi, vyi, vzi), (vxj, vyj, vzj), (dx, dy, dz));
                 let fvisc = _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(ci, s1j), vmm), wfd);
                 let fpair = _mm256_mul_pd(_mm256_mul_pd(nmm, _mm256_add_pd(s0i, s0j)), wfd);
                 let dvsq = dot3((dvx, dvy, dvz), (dvx, dvy, dvz));
@@ -352,17 +416,9 @@ mod x86 {
                 } else {
                     a
                 };
-                sfx = _mm256_add_pd(sfx, fx);
-                sfy = _mm256_add_pd(sfy, fy);
-                sfz = _mm256_add_pd(sfz, fz);
-                sai = _mm256_add_pd(sai, a);
-                sde = _mm256_add_pd(sde, de);
-                if EV {
-                    add_virial(&mut vir, (dx, dy, dz), (fx, fy, fz));
-                }
-                scatter(ap, &g, (fx, fy, fz, aj), de);
+                own.add::<EV>(&mut vir, ap, &g, (dx, dy, dz), (fx, fy, fz), (a, aj), de);
             }
-            add_own(&mut acc[i], (sfx, sfy, sfz), sai, sde);
+            own.finish(&mut acc[i]);
         }
         virial_out(&vir, EV)
     }
@@ -547,19 +603,15 @@ mod x86 {
             let row = inp.tab.as_ptr().add(ti * n1);
             let mi = *mass.get_unchecked(ti);
             let (vmi, nmi) = (_mm256_set1_pd(mi), _mm256_set1_pd(-mi));
-            let (mut sfx, mut sfy, mut sfz, mut sai, mut sde) = (zero, zero, zero, zero, zero);
+            let mut own = Own::new();
             for g in groups(list.pairs(TIGHT.then_some(tight), i), nall, shifts.len()) {
                 let ([xj, yj, zj, vxj], [vyj, vzj, prj, cj]) = load_particles(pp, shifts, &g);
                 let ([cutsq, h, kw, visc], vmj) = lane_table(typ, row, mass, n1, &g);
                 let rr = |l: usize| *rho.get_unchecked(g.j[l]);
                 let rhoj = _mm256_set_pd(rr(3), rr(2), rr(1), rr(0));
                 let (dx, dy, dz, rsq, inside) = separation((xi, yi, zi), (xj, yj, zj), cutsq, g.n);
-                let w = _mm256_sub_pd(h, _mm256_sqrt_pd(rsq));
-                let wfd = _mm256_mul_pd(_mm256_mul_pd(w, w), kw);
-                let dvx = _mm256_sub_pd(vxi, vxj);
-                let dvy = _mm256_sub_pd(vyi, vyj);
-                let dvz = _mm256_sub_pd(vzi, vzj);
-                let dvdr = dot3((dx, dy, dz), (dvx, dvy, dvz));
+                let wfd = lucy(h, kw, rsq);
+                let (_, _, _, dvdr) = approach((vxi, vyi, vzi), (vxj, vyj, vzj), (dx, dy, dz));
                 // artificial viscosity where the pair approaches (dvdr < 0), else 0
                 let reg = _mm256_mul_pd(_mm256_mul_pd(reg_c, h), h);
                 let mu = _mm256_div_pd(_mm256_mul_pd(h, dvdr), _mm256_add_pd(rsq, reg));
@@ -585,17 +637,9 @@ mod x86 {
                 let fz = _mm256_and_pd(inside, _mm256_mul_pd(dz, fpair));
                 let a = _mm256_and_pd(inside, _mm256_mul_pd(_mm256_mul_pd(vmj, dvdr), wfd));
                 let aj = _mm256_and_pd(inside, _mm256_mul_pd(_mm256_mul_pd(vmi, dvdr), wfd));
-                sfx = _mm256_add_pd(sfx, fx);
-                sfy = _mm256_add_pd(sfy, fy);
-                sfz = _mm256_add_pd(sfz, fz);
-                sai = _mm256_add_pd(sai, a);
-                sde = _mm256_add_pd(sde, de);
-                if EV {
-                    add_virial(&mut vir, (dx, dy, dz), (fx, fy, fz));
-                }
-                scatter(ap, &g, (fx, fy, fz, aj), de);
+                own.add::<EV>(&mut vir, ap, &g, (dx, dy, dz), (fx, fy, fz), (a, aj), de);
             }
-            add_own(&mut acc[i], (sfx, sfy, sfz), sai, sde);
+            own.finish(&mut acc[i]);
         }
         virial_out(&vir, EV)
     }
@@ -683,8 +727,7 @@ mod x86 {
                 let ([xj, yj, zj, ej], [irj, ..]) = load_particles(pp, shifts, &g);
                 let ([cutsq, h, kw, d], mred) = lane_table(typ, row, mrow, n1, &g);
                 let (_, _, _, rsq, inside) = separation((xi, yi, zi), (xj, yj, zj), cutsq, g.n);
-                let w = _mm256_sub_pd(h, _mm256_sqrt_pd(rsq));
-                let wfd = _mm256_mul_pd(_mm256_mul_pd(w, w), kw);
+                let wfd = lucy(h, kw, rsq);
                 // de = mred (1/ρi + 1/ρj) (D (ei - ej) wfd), left to right
                 let de = _mm256_and_pd(
                     inside,
@@ -821,6 +864,30 @@ pub struct RhoTyped<'a> {
     pub n1: usize,
 }
 
+/// The body of a public loop: the AVX2 builds (with or without the tight list,
+/// which must cover the list's atoms) where the CPU has AVX2, else a panic (callers
+/// check [`available`] first).
+macro_rules! tight_dispatch {
+    ($inp:expr, $lo:expr, $hi:expr, $acc:expr, $f:ident $(, $g:ident)*) => {{
+        #[cfg(target_arch = "x86_64")]
+        if available() {
+            let (list, hi) = ($inp.list, $hi.min($inp.list.inum()));
+            // SAFETY: AVX2 is present; indices are clamped to the arrays inside, and a
+            // tight list covers the atoms of the list (checked here)
+            return unsafe {
+                match $inp.tight {
+                    Some(t) if t.count.len() >= hi && t.entries.len() >= list.entries.len() => {
+                        x86::$f::<$($g,)* true>($inp, t, $lo, hi, $acc)
+                    }
+                    _ => x86::$f::<$($g,)* false>($inp, &TightList::default(), $lo, hi, $acc),
+                }
+            };
+        }
+        let _ = ($inp, $lo, $hi, $acc);
+        unreachable!(concat!("sph_simd::", stringify!($f), " without AVX2"))
+    }};
+}
+
 /// The inputs of [`monaghan`]: packed particles (x, vest, P/ρ² in `s0`, sound speed
 /// in `s1`), densities, the half list, the in-cutoff pairs when sph/rhosum found
 /// them, the padded shifts, and per type pair `tab[ti * n1 + tj] = [cutsq, h, kw,
@@ -846,22 +913,7 @@ pub fn monaghan<const EV: bool>(
     hi: usize,
     acc: &mut [SphAcc],
 ) -> [f64; 6] {
-    #[cfg(target_arch = "x86_64")]
-    if available() {
-        let (list, hi) = (inp.list, hi.min(inp.list.inum()));
-        // SAFETY: AVX2 is present; indices are clamped to the arrays inside, and a
-        // tight list covers the atoms of the list (checked here)
-        return unsafe {
-            match inp.tight {
-                Some(t) if t.count.len() >= hi && t.entries.len() >= list.entries.len() => {
-                    x86::monaghan::<EV, true>(inp, t, lo, hi, acc)
-                }
-                _ => x86::monaghan::<EV, false>(inp, &TightList::default(), lo, hi, acc),
-            }
-        };
-    }
-    let _ = (inp, lo, hi, acc);
-    unreachable!("sph_simd::monaghan without AVX2")
+    tight_dispatch!(inp, lo, hi, acc, monaghan, EV)
 }
 
 /// The inputs of [`heat`]: per particle `[x, y, z, esph, 1/ρ, 0, 0, 0]`, the half
@@ -882,25 +934,11 @@ pub struct HeatIn<'a> {
 /// The sph/heatconduction loop over atoms `lo..hi`: the desph of both atoms of each
 /// pair added to `acc`. Call only when [`available`] says so.
 pub fn heat(inp: &HeatIn, lo: usize, hi: usize, acc: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    if available() {
-        let (list, hi) = (inp.list, hi.min(inp.list.inum()));
-        // SAFETY: AVX2 is present; indices are clamped to the arrays inside, and a
-        // tight list covers the atoms of the list (checked here)
-        return unsafe {
-            match inp.tight {
-                Some(t) if t.count.len() >= hi && t.entries.len() >= list.entries.len() => {
-                    x86::heat::<true>(inp, t, lo, hi, acc)
-                }
-                _ => x86::heat::<false>(inp, &TightList::default(), lo, hi, acc),
-            }
-        };
-    }
-    let _ = (inp, lo, hi, acc);
-    unreachable!("sph_simd::heat without AVX2")
+    tight_dispatch!(inp, lo, hi, acc, heat)
 }
 
-/// The Morris loop over atoms `lo..hi` with one set of constants: forces, drho and
+/// The Morris loop over atoms `lo..hi` (one set of constants, or per type pair with
+/// `inp.typed`): forces, drho and
 /// desph added to `acc`; returns the virial (zero unless `EV`). With a tight list
 /// only its pairs are visited. Call only when [`available`] says so.
 pub fn morris<const EV: bool>(
@@ -909,22 +947,7 @@ pub fn morris<const EV: bool>(
     hi: usize,
     acc: &mut [SphAcc],
 ) -> [f64; 6] {
-    #[cfg(target_arch = "x86_64")]
-    if available() {
-        let (list, hi) = (inp.list, hi.min(inp.list.inum()));
-        // SAFETY: AVX2 is present; indices are clamped to the arrays inside, and a
-        // tight list covers the atoms of the list (checked here)
-        return unsafe {
-            match inp.tight {
-                Some(t) if t.count.len() >= hi && t.entries.len() >= list.entries.len() => {
-                    x86::morris::<EV, true>(inp, t, lo, hi, acc)
-                }
-                _ => x86::morris::<EV, false>(inp, &TightList::default(), lo, hi, acc),
-            }
-        };
-    }
-    let _ = (inp, lo, hi, acc);
-    unreachable!("sph_simd::morris without AVX2")
+    tight_dispatch!(inp, lo, hi, acc, morris, EV)
 }
 
 /// The density sums of atoms `lo..hi` with one set of constants, added to `acc`;
