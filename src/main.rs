@@ -36,7 +36,7 @@ fn main() {
 /// (deeply nested decks recurse). `None` when the pool cannot be built (the run then
 /// uses rayon's global pool).
 fn thread_pool() -> Option<rayon::ThreadPool> {
-    let mut b = rayon::ThreadPoolBuilder::new().stack_size(256 << 20);
+    let mut b = rayon::ThreadPoolBuilder::new().stack_size(64 << 20);
     if std::env::var_os("RAYON_NUM_THREADS").is_none() {
         let n = std::env::var("OMP_NUM_THREADS")
             .ok()
