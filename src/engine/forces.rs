@@ -10,17 +10,19 @@ use crate::system::Vec3;
 pub fn compute(sim: &mut Sim) -> Result<()> {
     sim.force.clear_tallies();
     sim.force.neval += 1;
+    // as in LAMMPS's Verlet: a section is stamped only when it ran; otherwise its
+    // time goes to the next stamp
     sim.timer.stamp();
     if let Some(mut pair) = sim.force.pair.take() {
         let r = pair.compute(sim);
         sim.force.pair = Some(pair);
         r?;
+        sim.timer.stamp_to(crate::engine::timer::Section::Pair);
     }
-    sim.timer.stamp_to(crate::engine::timer::Section::Pair);
     if sim.atoms.style.molecular {
         bonds(sim)?;
+        sim.timer.stamp_to(crate::engine::timer::Section::Bond);
     }
-    sim.timer.stamp_to(crate::engine::timer::Section::Bond);
     Ok(())
 }
 

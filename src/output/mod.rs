@@ -254,7 +254,7 @@ fn timing_table(total: f64, sec: &[f64; 6], molecular: bool) -> String {
         let v = sec[k];
         sum += v;
         t.push_str(&format!(
-            "{name:<8}| {:<10} | {:<10} | {:<10} |   0.0 | {:5.2}\n",
+            "{name:<8}| {:<10} | {:<10} | {:<10} |   0.0 |{:6.2}\n",
             g(v),
             g(v),
             g(v),
@@ -263,7 +263,7 @@ fn timing_table(total: f64, sec: &[f64; 6], molecular: bool) -> String {
     }
     let other = (total - sum).max(0.0);
     t.push_str(&format!(
-        "Other   |            | {:<10} |            |       | {:5.2}\n",
+        "Other   |            | {:<10} |            |       |{:6.2}\n",
         g(other),
         pct(other)
     ));

@@ -286,15 +286,6 @@ pub fn morris_loop(
     let vir = if super::sph_simd::available() {
         let uni = uniform(co, mass);
         let n1 = co.n + 1;
-        // per type pair [cutsq, h, kw, mu] when the pairs differ
-        let tab: Vec<[f64; 4]> = if uni.is_some() {
-            Vec::new()
-        } else {
-            co.tab
-                .iter()
-                .map(|t| [t.cutsq, t.h, t.kw, t.visc])
-                .collect()
-        };
         let shifts = super::sph_simd::padded_shifts(list);
         let inp = super::sph_simd::MorrisIn {
             ps,
@@ -310,7 +301,7 @@ pub fn morris_loop(
             }),
             typed: uni.is_none().then_some(super::sph_simd::MorrisTyped {
                 typ,
-                tab: &tab,
+                tab: &co.lanes,
                 mass,
                 n1,
             }),

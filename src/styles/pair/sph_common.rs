@@ -40,6 +40,9 @@ pub struct SphCoeffs {
     pub assigned: Option<Vec<Vec<bool>>>,
     /// Flattened `(n+1)^2` table built by [`SphCoeffs::init`].
     pub tab: Vec<PairTab>,
+    /// The same table as `[cutsq, h, kw, visc]` rows, the layout the 4-lane loops of
+    /// [`super::sph_simd`] load per lane (built with `tab`).
+    pub lanes: Vec<[f64; 4]>,
     /// LAMMPS's sph/idealgas `init_one` does not copy `viscosity[i][j]` to `[j][i]`:
     /// a pair seen from the higher type gets its never-set (zero) viscosity.
     pub visc_upper_only: bool,
@@ -153,6 +156,11 @@ impl SphCoeffs {
                 self.tab[j * (n + 1) + i] = tl;
             }
         }
+        self.lanes = self
+            .tab
+            .iter()
+            .map(|t| [t.cutsq, t.h, t.kw, t.visc])
+            .collect();
         Ok(PairInit {
             cut,
             mixed: if self.assigned.is_none() {

@@ -80,11 +80,6 @@ impl PairSphHeatconduction {
             .collect_into_vec(&mut self.ps);
         let co = &self.co;
         let list = &sim.neighbor.list;
-        let tab: Vec<[f64; 4]> = co
-            .tab
-            .iter()
-            .map(|t| [t.cutsq, t.h, t.kw, t.visc])
-            .collect();
         let shifts = super::sph_simd::padded_shifts(list);
         let inp = super::sph_simd::HeatIn {
             ps: &self.ps,
@@ -92,7 +87,7 @@ impl PairSphHeatconduction {
             tight: super::sph_common::tight_for(sim, co),
             shifts: &shifts,
             typ: &a.typ,
-            tab: &tab,
+            tab: &co.lanes,
             mred,
             n1: co.n + 1,
         };

@@ -69,11 +69,6 @@ pub fn monaghan_step(
         })
         .collect_into_vec(ps);
     let list = &sim.neighbor.list;
-    let tab: Vec<[f64; 4]> = co
-        .tab
-        .iter()
-        .map(|t| [t.cutsq, t.h, t.kw, t.visc])
-        .collect();
     let shifts = super::sph_simd::padded_shifts(list);
     let inp = super::sph_simd::MonaghanIn {
         ps,
@@ -82,7 +77,7 @@ pub fn monaghan_step(
         tight: super::sph_common::tight_for(sim, co),
         shifts: &shifts,
         typ: &a.typ,
-        tab: &tab,
+        tab: &co.lanes,
         mass: &mass,
         n1: co.n + 1,
     };
