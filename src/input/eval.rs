@@ -1,6 +1,14 @@
 //! Evaluation of parsed formulas ([`super::formula::Node`]) against the simulation:
-//! equal style gives one number, atom style a value per local atom (vectorised: every
-//! node evaluates to a scalar or to a whole per-atom column).
+//! equal style gives one number, atom style a value per selected local atom (vectorised:
+//! every node evaluates to a scalar or to a column holding one value per atom of the
+//! selection [`Ctx::sel`]).
+//!
+//! As in LAMMPS (`Variable::compute_atom` walks the formula's tree only for the atoms of
+//! the asking command's group), per-atom values are computed only for the selected atoms,
+//! so a division by zero, a square root of a negative number, ... is an error only when a
+//! selected atom meets it. `ternary()` narrows the selection for its branches, so each
+//! atom only evaluates the branch it takes. Constant subexpressions are evaluated
+//! whatever the selection (LAMMPS folds them before looping over atoms).
 //!
 //! Errors raised by the formula itself carry an internal marker so that the variable
 //! being evaluated can prefix them with `Variable NAME: ` as LAMMPS does.
@@ -31,7 +39,7 @@ pub(crate) fn finish_error(mut e: Error, name: Option<&str>) -> Error {
     e
 }
 
-/// A value: one number, or one number per local atom (atom style only).
+/// A value: one number, or one number per selected atom (atom style only).
 #[derive(Debug, Clone)]
 pub enum Val {
     S(f64),
@@ -63,6 +71,12 @@ pub struct Ctx<'a> {
     pub sim: &'a mut Sim,
     /// True for atom-style evaluation.
     pub atom: bool,
+    /// Atom style: the local indices (ascending) of the atoms evaluated; element `k` of a
+    /// [`Val::V`] belongs to atom `sel[k]`. Empty in equal style.
+    pub sel: Vec<usize>,
+    /// Atom style: inside a branch of a `ternary()` with a per-atom condition, where LAMMPS
+    /// evaluates the formula per atom without folding constants first.
+    pub lazy: bool,
 }
 
 fn map1(a: Val, f: impl Fn(f64) -> Result<f64>) -> Result<Val> {
@@ -152,8 +166,14 @@ fn binop(op: BinOp, a: Val, b: Val, atom: bool) -> Result<Val> {
 }
 
 impl<'a> Ctx<'a> {
-    fn nlocal(&self) -> usize {
-        self.sim.atoms.len()
+    /// Number of atoms evaluated.
+    fn nsel(&self) -> usize {
+        self.sel.len()
+    }
+
+    /// Per-atom column of `v` (indexed by local atom) for the selected atoms (0 past its end).
+    fn pick(&self, v: &[f64]) -> Val {
+        Val::V(self.sel.iter().map(|&i| v.get(i).copied().unwrap_or(0.0)).collect())
     }
 
     fn need_box(&self) -> Result<()> {
@@ -247,30 +267,32 @@ impl<'a> Ctx<'a> {
     }
 
     fn atom_vector(&mut self, w: &str) -> Result<Val> {
+        Ok(Val::V(self.atom_column(w, &self.sel)?))
+    }
+
+    /// Values of the per-atom property `w` for the local atoms `idx`.
+    fn atom_column(&self, w: &str, idx: &[usize]) -> Result<Vec<f64>> {
         let a = &self.sim.atoms;
-        let n = a.len();
-        let col: Vec<f64> = match w {
-            "id" => a.tag.iter().map(|&t| t as f64).collect(),
-            "mass" => (0..n).map(|i| a.mass_of(i)).collect(),
-            "type" => a.typ.iter().map(|&t| t as f64).collect(),
-            "mol" => {
-                if !a.style.molecular {
-                    return Err(ferr("Variable uses atom property that isn't allocated"));
-                }
-                a.molecule.iter().map(|&m| m as f64).collect()
-            }
-            "x" => a.x.iter().map(|p| p.x).collect(),
-            "y" => a.x.iter().map(|p| p.y).collect(),
-            "z" => a.x.iter().map(|p| p.z).collect(),
-            "vx" => a.v.iter().map(|p| p.x).collect(),
-            "vy" => a.v.iter().map(|p| p.y).collect(),
-            "vz" => a.v.iter().map(|p| p.z).collect(),
-            "fx" => a.f.iter().map(|p| p.x).collect(),
-            "fy" => a.f.iter().map(|p| p.y).collect(),
-            "fz" => a.f.iter().map(|p| p.z).collect(),
+        if w == "mol" && !a.style.molecular {
+            return Err(ferr("Variable uses atom property that isn't allocated"));
+        }
+        let get: &dyn Fn(usize) -> f64 = match w {
+            "id" => &|i| a.tag[i] as f64,
+            "mass" => &|i| a.mass_of(i),
+            "type" => &|i| a.typ[i] as f64,
+            "mol" => &|i| a.molecule[i] as f64,
+            "x" => &|i| a.x[i].x,
+            "y" => &|i| a.x[i].y,
+            "z" => &|i| a.x[i].z,
+            "vx" => &|i| a.v[i].x,
+            "vy" => &|i| a.v[i].y,
+            "vz" => &|i| a.v[i].z,
+            "fx" => &|i| a.f[i].x,
+            "fy" => &|i| a.f[i].y,
+            "fz" => &|i| a.f[i].z,
             _ => return Err(ferr("Variable uses atom property that isn't allocated")),
         };
-        Ok(Val::V(col))
+        Ok(idx.iter().map(|&i| get(i)).collect())
     }
 
     /// LAMMPS needs an atom map to index per-atom values by atom ID.
@@ -298,8 +320,7 @@ impl<'a> Ctx<'a> {
             Some(i) => i,
             None => return Ok(Val::S(0.0)),
         };
-        let col = self.atom_vector(name)?;
-        Ok(Val::S(col.at(i)))
+        Ok(Val::S(self.atom_column(name, &[i])?[0]))
     }
 
     fn compute_ref(&mut self, id: &str, upper: bool, idx: &[Index]) -> Result<Val> {
@@ -335,7 +356,6 @@ impl<'a> Ctx<'a> {
             ))
         };
         let atom = self.atom;
-        let nlocal = self.nlocal();
         let shape = p.shape(self.sim)?;
         if matches!(p, Provider::Compute(_)) && self.sim.update.setup_count == 0 {
             return Err(ferr(
@@ -348,7 +368,8 @@ impl<'a> Ctx<'a> {
                     if shape.ncols != 1 {
                         return Err(mismatch());
                     }
-                    return Ok(Val::V(fit(p.peratom(self.sim, 0)?, nlocal)));
+                    let v = p.peratom(self.sim, 0)?;
+                    return Ok(self.pick(&v));
                 }
                 if !shape.scalar {
                     return Err(mismatch());
@@ -364,7 +385,8 @@ impl<'a> Ctx<'a> {
                     if i > shape.ncols {
                         return Err(out_of_range("array"));
                     }
-                    return Ok(Val::V(fit(p.peratom(self.sim, i - 1)?, nlocal)));
+                    let v = p.peratom(self.sim, i - 1)?;
+                    return Ok(self.pick(&v));
                 }
                 if shape.nvec == 0 {
                     return Err(mismatch());
@@ -425,8 +447,9 @@ impl<'a> Ctx<'a> {
                     if !self.atom {
                         return Err(ferr("Atom-style variable in equal-style variable formula"));
                     }
-                    let v = variable::evaluate_atom(self.sim, name, 1)?;
-                    Ok(Val::V(v))
+                    // evaluated for the same atoms, lazily if this is (LAMMPS inlines
+                    // its tree into this one's)
+                    variable::evaluate_atom_on(self.sim, name, self.sel.clone(), self.lazy)
                 }
                 _ => {
                     let s = match variable::retrieve(self.sim, name)? {
@@ -445,6 +468,7 @@ impl<'a> Ctx<'a> {
                 let tag = self.index(i)?;
                 match kind {
                     Style::Atom => {
+                        // one atom's value: LAMMPS evaluates the variable over group all
                         let v = variable::evaluate_atom(self.sim, name, 1)?;
                         self.peratom_to_global(&v, tag)
                     }
@@ -452,6 +476,58 @@ impl<'a> Ctx<'a> {
                 }
             }
         }
+    }
+
+    /// Atom-style `ternary(c,a,b)`, as LAMMPS evaluates its formula tree.
+    ///
+    /// A per-atom condition: each atom evaluates only the branch it takes (`a` runs on
+    /// the atoms where `c` is nonzero, `b` on the others, a branch no atom takes not at
+    /// all), inside which evaluation is lazy ([`Ctx::lazy`]).
+    ///
+    /// A constant condition outside such a branch is folded as LAMMPS's `collapse_tree`
+    /// does before the per-atom loop: only the chosen branch is folded (its constant
+    /// errors are raised, its per-atom parts are not evaluated) and, if it is not
+    /// constant, the whole ternary is 0 for every atom (a LAMMPS quirk, kept). Inside a
+    /// lazy branch a constant condition simply picks its branch.
+    fn ternary_atom(&mut self, c: &Node, a: &Node, b: &Node) -> Result<Val> {
+        let c = self.eval(c)?;
+        let n = self.nsel();
+        if let Val::S(cs) = c {
+            let chosen = if cs != 0.0 { a } else { b };
+            if self.lazy {
+                return self.eval(chosen);
+            }
+            let full = std::mem::take(&mut self.sel);
+            let r = self.eval(chosen);
+            self.sel = full;
+            return Ok(match r? {
+                Val::S(x) => Val::S(x),
+                Val::V(_) => Val::V(vec![0.0; n]),
+            });
+        }
+        let (on, off): (Vec<usize>, Vec<usize>) = (0..n).partition(|&k| c.at(k) != 0.0);
+        let full = std::mem::take(&mut self.sel);
+        let lazy = std::mem::replace(&mut self.lazy, true);
+        let branch = |this: &mut Self, node: &Node, part: &[usize]| -> Result<Val> {
+            if part.is_empty() {
+                return Ok(Val::V(Vec::new()));
+            }
+            this.sel = part.iter().map(|&k| full[k]).collect();
+            this.eval(node)
+        };
+        let va = branch(self, a, &on);
+        let vb = va.is_ok().then(|| branch(self, b, &off));
+        self.lazy = lazy;
+        self.sel = full;
+        let (va, vb) = (va?, vb.unwrap_or_else(|| Ok(Val::S(0.0)))?);
+        let mut out = vec![0.0; n];
+        for (j, &k) in on.iter().enumerate() {
+            out[k] = va.at(j);
+        }
+        for (j, &k) in off.iter().enumerate() {
+            out[k] = vb.at(j);
+        }
+        Ok(Val::V(out))
     }
 
     fn args(&mut self, args: &[Node]) -> Result<Vec<Val>> {
@@ -575,21 +651,13 @@ impl<'a> Ctx<'a> {
             }
             "ternary" => {
                 nargs(3)?;
-                let v = self.args(args)?;
-                let (c, a, b) = (&v[0], &v[1], &v[2]);
-                match (c, a, b) {
-                    (Val::S(c), Val::S(a), Val::S(b)) => {
-                        Ok(Val::S(if *c != 0.0 { *a } else { *b }))
-                    }
-                    _ => {
-                        let n = self.nlocal();
-                        Ok(Val::V(
-                            (0..n)
-                                .map(|i| if c.at(i) != 0.0 { a.at(i) } else { b.at(i) })
-                                .collect(),
-                        ))
-                    }
+                if !self.atom {
+                    // LAMMPS evaluates only the branch the condition picks
+                    let c = self.eval(&args[0])?.scalar()?;
+                    let chosen = if c != 0.0 { &args[1] } else { &args[2] };
+                    return Ok(Val::S(self.eval(chosen)?.scalar()?));
                 }
+                self.ternary_atom(&args[0], &args[1], &args[2])
             }
             "random" | "normal" => {
                 nargs(3)?;
@@ -605,7 +673,11 @@ impl<'a> Ctx<'a> {
                     }
                 }
                 let atom = self.atom;
-                let n = self.nlocal();
+                let n = self.nsel();
+                if atom && n == 0 {
+                    // LAMMPS draws (and seeds its generator) only for evaluated atoms
+                    return Ok(Val::V(Vec::new()));
+                }
                 let vars = &mut self.sim.vars;
                 let slot = if atom {
                     &mut vars.random_atom
@@ -1093,8 +1165,9 @@ impl<'a> Ctx<'a> {
         };
         let a = &self.sim.atoms;
         Ok(Val::V(
-            (0..a.len())
-                .map(|i| {
+            self.sel
+                .iter()
+                .map(|&i| {
                     let g = bit.map(|b| a.mask[i] & b != 0).unwrap_or(true);
                     let r = reg.as_ref().map(|r| r.matches(&a.x[i])).unwrap_or(true);
                     truth(g && r)
@@ -1136,12 +1209,6 @@ impl<'a> Ctx<'a> {
             ))),
         }
     }
-}
-
-/// Pad or cut a per-atom column to the number of local atoms.
-fn fit(mut v: Vec<f64>, n: usize) -> Vec<f64> {
-    v.resize(n, 0.0);
-    v
 }
 
 /// Names usable as per-atom values (`x`, `vx[3]`, ...).

@@ -200,6 +200,36 @@ fn atom_style_and_group_functions() {
     );
 }
 
+/// Atom-style variables are evaluated only for the asking group's atoms (LAMMPS
+/// `compute_atom(ivar, igroup, ...)`): others get 0 and raise no formula error; inner
+/// `v_name` references use the same atoms; ternary() evaluates each atom's branch only.
+#[test]
+fn atom_style_evaluated_only_for_the_group() {
+    let mut sim = atoms_sim();
+    // atom 2 (x = 2) divides by zero; group g holds atoms 1 and 3
+    run_string(
+        &mut sim,
+        "t.in",
+        "group g id 1 3\nvariable inv atom 1/(x-2)\nvariable w atom v_inv*2\n\
+         variable t atom ternary(x-2,1/(x-2),7)\nvariable k atom ternary(x-2,x,1/0)\n",
+    )
+    .unwrap();
+    let bit = crate::system::Groups::bit(sim.groups.find("g").unwrap());
+    assert_eq!(evaluate_atom(&mut sim, "inv", bit).unwrap(), vec![-1.0, 0.0, 1.0 / 7.5]);
+    assert_eq!(evaluate_atom(&mut sim, "w", bit).unwrap(), vec![-2.0, 0.0, 2.0 / 7.5]);
+    let e = evaluate_atom(&mut sim, "w", 1).unwrap_err().msg;
+    assert_eq!(e, "Variable inv: Divide by 0 in variable formula");
+    assert_eq!(evaluate_atom(&mut sim, "t", 1).unwrap(), vec![-1.0, 7.0, 1.0 / 7.5]);
+    // a branch is evaluated only for the atoms taking it, even a constant one
+    assert_eq!(evaluate_atom(&mut sim, "k", bit).unwrap(), vec![1.0, 0.0, 9.5]);
+    assert!(evaluate_atom(&mut sim, "k", 1).is_err());
+    // outside ternary branches, constants are folded first: an error for no atoms at all
+    run_string(&mut sim, "t.in", "variable z atom x+1/0\nvariable q atom ternary(1,x,5)\n").unwrap();
+    assert!(evaluate_atom(&mut sim, "z", 0).is_err());
+    // LAMMPS folds a constant-condition ternary whose branch is per-atom to 0
+    assert_eq!(evaluate_atom(&mut sim, "q", 1).unwrap(), vec![0.0; 3]);
+}
+
 #[test]
 fn self_invoking_if_is_an_error_not_a_crash() {
     let (_, r, _) = run("variable r index \"if 1 then '${r}'\"\nif 1 then \"${r}\"\n");

@@ -541,7 +541,7 @@ fn compute_equal(sim: &mut Sim, k: usize) -> Result<f64> {
     }
     let text = v.data[0].clone();
     sim.vars.list[k].in_progress = true;
-    let r = eval_formula(sim, &text, false, Some(&name));
+    let r = eval_formula(sim, &text, None, Some(&name));
     if let Some(k) = sim.vars.find(&name) {
         sim.vars.list[k].in_progress = false;
     }
@@ -553,16 +553,29 @@ fn compute_equal(sim: &mut Sim, k: usize) -> Result<f64> {
     }
 }
 
-/// Parse and evaluate a formula; errors are prefixed with the variable's name.
-fn eval_formula(sim: &mut Sim, text: &str, atom: bool, name: Option<&str>) -> Result<Val> {
+/// Parse and evaluate a formula, equal style (`atoms` None) or atom style for the local
+/// atoms `(sel, lazy)` (see [`Ctx`]); errors are prefixed with the variable's name.
+fn eval_formula(
+    sim: &mut Sim,
+    text: &str,
+    atoms: Option<(Vec<usize>, bool)>,
+    name: Option<&str>,
+) -> Result<Val> {
     let node = formula::parse(text).map_err(|e| finish_error(super::eval::ferr(e.0), name))?;
-    let mut ctx = Ctx { sim, atom };
+    let atom = atoms.is_some();
+    let (sel, lazy) = atoms.unwrap_or_default();
+    let mut ctx = Ctx {
+        sim,
+        atom,
+        sel,
+        lazy,
+    };
     ctx.eval(&node).map_err(|e| finish_error(e, name))
 }
 
 /// Evaluate an immediate `$(expr)` formula.
 pub fn compute_equal_str(sim: &mut Sim, expr: &str) -> Result<f64> {
-    match eval_formula(sim, expr, false, None)? {
+    match eval_formula(sim, expr, None, None)? {
         Val::S(x) => Ok(x),
         Val::V(_) => bail!("Atom-style value in equal-style variable formula"),
     }
@@ -584,8 +597,31 @@ pub fn evaluate_equal(sim: &mut Sim, name: &str) -> Result<f64> {
     }
 }
 
-/// Evaluate an atom-style variable for every local atom; atoms outside `groupbit` get 0.
+/// Evaluate an atom-style variable for every local atom, as LAMMPS's
+/// `compute_atom(ivar, igroup, ...)`: the formula is evaluated only for the atoms of
+/// `groupbit` (the asking command's group; 1 = all), so only they can raise a formula
+/// error such as a division by zero; atoms outside the group get 0.
 pub fn evaluate_atom(sim: &mut Sim, name: &str, groupbit: u32) -> Result<Vec<f64>> {
+    let mask = &sim.atoms.mask;
+    let sel: Vec<usize> = (0..mask.len()).filter(|&i| mask[i] & groupbit != 0).collect();
+    let vals = evaluate_atom_on(sim, name, sel.clone(), false)?;
+    let mut out = vec![0.0; sim.atoms.len()];
+    for (k, &i) in sel.iter().enumerate() {
+        out[i] = vals.at(k);
+    }
+    Ok(out)
+}
+
+/// Evaluate an atom-style variable for the local atoms `sel` (ascending): a constant or
+/// one value per element of `sel`. The one evaluation path behind [`evaluate_atom`] and
+/// `v_name` references inside atom-style formulas (evaluated for the same atoms as the
+/// outer one, `lazy` as it is: see [`Ctx::lazy`]).
+pub(crate) fn evaluate_atom_on(
+    sim: &mut Sim,
+    name: &str,
+    sel: Vec<usize>,
+    lazy: bool,
+) -> Result<Val> {
     let k = match sim.vars.find(name) {
         Some(k) => k,
         None => bail!("Variable {name} not found"),
@@ -599,22 +635,11 @@ pub fn evaluate_atom(sim: &mut Sim, name: &str, groupbit: u32) -> Result<Vec<f64
     }
     let text = v.data[0].clone();
     sim.vars.list[k].in_progress = true;
-    let r = eval_formula(sim, &text, true, Some(name));
+    let r = eval_formula(sim, &text, Some((sel, lazy)), Some(name));
     if let Some(k) = sim.vars.find(name) {
         sim.vars.list[k].in_progress = false;
     }
-    let val = r?;
-    let n = sim.atoms.len();
-    let mask = &sim.atoms.mask;
-    Ok((0..n)
-        .map(|i| {
-            if mask[i] & groupbit != 0 {
-                val.at(i)
-            } else {
-                0.0
-            }
-        })
-        .collect())
+    r
 }
 
 /// Set the value of an internal-style variable (commands that publish a number).

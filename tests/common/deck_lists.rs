@@ -59,6 +59,9 @@ macro_rules! manifest_deck_tests {
             error_undefined_variable_formula => "errors/undefined_variable_formula.in",
             error_divide_by_zero => "errors/divide_by_zero.in",
             error_include_recursion => "errors/include_recursion.in",
+            atomvar_groups => "atomvar_groups.in",
+            error_atomvar_group_divide => "errors/atomvar_group_divide.in",
+            error_atomvar_set_all => "errors/atomvar_set_all.in",
         }
     };
 }
