@@ -1211,6 +1211,42 @@ impl<'a> Ctx<'a> {
     }
 }
 
+/// How many `random()`/`normal()` draws one atom's evaluation of `node` can make, counting
+/// the atom-style variables it references (LAMMPS inlines their trees), stopping at 2.
+/// `seen` holds the variables being looked into (a circular reference counts no further).
+pub(crate) fn random_draws(sim: &Sim, node: &Node, seen: &mut Vec<String>) -> usize {
+    let sum = |nodes: &[&Node], seen: &mut Vec<String>| {
+        nodes
+            .iter()
+            .fold(0, |n, c| (n + random_draws(sim, c, seen)).min(2))
+    };
+    match node {
+        Node::Neg(a) | Node::Not(a) => random_draws(sim, a, seen),
+        Node::Bin(_, a, b) => sum(&[a, b], seen),
+        Node::Math(name, args) => {
+            let own = usize::from(matches!(name.as_str(), "random" | "normal"));
+            (own + sum(&args.iter().collect::<Vec<_>>(), seen)).min(2)
+        }
+        Node::Var { name, idx: None } => {
+            let Some(k) = sim.vars.find(name) else {
+                return 0;
+            };
+            let v = &sim.vars.list[k];
+            if v.style != variable::Style::Atom || seen.contains(name) {
+                return 0;
+            }
+            let Ok(inner) = super::formula::parse(&v.data[0]) else {
+                return 0;
+            };
+            seen.push(name.clone());
+            let n = random_draws(sim, &inner, seen);
+            seen.pop();
+            n
+        }
+        _ => 0,
+    }
+}
+
 /// Names usable as per-atom values (`x`, `vx[3]`, ...).
 pub fn is_atom_vector(w: &str) -> bool {
     matches!(

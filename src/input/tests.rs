@@ -230,6 +230,29 @@ fn atom_style_evaluated_only_for_the_group() {
     assert_eq!(evaluate_atom(&mut sim, "q", 1).unwrap(), vec![0.0; 3]);
 }
 
+/// With several random() draws per atom, LAMMPS draws atom by atom: atom 1's two draws
+/// come before atom 2's.
+#[test]
+fn random_draws_atom_by_atom() {
+    let mut sim = atoms_sim();
+    run_string(
+        &mut sim,
+        "t.in",
+        "variable a atom random(0,1,5)\nvariable b atom random(0,1,5)+10*random(0,1,5)\n",
+    )
+    .unwrap();
+    let one = evaluate_atom(&mut sim, "a", 1).unwrap();
+    sim.vars.random_atom = None;
+    let mut six = evaluate_atom(&mut sim, "a", 1).unwrap();
+    six.extend(evaluate_atom(&mut sim, "a", 1).unwrap());
+    assert_eq!(one[..], six[..3]);
+    sim.vars.random_atom = None;
+    let b = evaluate_atom(&mut sim, "b", 1).unwrap();
+    for k in 0..3 {
+        assert_eq!(b[k], six[2 * k] + 10.0 * six[2 * k + 1]);
+    }
+}
+
 #[test]
 fn self_invoking_if_is_an_error_not_a_crash() {
     let (_, r, _) = run("variable r index \"if 1 then '${r}'\"\nif 1 then \"${r}\"\n");

@@ -4,7 +4,7 @@
 //! The three functions [`kind`], [`evaluate_equal`] and [`evaluate_atom`] are shared API
 //! used by fixes and other commands; keep their signatures.
 
-use super::eval::{finish_error, Ctx, Val};
+use super::eval::{finish_error, random_draws, Ctx, Val};
 use super::formula;
 use crate::bail;
 use crate::error::{Error, Result};
@@ -564,13 +564,25 @@ fn eval_formula(
     let node = formula::parse(text).map_err(|e| finish_error(super::eval::ferr(e.0), name))?;
     let atom = atoms.is_some();
     let (sel, lazy) = atoms.unwrap_or_default();
+    // LAMMPS walks the formula atom by atom: with two or more random()/normal() draws
+    // per atom, only an evaluation atom by atom keeps the order of the draws
+    let one_by_one = sel.len() > 1 && random_draws(sim, &node, &mut Vec::new()) >= 2;
     let mut ctx = Ctx {
         sim,
         atom,
         sel,
         lazy,
     };
-    ctx.eval(&node).map_err(|e| finish_error(e, name))
+    if !one_by_one {
+        return ctx.eval(&node).map_err(|e| finish_error(e, name));
+    }
+    let all = std::mem::take(&mut ctx.sel);
+    let mut out = Vec::with_capacity(all.len());
+    for i in all {
+        ctx.sel = vec![i];
+        out.push(ctx.eval(&node).map_err(|e| finish_error(e, name))?.at(0));
+    }
+    Ok(Val::V(out))
 }
 
 /// Evaluate an immediate `$(expr)` formula.
