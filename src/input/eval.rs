@@ -28,14 +28,34 @@ pub(crate) fn ferr(msg: impl Into<String>) -> Error {
     Error::new(format!("{MARK}{}", msg.into()))
 }
 
-/// Resolve the marker: prefix with `Variable NAME: ` (or nothing for immediate `$()`).
-pub(crate) fn finish_error(mut e: Error, name: Option<&str>) -> Error {
-    if let Some(rest) = e.msg.strip_prefix(MARK) {
-        e.msg = match name {
-            Some(n) => format!("Variable {n}: {rest}"),
-            None => rest.to_string(),
-        };
-    }
+/// Marker for the errors of a value (division by zero, square root of a negative number,
+/// ...): prefixed in equal style; in atom style LAMMPS raises them while walking the
+/// formula's tree, without the variable's name.
+pub(crate) const VALUE_MARK: char = '\u{2}';
+
+/// An error of a value met while computing (see [`VALUE_MARK`]).
+pub(crate) fn verr(msg: &str) -> Error {
+    Error::new(format!("{VALUE_MARK}{msg}"))
+}
+
+/// Resolve the markers: prefix with `Variable NAME: ` (or nothing for immediate `$()`,
+/// nor for a value error of an atom-style formula).
+pub(crate) fn finish_error(mut e: Error, name: Option<&str>, atom: bool) -> Error {
+    let rest = match e.msg.strip_prefix(MARK) {
+        Some(rest) => rest,
+        None => match e.msg.strip_prefix(VALUE_MARK) {
+            Some(rest) if atom => {
+                e.msg = rest.to_string();
+                return e;
+            }
+            Some(rest) => rest,
+            None => return e,
+        },
+    };
+    e.msg = match name {
+        Some(n) => format!("Variable {n}: {rest}"),
+        None => rest.to_string(),
+    };
     e
 }
 
@@ -130,24 +150,24 @@ fn binop(op: BinOp, a: Val, b: Val, atom: bool) -> Result<Val> {
             Mul => x * y,
             Div => {
                 if y == 0.0 {
-                    return Err(ferr("Divide by 0 in variable formula"));
+                    return Err(verr("Divide by 0 in variable formula"));
                 }
                 x / y
             }
             Mod => {
                 if y == 0.0 {
-                    return Err(ferr("Modulo 0 in variable formula"));
+                    return Err(verr("Modulo 0 in variable formula"));
                 }
                 x % y
             }
             Pow => {
                 if y == 0.0 {
                     if peratom {
-                        return Err(ferr("Power by 0 in variable formula"));
+                        return Err(verr("Power by 0 in variable formula"));
                     }
                     1.0
                 } else if x == 0.0 && y < 0.0 {
-                    return Err(ferr("Invalid power expression in variable formula"));
+                    return Err(verr("Invalid power expression in variable formula"));
                 } else {
                     x.powf(y)
                 }
@@ -173,7 +193,12 @@ impl<'a> Ctx<'a> {
 
     /// Per-atom column of `v` (indexed by local atom) for the selected atoms (0 past its end).
     fn pick(&self, v: &[f64]) -> Val {
-        Val::V(self.sel.iter().map(|&i| v.get(i).copied().unwrap_or(0.0)).collect())
+        Val::V(
+            self.sel
+                .iter()
+                .map(|&i| v.get(i).copied().unwrap_or(0.0))
+                .collect(),
+        )
     }
 
     fn need_box(&self) -> Result<()> {
@@ -551,7 +576,7 @@ impl<'a> Ctx<'a> {
                 one(
                     |x| {
                         if x < 0.0 {
-                            Err(ferr("Sqrt of negative value in variable formula"))
+                            Err(verr("Sqrt of negative value in variable formula"))
                         } else {
                             Ok(x.sqrt())
                         }
@@ -569,7 +594,7 @@ impl<'a> Ctx<'a> {
                 let a = self.eval(&args[0])?;
                 map1(a, |x| {
                     if x <= 0.0 {
-                        Err(ferr("Log of zero/negative value in variable formula"))
+                        Err(verr("Log of zero/negative value in variable formula"))
                     } else if ten {
                         Ok(x.log10())
                     } else {
@@ -598,7 +623,7 @@ impl<'a> Ctx<'a> {
                 one(
                     |x| {
                         if !(-1.0..=1.0).contains(&x) {
-                            Err(ferr("Arcsin of invalid value in variable formula"))
+                            Err(verr("Arcsin of invalid value in variable formula"))
                         } else {
                             Ok(x.asin())
                         }
@@ -611,7 +636,7 @@ impl<'a> Ctx<'a> {
                 one(
                     |x| {
                         if !(-1.0..=1.0).contains(&x) {
-                            Err(ferr("Arccos of invalid value in variable formula"))
+                            Err(verr("Arccos of invalid value in variable formula"))
                         } else {
                             Ok(x.acos())
                         }

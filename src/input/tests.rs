@@ -215,16 +215,34 @@ fn atom_style_evaluated_only_for_the_group() {
     )
     .unwrap();
     let bit = crate::system::Groups::bit(sim.groups.find("g").unwrap());
-    assert_eq!(evaluate_atom(&mut sim, "inv", bit).unwrap(), vec![-1.0, 0.0, 1.0 / 7.5]);
-    assert_eq!(evaluate_atom(&mut sim, "w", bit).unwrap(), vec![-2.0, 0.0, 2.0 / 7.5]);
+    assert_eq!(
+        evaluate_atom(&mut sim, "inv", bit).unwrap(),
+        vec![-1.0, 0.0, 1.0 / 7.5]
+    );
+    assert_eq!(
+        evaluate_atom(&mut sim, "w", bit).unwrap(),
+        vec![-2.0, 0.0, 2.0 / 7.5]
+    );
     let e = evaluate_atom(&mut sim, "w", 1).unwrap_err().msg;
-    assert_eq!(e, "Variable inv: Divide by 0 in variable formula");
-    assert_eq!(evaluate_atom(&mut sim, "t", 1).unwrap(), vec![-1.0, 7.0, 1.0 / 7.5]);
+    // LAMMPS names no variable for a value error met per atom
+    assert_eq!(e, "Divide by 0 in variable formula");
+    assert_eq!(
+        evaluate_atom(&mut sim, "t", 1).unwrap(),
+        vec![-1.0, 7.0, 1.0 / 7.5]
+    );
     // a branch is evaluated only for the atoms taking it, even a constant one
-    assert_eq!(evaluate_atom(&mut sim, "k", bit).unwrap(), vec![1.0, 0.0, 9.5]);
+    assert_eq!(
+        evaluate_atom(&mut sim, "k", bit).unwrap(),
+        vec![1.0, 0.0, 9.5]
+    );
     assert!(evaluate_atom(&mut sim, "k", 1).is_err());
     // outside ternary branches, constants are folded first: an error for no atoms at all
-    run_string(&mut sim, "t.in", "variable z atom x+1/0\nvariable q atom ternary(1,x,5)\n").unwrap();
+    run_string(
+        &mut sim,
+        "t.in",
+        "variable z atom x+1/0\nvariable q atom ternary(1,x,5)\n",
+    )
+    .unwrap();
     assert!(evaluate_atom(&mut sim, "z", 0).is_err());
     // LAMMPS folds a constant-condition ternary whose branch is per-atom to 0
     assert_eq!(evaluate_atom(&mut sim, "q", 1).unwrap(), vec![0.0; 3]);

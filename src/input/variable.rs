@@ -554,15 +554,17 @@ fn compute_equal(sim: &mut Sim, k: usize) -> Result<f64> {
 }
 
 /// Parse and evaluate a formula, equal style (`atoms` None) or atom style for the local
-/// atoms `(sel, lazy)` (see [`Ctx`]); errors are prefixed with the variable's name.
+/// atoms `(sel, lazy)` (see [`Ctx`]); errors are prefixed with the variable's name (see
+/// [`finish_error`]).
 fn eval_formula(
     sim: &mut Sim,
     text: &str,
     atoms: Option<(Vec<usize>, bool)>,
     name: Option<&str>,
 ) -> Result<Val> {
-    let node = formula::parse(text).map_err(|e| finish_error(super::eval::ferr(e.0), name))?;
     let atom = atoms.is_some();
+    let node =
+        formula::parse(text).map_err(|e| finish_error(super::eval::ferr(e.0), name, atom))?;
     let (sel, lazy) = atoms.unwrap_or_default();
     // LAMMPS walks the formula atom by atom: with two or more random()/normal() draws
     // per atom, only an evaluation atom by atom keeps the order of the draws
@@ -574,13 +576,17 @@ fn eval_formula(
         lazy,
     };
     if !one_by_one {
-        return ctx.eval(&node).map_err(|e| finish_error(e, name));
+        return ctx.eval(&node).map_err(|e| finish_error(e, name, atom));
     }
     let all = std::mem::take(&mut ctx.sel);
     let mut out = Vec::with_capacity(all.len());
     for i in all {
         ctx.sel = vec![i];
-        out.push(ctx.eval(&node).map_err(|e| finish_error(e, name))?.at(0));
+        out.push(
+            ctx.eval(&node)
+                .map_err(|e| finish_error(e, name, atom))?
+                .at(0),
+        );
     }
     Ok(Val::V(out))
 }
@@ -615,7 +621,9 @@ pub fn evaluate_equal(sim: &mut Sim, name: &str) -> Result<f64> {
 /// error such as a division by zero; atoms outside the group get 0.
 pub fn evaluate_atom(sim: &mut Sim, name: &str, groupbit: u32) -> Result<Vec<f64>> {
     let mask = &sim.atoms.mask;
-    let sel: Vec<usize> = (0..mask.len()).filter(|&i| mask[i] & groupbit != 0).collect();
+    let sel: Vec<usize> = (0..mask.len())
+        .filter(|&i| mask[i] & groupbit != 0)
+        .collect();
     let vals = evaluate_atom_on(sim, name, sel.clone(), false)?;
     let mut out = vec![0.0; sim.atoms.len()];
     for (k, &i) in sel.iter().enumerate() {
