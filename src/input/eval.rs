@@ -191,14 +191,27 @@ impl<'a> Ctx<'a> {
         self.sel.len()
     }
 
-    /// Per-atom column of `v` (indexed by local atom) for the selected atoms (0 past its end).
-    fn pick(&self, v: &[f64]) -> Val {
-        Val::V(
-            self.sel
-                .iter()
-                .map(|&i| v.get(i).copied().unwrap_or(0.0))
-                .collect(),
-        )
+    /// Column `col` of a compute's or fix's per-atom output for the selected atoms (0 past
+    /// its end); read once per formula while it is evaluated atom by atom.
+    fn peratom_pick(&mut self, p: Provider, col: usize) -> Result<Val> {
+        let pick = |v: &[f64], sel: &[usize]| {
+            Val::V(
+                sel.iter()
+                    .map(|&i| v.get(i).copied().unwrap_or(0.0))
+                    .collect(),
+            )
+        };
+        if let Some(c) = &self.sim.vars.peratom_cache {
+            if let Some((_, _, v)) = c.iter().find(|(q, k, _)| *q == p && *k == col) {
+                return Ok(pick(v, &self.sel));
+            }
+        }
+        let v = p.peratom(self.sim, col)?;
+        let out = pick(&v, &self.sel);
+        if let Some(c) = &mut self.sim.vars.peratom_cache {
+            c.push((p, col, v));
+        }
+        Ok(out)
     }
 
     fn need_box(&self) -> Result<()> {
@@ -393,8 +406,7 @@ impl<'a> Ctx<'a> {
                     if shape.ncols != 1 {
                         return Err(mismatch());
                     }
-                    let v = p.peratom(self.sim, 0)?;
-                    return Ok(self.pick(&v));
+                    return self.peratom_pick(p, 0);
                 }
                 if !shape.scalar {
                     return Err(mismatch());
@@ -410,8 +422,7 @@ impl<'a> Ctx<'a> {
                     if i > shape.ncols {
                         return Err(out_of_range("array"));
                     }
-                    let v = p.peratom(self.sim, i - 1)?;
-                    return Ok(self.pick(&v));
+                    return self.peratom_pick(p, i - 1);
                 }
                 if shape.nvec == 0 {
                     return Err(mismatch());

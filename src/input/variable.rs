@@ -71,6 +71,9 @@ pub struct Variables {
     pub random_equal: Option<RanMars>,
     /// RNG of `random()`/`normal()` in atom-style formulas.
     pub random_atom: Option<RanMars>,
+    /// While an atom-style formula is evaluated atom by atom: the per-atom columns of the
+    /// computes and fixes it has read (provider, column, values), read once for all atoms.
+    pub(crate) peratom_cache: Option<Vec<(crate::styles::modify::Provider, usize, Vec<f64>)>>,
     /// Next value index handed out to universe/uloop variables by `next`.
     pub uloop_next: usize,
 }
@@ -579,16 +582,26 @@ fn eval_formula(
         return ctx.eval(&node).map_err(|e| finish_error(e, name, atom));
     }
     let all = std::mem::take(&mut ctx.sel);
+    let owner = ctx.sim.vars.peratom_cache.is_none();
+    if owner {
+        ctx.sim.vars.peratom_cache = Some(Vec::new());
+    }
     let mut out = Vec::with_capacity(all.len());
+    let mut r = Ok(());
     for i in all {
         ctx.sel = vec![i];
-        out.push(
-            ctx.eval(&node)
-                .map_err(|e| finish_error(e, name, atom))?
-                .at(0),
-        );
+        match ctx.eval(&node) {
+            Ok(v) => out.push(v.at(0)),
+            Err(e) => {
+                r = Err(finish_error(e, name, atom));
+                break;
+            }
+        }
     }
-    Ok(Val::V(out))
+    if owner {
+        ctx.sim.vars.peratom_cache = None;
+    }
+    r.map(|()| Val::V(out))
 }
 
 /// Evaluate an immediate `$(expr)` formula.
