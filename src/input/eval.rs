@@ -7,8 +7,10 @@
 //! the asking command's group), per-atom values are computed only for the selected atoms,
 //! so a division by zero, a square root of a negative number, ... is an error only when a
 //! selected atom meets it. `ternary()` narrows the selection for its branches, so each
-//! atom only evaluates the branch it takes. Constant subexpressions are evaluated
-//! whatever the selection (LAMMPS folds them before looping over atoms).
+//! atom only evaluates the branch it takes (`Ctx::ternary_atom`). Other constant
+//! subexpressions are evaluated whatever the selection (LAMMPS folds them before looping
+//! over atoms). A formula drawing several random numbers per atom is evaluated atom by
+//! atom (`variable::eval_formula`), which keeps LAMMPS's order of draws.
 //!
 //! Errors raised by the formula itself carry an internal marker so that the variable
 //! being evaluated can prefix them with `Variable NAME: ` as LAMMPS does.
