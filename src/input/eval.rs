@@ -553,11 +553,10 @@ impl<'a> Ctx<'a> {
             this.sel = part.iter().map(|&k| full[k]).collect();
             this.eval(node)
         };
-        let va = branch(self, a, &on);
-        let vb = va.is_ok().then(|| branch(self, b, &off));
+        let r = branch(self, a, &on).and_then(|va| Ok((va, branch(self, b, &off)?)));
         self.lazy = lazy;
         self.sel = full;
-        let (va, vb) = (va?, vb.unwrap_or_else(|| Ok(Val::S(0.0)))?);
+        let (va, vb) = r?;
         let mut out = vec![0.0; n];
         for (j, &k) in on.iter().enumerate() {
             out[k] = va.at(j);
