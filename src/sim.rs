@@ -27,6 +27,8 @@ pub struct Sim {
     pub output: Output,
     /// Wall time per section of the current run's loop.
     pub timer: crate::engine::timer::Timer,
+    /// Time-step limits printed last and the density monitor (rlmp's own output).
+    pub stability: crate::engine::stability::Monitor,
 }
 
 impl Sim {
@@ -47,6 +49,7 @@ impl Sim {
             input: InputState::default(),
             output,
             timer: Default::default(),
+            stability: Default::default(),
         }
     }
 

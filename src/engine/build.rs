@@ -341,14 +341,76 @@ pub fn check_finite(sim: &Sim) -> Result<()> {
     }
     for i in 0..a.len() {
         if !ok(i) {
+            let what = if !a.x[i].iter().all(|c| c.is_finite()) {
+                "atom coords (x)"
+            } else if !a.v[i].iter().all(|c| c.is_finite()) {
+                "velocity (v)"
+            } else {
+                "force (f)"
+            };
             bail!(
-                "Non-numeric atom coords or velocities for atom {} at step {} - simulation unstable",
+                "Non-numeric {what} of atom {} at step {} - simulation unstable: {}",
                 a.tag[i],
-                sim.update.ntimestep
+                sim.update.ntimestep,
+                diagnose(sim, i)
             );
         }
     }
     Ok(())
+}
+
+/// The likely cause of atom `i` going non-finite (the slow path of [`check_finite`],
+/// run once): an SPH density that is 0, negative or not a number (its atom, or the
+/// first such atom), a non-finite drho/esph/desph, two atoms at one position, else a
+/// time-step limit that the stability report found exceeded.
+pub fn diagnose(sim: &Sim, i: usize) -> String {
+    let a = &sim.atoms;
+    let g = |x: f64| crate::util::fmt_g(x, 6);
+    if a.style.sph {
+        let bad_rho = |k: usize| !(a.rho[k] > 0.0) || !a.rho[k].is_finite();
+        let k = if i < a.rho.len() && bad_rho(i) {
+            Some(i)
+        } else {
+            (0..a.rho.len()).find(|&k| bad_rho(k))
+        };
+        if let Some(k) = k {
+            let r = a.rho[k];
+            let why = if r == 0.0 {
+                "the SPH pressure term p/rho^2 divides by rho^2; set sph/rho (set ... sph/rho, or the data file) before run"
+            } else if r < 0.0 {
+                "continuity (drho) drove the density below 0: the time step is too large for the pressure or density ratio of the scene (see the rlmp: limits at run setup)"
+            } else {
+                "the density is not a number"
+            };
+            return format!("rho of atom {} is {}: {why}", a.tag[k], g(r));
+        }
+        for (name, v) in [("drho", &a.drho), ("esph", &a.esph), ("desph", &a.desph)] {
+            let k = if v.get(i).is_some_and(|x| !x.is_finite()) {
+                Some(i)
+            } else {
+                v.iter().position(|x| !x.is_finite())
+            };
+            if let Some(k) = k {
+                return format!(
+                    "{name} of atom {} is {}: an SPH rate or energy overflowed (see the rlmp: limits at run setup)",
+                    a.tag[k],
+                    g(v[k])
+                );
+            }
+        }
+    }
+    if let Some(j) =
+        (0..a.len()).find(|&j| j != i && a.x[j] == a.x[i] && a.x[i].iter().all(|c| c.is_finite()))
+    {
+        return format!(
+            "atoms {} and {} are at the same position: a pair force divides by r = 0",
+            a.tag[i], a.tag[j]
+        );
+    }
+    match sim.stability.exceeded() {
+        Some(w) => format!("the time step exceeds the {w} limit (see the WARNING at run setup)"),
+        None => "forces or the time step are too large for the scene".to_string(),
+    }
 }
 
 /// LAMMPS's `Domain::pbc()`: wrap local atoms into periodic dimensions, updating image
@@ -447,15 +509,10 @@ pub fn reset_box(sim: &mut Sim) -> Result<()> {
 /// `sim.neighbor.nlost_pending` for thermo's lost-atom check.
 pub fn remove_lost(sim: &mut Sim) -> usize {
     let dom = &sim.domain;
-    let keep: Vec<bool> = sim
-        .atoms
-        .x
-        .iter()
-        .map(|p| (0..3).all(|d| p[d] >= dom.boxlo[d] && p[d] < dom.boxhi[d]))
-        .collect();
-    let nlost = keep.iter().filter(|k| !**k).count();
+    let order = exchange_order(&sim.atoms.x, &dom.boxlo, &dom.boxhi);
+    let nlost = sim.atoms.len() - order.len();
     if nlost > 0 {
-        let order = sim.atoms.retain(&keep);
+        sim.atoms.permute(&order);
         sim.modify.reorder(&order);
         if let Some(p) = sim.force.pair.as_mut() {
             p.reorder(&order);
@@ -464,6 +521,31 @@ pub fn remove_lost(sim: &mut Sim) -> usize {
         sim.neighbor.nlost_total += nlost;
     }
     nlost
+}
+
+/// The atoms `Comm::exchange` keeps on one processor, in the order it leaves them:
+/// for each dimension in turn, an atom with `x < lo` or `x >= hi` is dropped and the
+/// last atom moves into its slot (so the order after a loss is LAMMPS's, which later
+/// messages such as "Bond atoms ... missing" depend on). A NaN coordinate compares
+/// false both ways and stays, as in LAMMPS.
+pub fn exchange_order(
+    x: &[crate::system::Vec3],
+    lo: &crate::system::Vec3,
+    hi: &crate::system::Vec3,
+) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..x.len()).collect();
+    for d in 0..3 {
+        let mut i = 0;
+        while i < idx.len() {
+            let c = x[idx[i]][d];
+            if c < lo[d] || c >= hi[d] {
+                idx.swap_remove(i);
+            } else {
+                i += 1;
+            }
+        }
+    }
+    idx
 }
 
 /// The bond list (LAMMPS's `bond_all`/`bond_partial`): active bonds (type > 0), with

@@ -9,6 +9,7 @@
 //! * [`forces`]: one force evaluation (pair, then bonds);
 //! * [`pairloop`]: the parallel half-list loop the pair styles run their kernels in;
 //! * [`run`]: `run` setup and the Verlet loop;
+//! * [`stability`]: time-step limits printed at run setup, the density monitor;
 //! * [`timer`]: wall time per section of the loop.
 
 pub mod build;
@@ -22,6 +23,7 @@ pub mod pairloop;
 pub mod run;
 pub mod sort;
 pub mod special;
+pub mod stability;
 #[cfg(test)]
 mod tests;
 pub mod timer;

@@ -90,7 +90,9 @@ pub fn setup(sim: &mut Sim) -> Result<()> {
     sim.neighbor.vest_ghost = None;
     r?;
     call_fixes(sim, 0, |f, s| f.setup(s))?;
+    super::stability::report(sim);
     build::check_finite(sim)?;
+    super::stability::density_check(sim);
     crate::output::setup(sim)?;
     Ok(())
 }
@@ -192,6 +194,7 @@ pub fn steps(sim: &mut Sim, n: i64) -> Result<f64> {
         call_fixes(sim, mask::END_OF_STEP, |f, s| f.end_of_step(s))?;
         sim.timer.stamp_to(Modify);
         build::check_finite(sim)?;
+        super::stability::density_check(sim);
         sim.timer.stamp();
         crate::output::write_step(sim)?;
         sim.timer.stamp_to(Output);

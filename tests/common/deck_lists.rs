@@ -59,6 +59,20 @@ macro_rules! manifest_deck_tests {
             error_undefined_variable_formula => "errors/undefined_variable_formula.in",
             error_divide_by_zero => "errors/divide_by_zero.in",
             error_include_recursion => "errors/include_recursion.in",
+            stiff_cfl_half => "stiff/cfl_half.in",
+            stiff_cfl_1x => "stiff/cfl_1x.in",
+            stiff_cfl_10x => "stiff/cfl_10x.in",
+            stiff_cfl_100x => "stiff/cfl_100x.in",
+            stiff_visc_1pas => "stiff/visc_1pas.in",
+            stiff_bond_k100 => "stiff/bond_k100.in",
+            stiff_bond_k1e6 => "stiff/bond_k1e6.in",
+            stiff_same_position => "stiff/same_position.in",
+            stiff_lost_error => "stiff/lost_error.in",
+            stiff_lost_ignore => "stiff/lost_ignore.in",
+            stiff_lost_warn => "stiff/lost_warn.in",
+            stiff_gravity_column => "stiff/gravity_column.in",
+            stiff_gas_liquid => "stiff/gas_liquid.in",
+            stiff_rings_meet => "stiff/rings_meet.in",
         }
     };
 }

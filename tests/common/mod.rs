@@ -41,7 +41,12 @@
 //! * **Other log files** (`*.log`, from the `log` command): like log.lammps.
 //! * **Other files** (print file ... output): like print lines, line by line.
 //! * **Error decks**: exit status 1, a line starting with `ERROR` (`ERROR:` or
-//!   `ERROR on proc N:`) on the screen, and no `panicked` anywhere.
+//!   `ERROR on proc N:`) on the screen, and no `panicked` anywhere; the first
+//!   ERROR line must start with LAMMPS's (`error.txt`), both taken without
+//!   `on proc N` and without the location LAMMPS (` (src/...)`) or rlmp
+//!   (` (deck.in:N)`) appends ([`error_text`]), so rlmp may add to it; the
+//!   print lines, and, for a deck that errors mid-run, the thermo rows written
+//!   before the error (as for clean decks), must agree.
 //!
 //! In every case the output must not contain `panicked`, and a deck that
 //! LAMMPS runs cleanly must exit with status 0.
@@ -1218,6 +1223,29 @@ pub fn error_line(screen: &str) -> Option<&str> {
         .find(|l| l.starts_with("ERROR:") || l.starts_with("ERROR on proc"))
 }
 
+/// The text of an ERROR line without its `on proc N` and without the location
+/// LAMMPS (` (src/...)`) or rlmp (` (deck.in:N)`) appends: what both must agree on.
+pub fn error_text(line: &str) -> String {
+    let mut t = line.trim_end().to_string();
+    if let Some(rest) = t.strip_prefix("ERROR on proc ") {
+        if let Some(k) = rest.find(": ") {
+            t = format!("ERROR: {}", &rest[k + 2..]);
+        }
+    }
+    if t.ends_with(')') {
+        if let Some(k) = t.rfind(" (") {
+            let loc = &t[k + 2..t.len() - 1];
+            if loc.starts_with("src/")
+                || loc.contains(".in:")
+                || loc.contains(':') && !loc.contains(' ')
+            {
+                t.truncate(k);
+            }
+        }
+    }
+    t
+}
+
 /// Compare the outputs of a finished run (`got`) with the files in `ref_dir`.
 pub fn compare_run(deck: &Deck, ref_dir: &Path, got: &RunOutput) -> Report {
     let mut rep = Report::new(&deck.path);
@@ -1246,6 +1274,20 @@ pub fn compare_run(deck: &Deck, ref_dir: &Path, got: &RunOutput) -> Report {
         }
         if let (Ok(r), Ok(g)) = (read_ref("log.lammps"), got_log.as_ref()) {
             compare_print_lines("log.lammps", &r, g, &mut rep);
+            // a deck that errors mid-run: the thermo rows written before the error
+            if !parse_thermo_blocks(&r).is_empty() {
+                compare_thermo("log.lammps", &r, g, &mut rep);
+            }
+        }
+        let reference_error = read_ref("error.txt").ok();
+        if let (Some(r), Some(g)) = (
+            reference_error.as_deref().and_then(error_line),
+            error_line(&screen),
+        ) {
+            let (r, g) = (error_text(r), error_text(g));
+            if !g.starts_with(&r) {
+                rep.push(format!("ERROR line `{g}`, LAMMPS's is `{r}`"));
+            }
         }
         return rep;
     }
@@ -1333,6 +1375,10 @@ pub fn check_against_live_lammps(deck_path: &str) {
         deck.status,
         tail(&reference.screen(), 10)
     );
+    if let Some(e) = error_line(&reference.screen()) {
+        // what tools/make_reference.sh stores as error.txt
+        let _ = fs::write(reference.dir.path.join("error.txt"), format!("{e}\n"));
+    }
     let got = run_deck(&rlmp_exe(), &deck, "rlmp");
     let rep = compare_run(&deck, &reference.dir.path, &got);
     assert!(rep.is_ok(), "live LAMMPS comparison\n{}", rep.render());

@@ -29,6 +29,29 @@ impl BondHarmonic {
 }
 
 impl Bond for BondHarmonic {
+    fn stability(&self, sim: &crate::sim::Sim, info: &mut crate::engine::stability::Info) {
+        let a = &sim.atoms;
+        for bt in 1..self.k.len() {
+            if !self.setflag[bt] || self.k[bt] <= 0.0 {
+                continue;
+            }
+            let in_bond = |i: usize| a.bonds[i].iter().any(|&(t, _)| t == bt as i32);
+            let Some(m) = crate::engine::stability::lightest(sim, in_bond) else {
+                continue;
+            };
+            info.add(
+                "bond",
+                "(pi/20) sqrt(m/K)",
+                crate::engine::stability::bond_dt(m, self.k[bt]),
+                format!(
+                    "bond harmonic type {bt}: K {}, m {}",
+                    crate::util::fmt_g(self.k[bt], 6),
+                    crate::util::fmt_g(m, 6)
+                ),
+            );
+        }
+    }
+
     fn style(&self) -> &str {
         "harmonic"
     }

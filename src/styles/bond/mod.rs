@@ -25,6 +25,8 @@ pub trait Bond: Send {
     fn single(&self, btype: usize, rsq: f64) -> (f64, f64);
     /// Equilibrium length of a bond type.
     fn equilibrium_distance(&self, btype: usize) -> f64;
+    /// Time-step limits of the style (rlmp's stability report at run setup).
+    fn stability(&self, _sim: &crate::sim::Sim, _info: &mut crate::engine::stability::Info) {}
     /// Lines of the data file's `Bond Coeffs` section (`None`: left out).
     fn write_data(&self, _nbondtypes: usize) -> Option<Vec<String>> {
         None

@@ -107,6 +107,22 @@ impl FixAddForce {
 }
 
 impl Fix for FixAddForce {
+    fn stability(&self, sim: &Sim, info: &FixInfo, out: &mut crate::engine::stability::Info) {
+        let mut f2 = 0.0;
+        for c in &self.comps {
+            match c {
+                Arg::Const(v) => f2 += v * v,
+                Arg::Null => {}
+                Arg::Var(_) => return,
+            }
+        }
+        let mask = &sim.atoms.mask;
+        let sel = |i: usize| mask[i] & self.groupbit != 0;
+        if let Some(m) = crate::engine::stability::lightest(sim, sel) {
+            out.add_accel(f2.sqrt() / m, format!("fix {} addforce", info.id));
+        }
+    }
+
     fn mask(&self) -> u32 {
         mask::POST_FORCE
     }

@@ -167,6 +167,16 @@ impl FixGravity {
 }
 
 impl Fix for FixGravity {
+    fn stability(&self, _sim: &Sim, info: &FixInfo, out: &mut crate::engine::stability::Info) {
+        if !self.disable {
+            let [x, y, z] = self.acc;
+            out.add_accel(
+                (x * x + y * y + z * z).sqrt(),
+                format!("fix {} gravity", info.id),
+            );
+        }
+    }
+
     fn mask(&self) -> u32 {
         mask::POST_FORCE
     }

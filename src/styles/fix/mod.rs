@@ -134,6 +134,8 @@ pub trait Fix: Send {
     fn dof(&self, sim: &Sim, groupbit: u32) -> f64 {
         0.0
     }
+    /// Time-step limits or body accelerations of the fix (rlmp's stability report).
+    fn stability(&self, sim: &Sim, info: &FixInfo, out: &mut crate::engine::stability::Info) {}
     /// Timestep changed between runs.
     fn reset_dt(&mut self, sim: &mut Sim) -> Result<()> {
         Ok(())

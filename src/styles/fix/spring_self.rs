@@ -74,6 +74,21 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
 }
 
 impl Fix for FixSpringSelf {
+    fn stability(&self, sim: &Sim, info: &FixInfo, out: &mut crate::engine::stability::Info) {
+        use crate::engine::stability as st;
+        let mask = &sim.atoms.mask;
+        let Some(m) = st::lightest(sim, |i| mask[i] & self.groupbit != 0) else {
+            return;
+        };
+        let g = |x: f64| crate::util::fmt_g(x, 6);
+        out.add(
+            "spring",
+            "(pi/10) sqrt(m/K)",
+            st::spring_dt(m, self.k),
+            format!("fix {} spring/self: K {}, m {}", info.id, g(self.k), g(m)),
+        );
+    }
+
     fn mask(&self) -> u32 {
         mask::POST_FORCE
     }

@@ -255,6 +255,12 @@ impl Pair for PairHybrid {
         }
     }
 
+    fn stability(&self, sim: &Sim, info: &mut crate::engine::stability::Info) {
+        for p in &self.styles {
+            p.stability(sim, info);
+        }
+    }
+
     fn reinit(&mut self, sim: &Sim) -> Result<()> {
         self.init(sim).map(|_| ())
     }

@@ -130,6 +130,10 @@ pub trait Pair: Send {
     /// returns itself when `name` is its own style.
     fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair>;
 
+    /// Time-step limits, smallest SPH kernel length and rho0 per type of the style
+    /// (rlmp's stability report at run setup; see [`crate::engine::stability`]).
+    fn stability(&self, _sim: &Sim, _info: &mut crate::engine::stability::Info) {}
+
     /// The neighbour lists this style requests (after [`Pair::init`]).
     fn list_requests(&self) -> Vec<ListRequest> {
         vec![ListRequest {

@@ -171,6 +171,80 @@ impl SphCoeffs {
         })
     }
 
+    /// rlmp's stability report for this style (see [`crate::engine::stability`]):
+    /// the smallest h, rho0 per type (Tait styles), and per assigned pair of types
+    /// that have atoms the acoustic (Tait), viscous (Morris: `visc` is mu) or
+    /// diffusion (heat conduction: `visc` is D) limit.
+    pub fn stability(
+        &self,
+        sim: &Sim,
+        style: &str,
+        kind: StabilityKind,
+        info: &mut crate::engine::stability::Info,
+    ) {
+        use crate::engine::stability as st;
+        let n = self.n.min(self.cut.len().saturating_sub(1));
+        let mut present = vec![false; n + 1];
+        for &t in &sim.atoms.typ {
+            if let Some(p) = present.get_mut(t as usize) {
+                *p = true;
+            }
+        }
+        let tait = matches!(kind, StabilityKind::Tait | StabilityKind::Morris);
+        if tait {
+            info.rho0.resize(info.rho0.len().max(n + 1), 0.0);
+        }
+        let g = |x: f64| crate::util::fmt_g(x, 6);
+        for i in 1..=n {
+            for j in i..=n {
+                if !present[i] || !present[j] || !self.is_assigned(i, j) || !self.setflag[i][j] {
+                    continue;
+                }
+                let h = self.cut[i][j];
+                if h > 0.0 {
+                    info.h_min = info.h_min.min(h);
+                }
+                let src = format!("pair {style} types {i} {j}: h {}", g(h));
+                if tait {
+                    for t in [i, j] {
+                        if self.rho0[t] > 0.0 {
+                            info.rho0[t] = self.rho0[t];
+                        }
+                    }
+                    let c0 = self.c0[i].max(self.c0[j]);
+                    info.add(
+                        "acoustic",
+                        "0.25 h/c0 (Monaghan)",
+                        st::acoustic_dt(h, c0),
+                        format!("{src}, c0 {}", g(c0)),
+                    );
+                }
+                match kind {
+                    StabilityKind::Morris => {
+                        let rho = self.rho0[i].min(self.rho0[j]);
+                        let mu = self.visc[i][j];
+                        info.add(
+                            "viscous",
+                            "0.125 h^2 rho0/mu (Morris)",
+                            st::viscous_dt(h, rho, mu),
+                            format!("{src}, rho0 {}, mu {}", g(rho), g(mu)),
+                        );
+                    }
+                    StabilityKind::Heat => {
+                        let d = self.visc[i][j];
+                        info.add(
+                            "diffusion",
+                            "0.125 h^2/D",
+                            st::diffusion_dt(h, d),
+                            format!("{src}, D {}", g(d)),
+                        );
+                    }
+                    _ => {}
+                }
+            }
+        }
+    }
+
     /// The table entry of types (ti, tj).
     #[inline]
     pub fn get(&self, ti: usize, tj: usize) -> &PairTab {
@@ -365,7 +439,10 @@ pub fn add_accumulators(sim: &mut Sim, accs: &[Vec<SphAcc>]) {
 /// carries EOS parameters, the coefficient error text, and whether viscosity is kept for
 /// `i <= j` type pairs only (LAMMPS's sph/idealgas).
 macro_rules! sph_pair_lifecycle {
-    ($name:expr, $attrs:expr, $eos:expr, $coeff_msg:expr, $visc_upper:expr) => {
+    ($name:expr, $attrs:expr, $eos:expr, $coeff_msg:expr, $visc_upper:expr, $kind:expr) => {
+        fn stability(&self, sim: &Sim, info: &mut $crate::engine::stability::Info) {
+            self.co.stability(sim, $name, $kind, info);
+        }
         fn style(&self) -> &str {
             $name
         }
@@ -392,6 +469,19 @@ macro_rules! sph_pair_lifecycle {
     };
 }
 pub(crate) use sph_pair_lifecycle;
+
+/// Which stability limits an SPH style has (see [`SphCoeffs::stability`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StabilityKind {
+    /// Tait EOS with c0: the acoustic limit.
+    Tait,
+    /// Tait EOS and Morris viscosity: acoustic and viscous limits.
+    Morris,
+    /// Heat conduction: the diffusion limit.
+    Heat,
+    /// Only the kernel length (for the body-force limit).
+    Kernel,
+}
 
 /// Per-thread accumulator buffers of the block-parallel SPH loops, kept from one
 /// call to the next so that a step allocates nothing.

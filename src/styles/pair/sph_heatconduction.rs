@@ -118,7 +118,8 @@ impl Pair for PairSphHeatconduction {
         "attributes energy and density",
         false,
         "Incorrect number of args for pair_style sph/heatconduction coefficients",
-        false
+        false,
+        super::sph_common::StabilityKind::Heat
     );
     fn compute(&mut self, sim: &mut Sim) -> Result<()> {
         let co = &self.co;

@@ -27,7 +27,8 @@ impl Pair for PairSphIdealgas {
         "attributes energy, density, and velocity estimates",
         false,
         "Incorrect args for pair coefficients",
-        true
+        true,
+        super::sph_common::StabilityKind::Kernel
     );
     fn compute(&mut self, sim: &mut Sim) -> Result<()> {
         let co = &self.co;

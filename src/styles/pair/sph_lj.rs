@@ -60,7 +60,8 @@ impl Pair for PairSphLj {
         "attributes energy, density, specific heat, and velocity estimates",
         false,
         "Incorrect args for pair_style sph/lj coefficients",
-        false
+        false,
+        super::sph_common::StabilityKind::Kernel
     );
     fn compute(&mut self, sim: &mut Sim) -> Result<()> {
         let co = &self.co;

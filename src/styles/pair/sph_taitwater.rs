@@ -171,7 +171,8 @@ impl Pair for PairSphTaitwater {
         "attributes energy, density, and velocity estimates",
         true,
         "Incorrect args for pair_style sph/taitwater coefficients",
-        false
+        false,
+        super::sph_common::StabilityKind::Tait
     );
     fn compute(&mut self, sim: &mut Sim) -> Result<()> {
         let co = &self.co;

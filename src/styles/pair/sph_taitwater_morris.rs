@@ -84,7 +84,8 @@ impl Pair for PairSphTaitwaterMorris {
         "attributes energy, density, and velocity estimates",
         true,
         "Incorrect args for pair_style sph/taitwater/morris coefficients",
-        false
+        false,
+        super::sph_common::StabilityKind::Morris
     );
     fn compute(&mut self, sim: &mut Sim) -> Result<()> {
         let co = &self.co;
