@@ -449,7 +449,7 @@ fn error_deck_checks() {
     run.status = Some(1);
     run.stdout = "Unknown command: frobnicate\n".into();
     assert!(!compare_run(&d, &d.reference_dir(), &run).is_ok());
-    run.stdout = "ERROR: Unknown command: frobnicate 1 2 3 (unknown_command.in:5)\n".into();
+    run.stdout = "ERROR: Unknown command: frobnicate      1 2 3 (unknown_command.in:5)\n".into();
     run.stderr = "thread 'main' panicked at src/main.rs:1:1\n".into();
     let rep = compare_run(&d, &d.reference_dir(), &run);
     assert!(rep.render().contains("panicked"), "{}", rep.render());
@@ -478,4 +478,48 @@ fn ok_deck_checks() {
         "{}",
         rep.render()
     );
+}
+
+#[test]
+fn error_text_strips_proc_and_location() {
+    assert_eq!(
+        error_text("ERROR on proc 0: Bond atoms 11 12 missing on proc 0 at step 3"),
+        "ERROR: Bond atoms 11 12 missing on proc 0 at step 3"
+    );
+    assert_eq!(
+        error_text("ERROR: Unknown command: frobnicate      1 2 3 (src/src/input.cpp:314)"),
+        "ERROR: Unknown command: frobnicate      1 2 3"
+    );
+    assert_eq!(
+        error_text("ERROR: Lost atoms: original 3 current 2 (lost_error.in:27)"),
+        "ERROR: Lost atoms: original 3 current 2"
+    );
+    // a parenthesis that is part of the message stays
+    assert_eq!(error_text("ERROR: bad (value 3)"), "ERROR: bad (value 3)");
+}
+
+/// A deck that errors mid-run: its thermo rows before the error and its ERROR line
+/// are compared (a changed row or another ERROR text is a mismatch).
+#[test]
+fn error_decks_compare_thermo_and_error_line() {
+    let d = deck("stiff/cfl_10x.in");
+    let run = fake_run(&d);
+    assert!(compare_run(&d, &d.reference_dir(), &run).is_ok());
+    let log_path = run.dir.path.join("log.lammps");
+    let log = fs::read_to_string(&log_path).unwrap();
+    let blocks = parse_thermo_blocks(&log);
+    assert!(blocks.last().unwrap().rows.len() >= 3, "rows before the error");
+    let (_, toks) = &blocks.last().unwrap().rows[2];
+    let changed = log.replacen(&toks[1], "1.2345678e-07", 1);
+    assert_ne!(changed, log);
+    fs::write(&log_path, &changed).unwrap();
+    let rep = compare_run(&d, &d.reference_dir(), &run);
+    assert!(!rep.is_ok(), "a changed thermo row before the error must be reported");
+    fs::write(&log_path, &log).unwrap();
+    let mut other = fake_run(&d);
+    other.stdout = "ERROR: Non-numeric atom coords (cfl_10x.in:38)\n".into();
+    let rep = compare_run(&d, &d.reference_dir(), &other);
+    assert!(!rep.is_ok(), "another ERROR text must be reported");
+    other.stdout = format!("{}  more rlmp text (cfl_10x.in:38)\n", run.stdout.trim_end());
+    assert!(compare_run(&d, &d.reference_dir(), &other).is_ok());
 }

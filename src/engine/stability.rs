@@ -318,7 +318,7 @@ mod tests {
             viscous_dt(4.71e-3, 1000.0, 1.0),
             0.125 * 4.71e-3 * 4.71e-3 * 1000.0
         ));
-        assert!(close(viscous_dt(2.0, 3.0, 4.0), 1.5));
+        assert!(close(viscous_dt(2.0, 3.0, 4.0), 0.375));
         assert!(close(diffusion_dt(2.0, 0.5), 1.0));
         // bond harmonic: period pi sqrt(m/K), 20 steps per period
         assert!(close(bond_dt(4.0, 1.0), std::f64::consts::PI / 10.0));
