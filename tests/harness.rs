@@ -508,18 +508,27 @@ fn error_decks_compare_thermo_and_error_line() {
     let log_path = run.dir.path.join("log.lammps");
     let log = fs::read_to_string(&log_path).unwrap();
     let blocks = parse_thermo_blocks(&log);
-    assert!(blocks.last().unwrap().rows.len() >= 3, "rows before the error");
+    assert!(
+        blocks.last().unwrap().rows.len() >= 3,
+        "rows before the error"
+    );
     let (_, toks) = &blocks.last().unwrap().rows[2];
     let changed = log.replacen(&toks[1], "1.2345678e-07", 1);
     assert_ne!(changed, log);
     fs::write(&log_path, &changed).unwrap();
     let rep = compare_run(&d, &d.reference_dir(), &run);
-    assert!(!rep.is_ok(), "a changed thermo row before the error must be reported");
+    assert!(
+        !rep.is_ok(),
+        "a changed thermo row before the error must be reported"
+    );
     fs::write(&log_path, &log).unwrap();
     let mut other = fake_run(&d);
     other.stdout = "ERROR: Non-numeric atom coords (cfl_10x.in:38)\n".into();
     let rep = compare_run(&d, &d.reference_dir(), &other);
     assert!(!rep.is_ok(), "another ERROR text must be reported");
-    other.stdout = format!("{}  more rlmp text (cfl_10x.in:38)\n", run.stdout.trim_end());
+    other.stdout = format!(
+        "{}  more rlmp text (cfl_10x.in:38)\n",
+        run.stdout.trim_end()
+    );
     assert!(compare_run(&d, &d.reference_dir(), &other).is_ok());
 }

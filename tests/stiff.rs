@@ -30,7 +30,13 @@ fn has(lines: &[String], words: &[&str]) -> bool {
 }
 
 fn exceeded(lines: &[String], criterion: &str) -> bool {
-    has(lines, &["WARNING: rlmp: time step", &format!("the {criterion} limit")])
+    has(
+        lines,
+        &[
+            "WARNING: rlmp: time step",
+            &format!("the {criterion} limit"),
+        ],
+    )
 }
 
 fn density_warned(lines: &[String]) -> bool {
@@ -40,16 +46,25 @@ fn density_warned(lines: &[String]) -> bool {
 #[test]
 fn acoustic_limit_at_half_1x_10x_100x() {
     let half = rlmp_lines(&run("stiff/cfl_half.in"));
-    assert!(has(&half, &["rlmp:   acoustic", "0.011775", "c0 0.1"]), "{half:?}");
+    assert!(
+        has(&half, &["rlmp:   acoustic", "0.011775", "c0 0.1"]),
+        "{half:?}"
+    );
     assert!(has(&half, &["rlmp:   viscous", "mu 1e-06"]), "{half:?}");
     assert!(!has(&half, &["WARNING"]), "{half:?}");
     // at exactly the limit: no exceeded warning, but the density leaves 1 %
     let one = rlmp_lines(&run("stiff/cfl_1x.in"));
     assert!(!exceeded(&one, "acoustic"), "{one:?}");
     assert!(density_warned(&one), "{one:?}");
-    for (path, factor) in [("stiff/cfl_10x.in", "factor 10"), ("stiff/cfl_100x.in", "factor 100")] {
+    for (path, factor) in [
+        ("stiff/cfl_10x.in", "factor 10"),
+        ("stiff/cfl_100x.in", "factor 100"),
+    ] {
         let l = rlmp_lines(&run(path));
-        assert!(exceeded(&l, "acoustic") && has(&l, &[factor]), "{path}: {l:?}");
+        assert!(
+            exceeded(&l, "acoustic") && has(&l, &[factor]),
+            "{path}: {l:?}"
+        );
         assert!(!exceeded(&l, "viscous"), "{path}: {l:?}");
     }
 }
@@ -57,7 +72,10 @@ fn acoustic_limit_at_half_1x_10x_100x() {
 #[test]
 fn viscous_limit_of_1_pa_s() {
     let l = rlmp_lines(&run("stiff/visc_1pas.in"));
-    assert!(exceeded(&l, "viscous") && has(&l, &["mu 1", "factor 2.12"]), "{l:?}");
+    assert!(
+        exceeded(&l, "viscous") && has(&l, &["mu 1", "factor 2.12"]),
+        "{l:?}"
+    );
     assert!(!exceeded(&l, "acoustic"), "{l:?}");
 }
 
@@ -67,20 +85,32 @@ fn bond_limit_of_stiff_bonds() {
     assert!(has(&soft, &["rlmp:   bond", "K 20,"]), "{soft:?}");
     assert!(has(&soft, &["rlmp:   spring", "spring/self"]), "{soft:?}");
     assert!(!has(&soft, &["WARNING"]), "{soft:?}");
-    assert!(!has(&soft, &["acoustic"]), "no acoustic line without SPH: {soft:?}");
+    assert!(
+        !has(&soft, &["acoustic"]),
+        "no acoustic line without SPH: {soft:?}"
+    );
     let stiff = rlmp_lines(&run("stiff/bond_k1e6.in"));
-    assert!(exceeded(&stiff, "bond") && has(&stiff, &["K 200000"]), "{stiff:?}");
+    assert!(
+        exceeded(&stiff, "bond") && has(&stiff, &["K 200000"]),
+        "{stiff:?}"
+    );
 }
 
 #[test]
 fn body_force_and_density_in_the_gravity_column() {
     let out = run("stiff/gravity_column.in");
     let l = rlmp_lines(&out);
-    assert!(has(&l, &["rlmp:   body force", "fix g gravity", "|a| 9.81"]), "{l:?}");
+    assert!(
+        has(&l, &["rlmp:   body force", "fix g gravity", "|a| 9.81"]),
+        "{l:?}"
+    );
     assert!(!exceeded(&l, "body force"), "{l:?}");
     assert!(density_warned(&l), "{l:?}");
     // once only, and in the log as well
-    assert_eq!(l.iter().filter(|x| x.contains("density of atom")).count(), 1);
+    assert_eq!(
+        l.iter().filter(|x| x.contains("density of atom")).count(),
+        1
+    );
     let log = std::fs::read_to_string(out.dir.path.join("log.lammps")).unwrap();
     assert!(log.contains("rlmp:   body force") && log.contains("WARNING: rlmp: density"));
 }
@@ -88,19 +118,32 @@ fn body_force_and_density_in_the_gravity_column() {
 #[test]
 fn gas_liquid_density_ratio() {
     let l = rlmp_lines(&run("stiff/gas_liquid.in"));
-    assert!(has(&l, &["rlmp:   viscous", "types 1 2", "rho0 1.2"]), "{l:?}");
-    assert!(has(&l, &["density of atom", "(type 2)", "rho0 = 1.2"]), "{l:?}");
+    assert!(
+        has(&l, &["rlmp:   viscous", "types 1 2", "rho0 1.2"]),
+        "{l:?}"
+    );
+    assert!(
+        has(&l, &["density of atom", "(type 2)", "rho0 = 1.2"]),
+        "{l:?}"
+    );
 }
 
 #[test]
 fn no_limits_without_a_criterion() {
-    for path in ["stiff/lost_error.in", "stiff/lost_ignore.in", "stiff/lost_warn.in"] {
+    for path in [
+        "stiff/lost_error.in",
+        "stiff/lost_ignore.in",
+        "stiff/lost_warn.in",
+    ] {
         let l = rlmp_lines(&run(path));
         assert!(l.is_empty(), "{path}: {l:?}");
     }
     let rings = rlmp_lines(&run("stiff/rings_meet.in"));
     assert!(has(&rings, &["rlmp:   bond", "K 0.2,"]), "{rings:?}");
-    assert!(!has(&rings, &["acoustic"]) && !has(&rings, &["body force"]), "{rings:?}");
+    assert!(
+        !has(&rings, &["acoustic"]) && !has(&rings, &["body force"]),
+        "{rings:?}"
+    );
     let same = run("stiff/same_position.in");
     assert!(!same.screen().contains("ERROR"), "{}", same.screen());
 }
@@ -118,8 +161,14 @@ fn rho_zero_is_diagnosed() {
     };
     let out = run_deck(&rlmp_exe(), &d, "stiff");
     assert_eq!(out.status, Some(1), "{}", out.screen());
-    let e = common::error_line(&out.screen()).expect("an ERROR line").to_string();
-    for w in ["Non-numeric force (f) of atom 1 at step 0", "rho of atom 1 is 0", "set sph/rho"] {
+    let e = common::error_line(&out.screen())
+        .expect("an ERROR line")
+        .to_string();
+    for w in [
+        "Non-numeric force (f) of atom 1 at step 0",
+        "rho of atom 1 is 0",
+        "set sph/rho",
+    ] {
         assert!(e.contains(w), "`{w}` not in {e}");
     }
     assert!(!out.screen().contains("panicked"));

@@ -265,12 +265,15 @@ pub fn density_outlier(typ: &[i32], rho: &[f64], rho0: &[f64]) -> Option<(usize,
             0.0
         }
     };
-    // branch-free scan first; the position is looked for only when something is off
-    // (a NaN density counts as off: `!(d <= tol)`)
+    // a parallel scan for the largest deviation first; the atom is looked for only
+    // when something is off (a NaN density counts as off: `!(d <= tol)`)
+    use rayon::prelude::*;
     let n = typ.len().min(rho.len());
     let worst = (0..n)
+        .into_par_iter()
+        .with_min_len(8192)
         .map(dev)
-        .fold(0.0f64, |a, d| if d > a || d.is_nan() { d } else { a });
+        .reduce(|| 0.0, |a, d| if d > a || d.is_nan() { d } else { a });
     if worst <= DENSITY_TOL {
         return None;
     }
