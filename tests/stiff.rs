@@ -129,6 +129,15 @@ fn gas_liquid_density_ratio() {
 }
 
 #[test]
+fn ideal_gas_sound_speed() {
+    let l = rlmp_lines(&run("stiff/gas_idealgas.in"));
+    assert!(
+        exceeded(&l, "acoustic") && has(&l, &["(ideal gas)", "sqrt(0.4 e/m) 7.07107", "factor 3"]),
+        "{l:?}"
+    );
+}
+
+#[test]
 fn no_limits_without_a_criterion() {
     for path in [
         "stiff/lost_error.in",
@@ -172,4 +181,8 @@ fn rho_zero_is_diagnosed() {
         assert!(e.contains(w), "`{w}` not in {e}");
     }
     assert!(!out.screen().contains("panicked"));
+    // the step-0 thermo row comes first, as LAMMPS prints it
+    let screen = out.screen();
+    let row = screen.find("\n         0  0 0\n").expect("the step-0 row");
+    assert!(row < screen.find("ERROR").unwrap(), "{screen}");
 }

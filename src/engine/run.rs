@@ -91,9 +91,11 @@ pub fn setup(sim: &mut Sim) -> Result<()> {
     r?;
     call_fixes(sim, 0, |f, s| f.setup(s))?;
     super::stability::report(sim);
+    // LAMMPS prints the setup thermo row (and may stop on lost atoms) whatever the
+    // values are; rlmp then stops on a non-finite one, naming atom and cause
+    crate::output::setup(sim)?;
     build::check_finite(sim)?;
     super::stability::density_check(sim);
-    crate::output::setup(sim)?;
     Ok(())
 }
 
@@ -193,11 +195,12 @@ pub fn steps(sim: &mut Sim, n: i64) -> Result<f64> {
         call_fixes(sim, mask::FINAL_INTEGRATE, |f, s| f.final_integrate(s))?;
         call_fixes(sim, mask::END_OF_STEP, |f, s| f.end_of_step(s))?;
         sim.timer.stamp_to(Modify);
-        build::check_finite(sim)?;
-        super::stability::density_check(sim);
-        sim.timer.stamp();
+        // output first, as LAMMPS: its thermo row and lost-atom check of this step
+        // come before rlmp's non-finite check (which LAMMPS does not have)
         crate::output::write_step(sim)?;
         sim.timer.stamp_to(Output);
+        build::check_finite(sim)?;
+        super::stability::density_check(sim);
     }
     Ok(t0.elapsed().as_secs_f64())
 }

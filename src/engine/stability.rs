@@ -7,7 +7,9 @@
 //! LAMMPS's log is not disturbed.
 //!
 //! The criteria (h is LAMMPS's SPH cutoff, the support of the Lucy kernel):
-//! * acoustic (Monaghan's CFL): `0.25 h / c0`, per type pair of the Tait styles;
+//! * acoustic (Monaghan's CFL): `0.25 h / c0`, per type pair of the Tait styles, and
+//!   `0.25 h / c` for sph/idealgas with LAMMPS's sound speed c = sqrt(0.4 e/m) (the
+//!   largest of the type's atoms at run setup);
 //! * viscous (Morris): `0.125 h^2 rho0 / mu`, sph/taitwater/morris;
 //! * diffusion: `0.125 h^2 / D`, sph/heatconduction;
 //! * bond: `(pi/20) sqrt(m/K)` for bond harmonic (E = K (r - r0)^2, two atoms of mass

@@ -302,3 +302,21 @@ fn special_weights_shape_the_pair_list() {
     assert_eq!(pairs, vec![(1, 3, 2), (1, 4, 0), (2, 4, 2)]);
     // the images across the 10-long periodic box are out of range
 }
+
+/// Lost atoms leave the survivors in LAMMPS's `Comm::exchange` order: per dimension,
+/// the last atom moves into the slot of a dropped one; NaN coordinates stay.
+#[test]
+fn exchange_order_is_lammps_swap_remove() {
+    use crate::system::Vec3;
+    let lo = Vec3::new(0.0, 0.0, 0.0);
+    let hi = Vec3::new(1.0, 1.0, 1.0);
+    let x = vec![
+        Vec3::new(0.5, 0.5, 0.5),
+        Vec3::new(1.5, 0.5, 0.5), // out in x
+        Vec3::new(0.5, 0.5, 0.5),
+        Vec3::new(0.5, -0.1, 0.5), // out in y
+        Vec3::new(0.5, 0.5, 0.5),
+        Vec3::new(f64::NAN, 0.5, 0.5),
+    ];
+    assert_eq!(super::build::exchange_order(&x, &lo, &hi), vec![0, 5, 2, 4]);
+}

@@ -73,6 +73,7 @@ macro_rules! manifest_deck_tests {
             stiff_gravity_column => "stiff/gravity_column.in",
             stiff_gas_liquid => "stiff/gas_liquid.in",
             stiff_rings_meet => "stiff/rings_meet.in",
+            stiff_gas_idealgas => "stiff/gas_idealgas.in",
         }
     };
 }

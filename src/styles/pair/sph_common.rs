@@ -195,6 +195,19 @@ impl SphCoeffs {
             info.rho0.resize(info.rho0.len().max(n + 1), 0.0);
         }
         let g = |x: f64| crate::util::fmt_g(x, 6);
+        let mut cgas = vec![0.0f64; n + 1];
+        if kind == StabilityKind::IdealGas {
+            let a = &sim.atoms;
+            for (k, &t) in a.typ.iter().enumerate() {
+                let t = t as usize;
+                let (Some(m), Some(e)) = (a.mass.get(t), a.esph.get(k)) else {
+                    continue;
+                };
+                if t <= n && *m > 0.0 && *e > 0.0 {
+                    cgas[t] = cgas[t].max((0.4 * e / m).sqrt());
+                }
+            }
+        }
         for i in 1..=n {
             for j in i..=n {
                 if !present[i] || !present[j] || !self.is_assigned(i, j) || !self.setflag[i][j] {
@@ -220,6 +233,10 @@ impl SphCoeffs {
                     );
                 }
                 match kind {
+                    StabilityKind::IdealGas => {
+                        let c = cgas[i].max(cgas[j]);
+                        info.add("acoustic", "0.25 h/c (ideal gas)", st::acoustic_dt(h, c), format!("{src}, c = sqrt(0.4 e/m) {}", g(c)));
+                    }
                     StabilityKind::Morris => {
                         let rho = self.rho0[i].min(self.rho0[j]);
                         let mu = self.visc[i][j];
@@ -479,6 +496,9 @@ pub enum StabilityKind {
     Morris,
     /// Heat conduction: the diffusion limit.
     Heat,
+    /// Ideal gas: the acoustic limit with LAMMPS's sound speed sqrt(0.4 e/m), the
+    /// largest over each type's atoms.
+    IdealGas,
     /// Only the kernel length (for the body-force limit).
     Kernel,
 }

@@ -28,7 +28,7 @@ impl Pair for PairSphIdealgas {
         false,
         "Incorrect args for pair coefficients",
         true,
-        super::sph_common::StabilityKind::Kernel
+        super::sph_common::StabilityKind::IdealGas
     );
     fn compute(&mut self, sim: &mut Sim) -> Result<()> {
         let co = &self.co;
