@@ -186,3 +186,21 @@ fn rho_zero_is_diagnosed() {
     let row = screen.find("\n         0  0 0\n").expect("the step-0 row");
     assert!(row < screen.find("ERROR").unwrap(), "{screen}");
 }
+
+/// sph/rhosum's summed density is short of rho0 at a free surface by construction:
+/// its types are not monitored (sph/rhosum_n.in starts 2.45 % below rho0).
+#[test]
+fn summed_densities_are_not_monitored() {
+    let d = Deck {
+        path: "sph/rhosum_n.in".into(),
+        status: 0,
+        needs: vec![],
+        writes: vec![],
+        args: vec![],
+    };
+    let out = run_deck(&rlmp_exe(), &d, "stiff");
+    assert_eq!(out.status, Some(0), "{}", out.screen());
+    let l = rlmp_lines(&out);
+    assert!(has(&l, &["rlmp:   acoustic"]), "{l:?}");
+    assert!(!density_warned(&l), "{l:?}");
+}

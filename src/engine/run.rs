@@ -95,7 +95,6 @@ pub fn setup(sim: &mut Sim) -> Result<()> {
     // values are; rlmp then stops on a non-finite one, naming atom and cause
     crate::output::setup(sim)?;
     build::check_finite(sim)?;
-    super::stability::density_check(sim);
     Ok(())
 }
 

@@ -47,6 +47,12 @@ pub struct Info {
     pub accel: Option<(f64, String)>,
     /// Per-type SPH reference density (index = type; 0: none).
     pub rho0: Vec<f64>,
+    /// Types whose density sph/rhosum sums (not monitored: a free surface's sum is
+    /// short of rho0 by construction).
+    pub summed: Vec<usize>,
+    /// Group bits of the fixes that integrate rho (fix sph, sph/stationary): only
+    /// their atoms are monitored.
+    pub integrated: u32,
 }
 
 impl Info {
@@ -119,6 +125,8 @@ pub struct Monitor {
     last: String,
     /// Per-type rho0 of the current run (empty: no density check).
     rho0: Vec<f64>,
+    /// Group bits of the atoms whose density is integrated.
+    groups: u32,
     /// The density warning was given.
     warned: bool,
     /// The criteria whose limit the time step exceeds (last run setup).
@@ -249,19 +257,32 @@ pub fn report(sim: &mut Sim) {
         }
     }
     sim.stability.last = text;
-    sim.stability.rho0 = if info.rho0.iter().any(|r| *r > 0.0) {
-        info.rho0
+    let mut rho0 = info.rho0;
+    for &t in &info.summed {
+        if let Some(r) = rho0.get_mut(t) {
+            *r = 0.0;
+        }
+    }
+    sim.stability.groups = info.integrated;
+    sim.stability.rho0 = if info.integrated != 0 && rho0.iter().any(|r| *r > 0.0) {
+        rho0
     } else {
         Vec::new()
     };
 }
 
-/// The first atom (storage order) whose density leaves its type's rho0 by more than
-/// [`DENSITY_TOL`]: (index, relative deviation).
-pub fn density_outlier(typ: &[i32], rho: &[f64], rho0: &[f64]) -> Option<(usize, f64)> {
+/// The first atom (storage order) in `groups` whose density leaves its type's rho0 by
+/// more than [`DENSITY_TOL`]: (index, relative deviation).
+pub fn density_outlier(
+    typ: &[i32],
+    mask: &[u32],
+    groups: u32,
+    rho: &[f64],
+    rho0: &[f64],
+) -> Option<(usize, f64)> {
     let dev = |i: usize| -> f64 {
         let r0 = rho0.get(typ[i] as usize).copied().unwrap_or(0.0);
-        if r0 > 0.0 {
+        if r0 > 0.0 && mask[i] & groups != 0 {
             (rho[i] - r0).abs() / r0
         } else {
             0.0
@@ -270,7 +291,7 @@ pub fn density_outlier(typ: &[i32], rho: &[f64], rho0: &[f64]) -> Option<(usize,
     // a parallel scan for the largest deviation first; the atom is looked for only
     // when something is off (a NaN density counts as off: `!(d <= tol)`)
     use rayon::prelude::*;
-    let n = typ.len().min(rho.len());
+    let n = typ.len().min(rho.len()).min(mask.len());
     let worst = (0..n)
         .into_par_iter()
         .with_min_len(8192)
@@ -284,14 +305,16 @@ pub fn density_outlier(typ: &[i32], rho: &[f64], rho0: &[f64]) -> Option<(usize,
         .find(|(_, d)| !(*d <= DENSITY_TOL))
 }
 
-/// Warn once per rlmp run (the first time in the whole input) when an SPH density
-/// deviates from rho0 by more than 1 %.
+/// Warn once per rlmp run (the first time in the whole input) when the density of an
+/// atom that fix sph or sph/stationary integrates deviates from its type's rho0 by
+/// more than 1 % after a step (types summed by sph/rhosum are left out).
 pub fn density_check(sim: &mut Sim) {
     if sim.stability.warned || sim.stability.rho0.is_empty() {
         return;
     }
     let a = &sim.atoms;
-    let Some((i, d)) = density_outlier(&a.typ, &a.rho, &sim.stability.rho0) else {
+    let m = &sim.stability;
+    let Some((i, d)) = density_outlier(&a.typ, &a.mask, m.groups, &a.rho, &m.rho0) else {
         return;
     };
     let t = a.typ[i] as usize;
@@ -363,20 +386,21 @@ mod tests {
     #[test]
     fn density_outliers() {
         let typ = [1, 1, 2, 3];
+        let mask = [3, 3, 3, 3];
         let rho0 = [0.0, 1000.0, 1.2, 0.0];
-        assert_eq!(
-            density_outlier(&typ, &[1000.0, 1009.0, 1.2, 5.0], &rho0),
-            None
-        );
-        let (i, d) = density_outlier(&typ, &[1000.0, 1011.0, 1.2, 5.0], &rho0).unwrap();
+        let out = |rho: &[f64], mask: &[u32]| density_outlier(&typ, mask, 2, rho, &rho0);
+        assert_eq!(out(&[1000.0, 1009.0, 1.2, 5.0], &mask), None);
+        let (i, d) = out(&[1000.0, 1011.0, 1.2, 5.0], &mask).unwrap();
         assert_eq!(i, 1);
         assert!((d - 0.011).abs() < 1e-12);
+        // an atom outside the integrated groups is not looked at
+        assert_eq!(out(&[1000.0, 1011.0, 1.2, 5.0], &[3, 1, 3, 3]), None);
         assert_eq!(
-            density_outlier(&typ, &[1000.0, 1000.0, 1.3, 5.0], &rho0).map(|x| x.0),
+            out(&[1000.0, 1000.0, 1.3, 5.0], &mask).map(|x| x.0),
             Some(2)
         );
         assert_eq!(
-            density_outlier(&typ, &[f64::NAN, 1000.0, 1.2, 5.0], &rho0).map(|x| x.0),
+            out(&[f64::NAN, 1000.0, 1.2, 5.0], &mask).map(|x| x.0),
             Some(0)
         );
     }

@@ -68,6 +68,9 @@ impl FixSph {
 }
 
 impl Fix for FixSph {
+    fn stability(&self, _sim: &Sim, _info: &FixInfo, out: &mut crate::engine::stability::Info) {
+        out.integrated |= self.groupbit;
+    }
     fn mask(&self) -> u32 {
         mask::INITIAL_INTEGRATE | mask::FINAL_INTEGRATE | mask::PRE_FORCE
     }

@@ -59,6 +59,9 @@ impl FixSphStationary {
 }
 
 impl Fix for FixSphStationary {
+    fn stability(&self, _sim: &Sim, _info: &FixInfo, out: &mut crate::engine::stability::Info) {
+        out.integrated |= self.groupbit;
+    }
     fn mask(&self) -> u32 {
         mask::INITIAL_INTEGRATE | mask::FINAL_INTEGRATE
     }

@@ -235,7 +235,12 @@ impl SphCoeffs {
                 match kind {
                     StabilityKind::IdealGas => {
                         let c = cgas[i].max(cgas[j]);
-                        info.add("acoustic", "0.25 h/c (ideal gas)", st::acoustic_dt(h, c), format!("{src}, c = sqrt(0.4 e/m) {}", g(c)));
+                        info.add(
+                            "acoustic",
+                            "0.25 h/c (ideal gas)",
+                            st::acoustic_dt(h, c),
+                            format!("{src}, c = sqrt(0.4 e/m) {}", g(c)),
+                        );
                     }
                     StabilityKind::Morris => {
                         let rho = self.rho0[i].min(self.rho0[j]);

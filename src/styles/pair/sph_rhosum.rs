@@ -180,6 +180,15 @@ impl PairSphRhosum {
 }
 
 impl Pair for PairSphRhosum {
+    fn stability(&self, _sim: &Sim, info: &mut crate::engine::stability::Info) {
+        let n = self.co.n.min(self.co.setflag.len().saturating_sub(1));
+        for t in 1..=n {
+            if self.co.setflag[t][t] && self.co.is_assigned(t, t) {
+                info.summed.push(t);
+            }
+        }
+    }
+
     fn style(&self) -> &str {
         "sph/rhosum"
     }
