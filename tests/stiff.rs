@@ -16,6 +16,18 @@ fn run(path: &str) -> RunOutput {
     out
 }
 
+/// A deck that inputs/MANIFEST does not list (it reads and writes no other file
+/// the test looks at).
+fn unlisted(path: &str, status: i32) -> Deck {
+    Deck {
+        path: path.into(),
+        status,
+        needs: vec![],
+        writes: vec![],
+        args: vec![],
+    }
+}
+
 /// The screen lines of rlmp's stability report and warnings.
 fn rlmp_lines(out: &RunOutput) -> Vec<String> {
     out.screen()
@@ -161,14 +173,7 @@ fn no_limits_without_a_criterion() {
 /// not in the manifest; rlmp stops at step 0 and names atom, quantity and cause.
 #[test]
 fn rho_zero_is_diagnosed() {
-    let d = Deck {
-        path: "stiff/rho_zero.in".into(),
-        status: 1,
-        needs: vec![],
-        writes: vec![],
-        args: vec![],
-    };
-    let out = run_deck(&rlmp_exe(), &d, "stiff");
+    let out = run_deck(&rlmp_exe(), &unlisted("stiff/rho_zero.in", 1), "stiff");
     assert_eq!(out.status, Some(1), "{}", out.screen());
     let e = common::error_line(&out.screen())
         .expect("an ERROR line")
@@ -191,14 +196,7 @@ fn rho_zero_is_diagnosed() {
 /// its types are not monitored (sph/rhosum_n.in starts 2.45 % below rho0).
 #[test]
 fn summed_densities_are_not_monitored() {
-    let d = Deck {
-        path: "sph/rhosum_n.in".into(),
-        status: 0,
-        needs: vec![],
-        writes: vec![],
-        args: vec![],
-    };
-    let out = run_deck(&rlmp_exe(), &d, "stiff");
+    let out = run_deck(&rlmp_exe(), &unlisted("sph/rhosum_n.in", 0), "stiff");
     assert_eq!(out.status, Some(0), "{}", out.screen());
     let l = rlmp_lines(&out);
     assert!(has(&l, &["rlmp:   acoustic"]), "{l:?}");

@@ -367,7 +367,7 @@ pub fn diagnose(sim: &Sim, i: usize) -> String {
     let a = &sim.atoms;
     let g = |x: f64| crate::util::fmt_g(x, 6);
     if a.style.sph {
-        let bad_rho = |k: usize| !(a.rho[k] > 0.0) || !a.rho[k].is_finite();
+        let bad_rho = |k: usize| !a.rho[k].is_finite() || a.rho[k] <= 0.0;
         let k = if i < a.rho.len() && bad_rho(i) {
             Some(i)
         } else {

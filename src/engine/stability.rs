@@ -289,7 +289,7 @@ pub fn density_outlier(
         }
     };
     // a parallel scan for the largest deviation first; the atom is looked for only
-    // when something is off (a NaN density counts as off: `!(d <= tol)`)
+    // when something is off (a NaN density counts as off)
     use rayon::prelude::*;
     let n = typ.len().min(rho.len()).min(mask.len());
     let worst = (0..n)
@@ -302,7 +302,7 @@ pub fn density_outlier(
     }
     (0..n)
         .map(|i| (i, dev(i)))
-        .find(|(_, d)| !(*d <= DENSITY_TOL))
+        .find(|(_, d)| d.is_nan() || *d > DENSITY_TOL)
 }
 
 /// Warn once per rlmp run (the first time in the whole input) when the density of an
