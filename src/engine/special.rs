@@ -120,7 +120,7 @@ pub fn build(sim: &mut Sim) {
 }
 
 /// A number as {fmt}'s `{}` prints a double: shortest round-trip digits, exponent form
-/// (`1e-08`) below 1e-4 or from 1e16 up.
+/// (`5e-05`) below 1e-4 or from 1e16 up.
 pub fn short(v: f64) -> String {
     if v == 0.0 {
         return if v.is_sign_negative() {
@@ -141,7 +141,7 @@ pub fn short(v: f64) -> String {
     let e = format!("{v:e}");
     let (mant, exp) = e.split_once('e').unwrap_or((&e, "0"));
     let exp: i32 = exp.parse().unwrap_or(0);
-    if (-5..16).contains(&exp) {
+    if (-4..16).contains(&exp) {
         format!("{v}")
     } else {
         let sign = if exp < 0 { '-' } else { '+' };
@@ -159,6 +159,8 @@ mod tests {
     fn short_format() {
         assert_eq!(short(0.005), "0.005");
         assert_eq!(short(1e-8), "1e-08");
+        assert_eq!(short(5e-5), "5e-05");
+        assert_eq!(short(1e-4), "0.0001");
         assert_eq!(short(1.0), "1");
         assert_eq!(short(0.5), "0.5");
         assert_eq!(short(2e20), "2e+20");

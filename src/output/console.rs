@@ -58,9 +58,16 @@ impl Console {
         self.write_both(text);
     }
 
-    /// `WARNING: text` to screen and log.
+    /// `WARNING: text` to screen and log; a warning that LAMMPS documents on its
+    /// error pages gets LAMMPS's second line `For more information see
+    /// https://docs.lammps.org/errNNNN (source:line)` (see [`WARNING_PAGES`]).
     pub fn warning(&mut self, text: &str) {
-        self.write_both(&format!("WARNING: {text}"));
+        match warning_page(text) {
+            Some((page, at)) => self.write_both(&format!(
+                "WARNING: {text}\nFor more information see https://docs.lammps.org/err{page:04} ({at})"
+            )),
+            None => self.write_both(&format!("WARNING: {text}")),
+        }
     }
 
     /// Text to the screen only.
@@ -111,5 +118,36 @@ fn writeln_maybe(w: &mut Box<dyn Write + Send>, text: &str) -> std::io::Result<(
 impl Drop for Console {
     fn drop(&mut self) {
         self.flush_all();
+    }
+}
+
+/// The warnings that LAMMPS (22 Jul 2025) follows with a link to its error pages:
+/// (message, page number, the source location LAMMPS prints after the link).
+pub const WARNING_PAGES: &[(&str, u32, &str)] = &[
+    ("Inconsistent image flags", 27, "src/src/domain.cpp:1052"),
+    (
+        "No fixes with time integration, atoms won't move",
+        28,
+        "src/src/verlet.cpp:60",
+    ),
+];
+
+/// The error page and source location of a warning, when LAMMPS links one.
+pub fn warning_page(text: &str) -> Option<(u32, &'static str)> {
+    WARNING_PAGES
+        .iter()
+        .find(|(m, _, _)| *m == text)
+        .map(|&(_, page, at)| (page, at))
+}
+
+#[cfg(test)]
+mod warning_page_tests {
+    #[test]
+    fn linked_warnings() {
+        assert_eq!(
+            super::warning_page("No fixes with time integration, atoms won't move"),
+            Some((28, "src/src/verlet.cpp:60"))
+        );
+        assert_eq!(super::warning_page("Lost atoms"), None);
     }
 }

@@ -270,20 +270,47 @@ fn timing_table(total: f64, sec: &[f64; 6], molecular: bool) -> String {
     t
 }
 
+/// Which unskipped lists LAMMPS holds for the pair style: (a half list, a full list).
+/// A skip list of either kind comes with an unskipped parent of its kind; a half list
+/// is derived from a full one; without a pair style rlmp's list counts as half.
+fn list_kinds(sim: &Sim) -> (bool, bool) {
+    let Some(p) = sim.force.pair.as_ref() else {
+        return (true, false);
+    };
+    let reqs = p.list_requests();
+    if reqs.is_empty() {
+        return (true, false);
+    }
+    (
+        reqs.iter().any(|r| !r.full),
+        reqs.iter().any(|r| r.full),
+    )
+}
+
 /// The per-processor statistics and neighbour counts printed after the timing table.
 fn neighbor_stats(sim: &mut Sim) -> String {
     let g = |v: f64| format::format_g(v, 6, false);
     let nlocal = sim.atoms.len() as f64;
     let nghost = sim.neighbor.ghost_count(&sim.domain) as f64;
-    let nall = sim.neighbor.list.total();
+    let pairs = sim.neighbor.list.total();
+    let (half, full) = list_kinds(sim);
+    // LAMMPS counts the first unskipped half list (Neighs) and the first unskipped
+    // full list (FullNghs, each pair twice) and reports the larger as the total
+    let nhalf = if half { pairs } else { 0 };
+    let nfull = full.then_some(2 * pairs);
+    let nall = nhalf.max(nfull.unwrap_or(0));
     let mut t = String::from("\n");
-    for (label, v) in [
-        ("Nlocal", nlocal),
-        ("Nghost", nghost),
-        ("Neighs", nall as f64),
-    ] {
+    let mut rows = vec![
+        ("Nlocal:  ", nlocal),
+        ("Nghost:  ", nghost),
+        ("Neighs:  ", nhalf as f64),
+    ];
+    if let Some(n) = nfull {
+        rows.push(("FullNghs:", n as f64));
+    }
+    for (label, v) in rows {
         t.push_str(&format!(
-            "{label}:    {:>11} ave {:>11} max {:>11} min\nHistogram: 1 0 0 0 0 0 0 0 0 0\n",
+            "{label}  {:>11} ave {:>11} max {:>11} min\nHistogram: 1 0 0 0 0 0 0 0 0 0\n",
             g(v),
             g(v),
             g(v)

@@ -171,6 +171,12 @@ impl SphCoeffs {
         })
     }
 
+    /// True when a pair's viscosity depends on which atom LAMMPS's list holds first
+    /// ([`Self::visc_upper_only`] with more than one type).
+    pub fn one_sided(&self) -> bool {
+        self.visc_upper_only && self.n > 1
+    }
+
     /// The table entry of types (ti, tj).
     #[inline]
     pub fn get(&self, ti: usize, tj: usize) -> &PairTab {
@@ -233,6 +239,49 @@ impl<'a> VestView<'a> {
             }
             _ => self.own[i] - self.own[j],
         }
+    }
+}
+
+/// Which way round LAMMPS's half list holds a pair, for the pair terms that are not
+/// symmetric in i and j (sph/idealgas's cross-type viscosity, set for the lower type
+/// first only). Owned pairs: from a half list derived from sph/rhosum's full list
+/// (`npair_halffull`) the lower storage index comes first; from half/bin/newton the
+/// atom of the lower bin in (z, y, x) order, the lower index within one bin. Pairs
+/// with a periodic image: [`crate::engine::neighbor::ghost_is_j`]. rlmp's storage
+/// order is LAMMPS's (same sort), so the indices compare as LAMMPS's do.
+pub struct Orientation<'a> {
+    x: &'a [Vec3],
+    /// `None` for the half-from-full rule.
+    bins: Option<crate::engine::lmplist::Bins>,
+}
+
+impl<'a> Orientation<'a> {
+    /// The rule of the current neighbour list.
+    pub fn new(sim: &'a Sim) -> Self {
+        let bins = (!sim.neighbor.halffull)
+            .then(|| crate::engine::lmplist::Bins::new(&sim.domain, sim.neighbor.cutneighmax));
+        Orientation {
+            x: &sim.atoms.x,
+            bins,
+        }
+    }
+
+    /// True when LAMMPS's list holds the pair as (i, j) (i's list has j); j is a
+    /// periodic image at `x_i - del` when `image`.
+    #[inline]
+    pub fn i_first(&self, i: usize, j: usize, image: bool, del: &Vec3) -> bool {
+        let xi = self.x[i];
+        if image {
+            return crate::engine::neighbor::ghost_is_j(self.bins.as_ref(), &xi, &(xi - del));
+        }
+        if let Some(b) = &self.bins {
+            let (ci, cj) = (b.coord(&xi), b.coord(&self.x[j]));
+            let (ki, kj) = ([ci[2], ci[1], ci[0]], [cj[2], cj[1], cj[0]]);
+            if ki != kj {
+                return kj > ki;
+            }
+        }
+        i < j
     }
 }
 

@@ -2,7 +2,7 @@
 //! viscosity (semantics §4.6).
 
 use super::sph_common::sph_pair_lifecycle;
-use super::sph_common::{add_tallies, type_masses, with_outputs, SphCoeffs, VestView};
+use super::sph_common::{add_tallies, type_masses, with_outputs, Orientation, SphCoeffs, VestView};
 use super::sph_taitwater::MonaghanKernel;
 use super::{Pair, PairInit};
 use crate::error::Result;
@@ -53,6 +53,7 @@ impl Pair for PairSphIdealgas {
                 c: &c,
                 vest: VestView::new(sim),
                 lrc: None,
+                orient: co.one_sided().then(|| Orientation::new(sim)),
             };
             super::sph_common::sph_half_loop(sim, co, &k, out, sim.force.evflag)
         });

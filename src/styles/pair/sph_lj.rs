@@ -82,6 +82,7 @@ impl Pair for PairSphLj {
                 c: &c,
                 vest: VestView::new(sim),
                 lrc: Some(lrc),
+                orient: None,
             };
             super::sph_common::sph_half_loop(sim, co, &k, out, sim.force.evflag)
         });

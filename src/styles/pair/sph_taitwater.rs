@@ -52,7 +52,7 @@ pub fn monaghan_step(
     ps: &mut Vec<super::sph_common::SphP>,
 ) -> bool {
     use rayon::prelude::*;
-    if sim.neighbor.vest_ghost.is_some() || !super::sph_simd::available() {
+    if sim.neighbor.vest_ghost.is_some() || !super::sph_simd::available() || co.one_sided() {
         return false;
     }
     let mass = type_masses(sim);
@@ -112,6 +112,10 @@ pub struct MonaghanKernel<'a> {
     /// Constant added to both P/ρ² terms of a pair with cutoff h (sph/lj's long-range
     /// correction); `None` for the other styles.
     pub lrc: Option<fn(f64) -> f64>,
+    /// LAMMPS's orientation of each pair, where the viscosity of a cross-type pair
+    /// depends on it ([`SphCoeffs::visc_upper_only`] with several types); `None`
+    /// when the table is symmetric.
+    pub orient: Option<super::sph_common::Orientation<'a>>,
 }
 
 impl PairKernel for MonaghanKernel<'_> {
@@ -140,7 +144,12 @@ impl PairKernel for MonaghanKernel<'_> {
         let dvdr = del.dot(&dv);
         let fvisc = if dvdr < 0.0 {
             let mu = t.h * dvdr / (rsq + t.reg);
-            -t.visc * (self.c[i] + self.c[j]) * mu / (self.rho[i] + self.rho[j])
+            // the viscosity LAMMPS reads: [itype][jtype] of its own orientation
+            let visc = match &self.orient {
+                Some(o) if ti != tj && !o.i_first(i, j, image, del) => self.co.get(tj, ti).visc,
+                _ => t.visc,
+            };
+            -visc * (self.c[i] + self.c[j]) * mu / (self.rho[i] + self.rho[j])
         } else {
             0.0
         };
@@ -198,6 +207,7 @@ impl Pair for PairSphTaitwater {
                 c: &c,
                 vest: VestView::new(sim),
                 lrc: None,
+                orient: None,
             };
             super::sph_common::sph_half_loop(sim, co, &k, out, sim.force.evflag)
         });
