@@ -43,8 +43,10 @@ run_deck() {
     mkdir -p "$dir"
     cp "$ROOT/inputs/$deck" "$dir/"
     if [ "$needs" != "-" ]; then
-        local IFS=','
-        for f in $needs; do
+        local f
+        # (a list without spaces: split at the commas, not with IFS, which would
+        # also split ARGS below)
+        for f in ${needs//,/ }; do
             mkdir -p "$dir/$(dirname "$f")"
             cp "$ROOT/inputs/$f" "$dir/$f"
         done

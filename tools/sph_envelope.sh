@@ -5,7 +5,9 @@
 # For every deck of inputs/sph/MANIFEST (or those named on the command line),
 # run the reference LAMMPS three times in fresh scratch directories: as the
 # deck stands, with a 30 % larger neighbour skin and with a 2x larger skin
-# (`-var skin X`: every SPH deck reads its skin from `variable skin index ...`).
+# (`-var skin X`: the SPH decks read their skin from `variable skin index ...`;
+# in a deck without one, LAMMPS's published examples, the `neighbor` line of the
+# scratch copy is rewritten to the scaled skin).
 # A 30 % larger skin often leaves LAMMPS's bins and so its summation order
 # unchanged; the 2x skin changes them, and shows what in LAMMPS depends on the
 # neighbour order.  Then compare the dumps the deck writes with those of the
@@ -52,6 +54,23 @@ run_deck() {
             mkdir -p "$dir/$(dirname "$f")"
             cp "$ROOT/inputs/$f" "$dir/$f"
         done
+    fi
+    if [ -n "${SKIN_FACTOR:-}" ]; then
+        # a deck without `variable skin index` (LAMMPS's published examples): scale
+        # the skin of its `neighbor SKIN bin` line in the scratch copy, as an
+        # immediate variable (a ${name} in it becomes v_name)
+        "$PYTHON" - "$dir/$(basename "$deck")" "$SKIN_FACTOR" <<'PY'
+import re, sys
+path, factor = sys.argv[1], sys.argv[2]
+out = []
+for line in open(path).read().split("\n"):
+    m = re.match(r"^(\s*neighbor\s+)(\S+)(\s.*)?$", line)
+    if m:
+        skin = re.sub(r"\$\{(\w+)\}", r"v_\1", m.group(2))
+        line = f"{m.group(1)}$({factor}*({skin})){m.group(3) or ''}"
+    out.append(line)
+open(path, "w").write("\n".join(out))
+PY
     fi
     (cd "$dir" && "$LMP" -in "$(basename "$deck")" "$@" > screen.txt 2>&1) || {
         echo "sph_envelope.sh: LAMMPS failed on $deck $*" >&2
@@ -152,19 +171,25 @@ while read -r deck status needs writes rest; do
         [ $hit = 1 ] || continue
     fi
     skin="$(awk '$1 == "variable" && $2 == "skin" && $3 == "index" {print $4; exit}' "$ROOT/inputs/$deck")"
-    if [ -z "$skin" ]; then
-        echo "sph_envelope.sh: $deck has no \`variable skin index\` line" >&2
-        exit 1
-    fi
-    skin13="$("$PYTHON" -c "print(repr(1.3 * float('$skin')))")"
-    skin20="$("$PYTHON" -c "print(repr(2.0 * float('$skin')))")"
     name="${deck%.in}"
     # shellcheck disable=SC2086 # REST is a word list
     run_deck "$deck" "$SCRATCH/$name/a" "$needs" $rest
-    # shellcheck disable=SC2086
-    run_deck "$deck" "$SCRATCH/$name/b" "$needs" $rest -var skin "$skin13"
-    # shellcheck disable=SC2086
-    run_deck "$deck" "$SCRATCH/$name/c" "$needs" $rest -var skin "$skin20"
+    if [ -n "$skin" ]; then
+        skin13="$("$PYTHON" -c "print(repr(1.3 * float('$skin')))")"
+        skin20="$("$PYTHON" -c "print(repr(2.0 * float('$skin')))")"
+        # shellcheck disable=SC2086
+        run_deck "$deck" "$SCRATCH/$name/b" "$needs" $rest -var skin "$skin13"
+        # shellcheck disable=SC2086
+        run_deck "$deck" "$SCRATCH/$name/c" "$needs" $rest -var skin "$skin20"
+    elif grep -q -E '^[[:space:]]*neighbor[[:space:]]' "$ROOT/inputs/$deck"; then
+        # shellcheck disable=SC2086
+        SKIN_FACTOR=1.3 run_deck "$deck" "$SCRATCH/$name/b" "$needs" $rest
+        # shellcheck disable=SC2086
+        SKIN_FACTOR=2.0 run_deck "$deck" "$SCRATCH/$name/c" "$needs" $rest
+    else
+        echo "sph_envelope.sh: $deck has neither \`variable skin index\` nor a neighbor line" >&2
+        exit 1
+    fi
     # shellcheck disable=SC2086 # a list of file names
     dumpdiff "$deck" "$SCRATCH/$name/a" "$SCRATCH/$name/b" "$SCRATCH/$name/c" ${writes//,/ } | tee -a "$results"
 done < "$MANIFEST"

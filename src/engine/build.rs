@@ -167,6 +167,7 @@ pub fn print_info(sim: &mut Sim, extra: &[&str]) {
         dim,
         atomonly,
         &sim.force.pair_style,
+        n.cutneighmax,
     );
     let nlists = extra.len() + blocks.len();
     s += &format!(
@@ -188,9 +189,16 @@ pub fn print_info(sim: &mut Sim, extra: &[&str]) {
         s.push('\n');
     }
     s.pop();
-    if sim.neighbor.info_printed.as_deref() != Some(s.as_str()) {
+    // LAMMPS prints the block again only when its lists change, not when the bins
+    // of a shrink-wrapped box do: the signature leaves the bins line out
+    let signature: String = s
+        .lines()
+        .filter(|l| !l.starts_with("  binsize = "))
+        .collect::<Vec<_>>()
+        .join("\n");
+    if sim.neighbor.info_printed.as_deref() != Some(signature.as_str()) {
         sim.message(&s);
-        sim.neighbor.info_printed = Some(s);
+        sim.neighbor.info_printed = Some(signature);
     }
 }
 
@@ -207,6 +215,7 @@ fn pair_blocks(
     dim: usize,
     atomonly: &str,
     style: &str,
+    cutneighmax: f64,
 ) -> Vec<String> {
     let non = if newton { "on" } else { "off" };
     let bin_half = if newton {
@@ -226,8 +235,13 @@ fn pair_blocks(
     if reqs.len() <= 1 && !reqs.iter().any(|r| r.full || r.skip) {
         // a plain style: its own half list
         let name = reqs.first().map_or(style, |r| r.name.as_str());
+        let cut = if reqs.first().is_some_and(|r| r.cut) {
+            format!(", cut {}", super::special::short(cutneighmax))
+        } else {
+            String::new()
+        };
         return vec![format!(
-            "  ({}) pair {name}, perpetual\n      attributes: half, newton {non}\n{bin_half}",
+            "  ({}) pair {name}, perpetual\n      attributes: half, newton {non}{cut}\n{bin_half}",
             base + 1
         )];
     }

@@ -270,9 +270,10 @@ fn timing_table(total: f64, sec: &[f64; 6], molecular: bool) -> String {
     t
 }
 
-/// Which unskipped lists LAMMPS holds for the pair style: (a half list, a full list).
-/// A skip list of either kind comes with an unskipped parent of its kind; a half list
-/// is derived from a full one; without a pair style rlmp's list counts as half.
+/// Which lists LAMMPS's statistics count (`Finish`): the first half and the first full
+/// list that a pair (sub-)style requested without skipping; the unskipped lists that
+/// the neighbour class adds as parents of skip lists are not among them. A plain
+/// style's list (and rlmp's list without a pair style) counts as half.
 fn list_kinds(sim: &Sim) -> (bool, bool) {
     let Some(p) = sim.force.pair.as_ref() else {
         return (true, false);
@@ -282,8 +283,8 @@ fn list_kinds(sim: &Sim) -> (bool, bool) {
         return (true, false);
     }
     (
-        reqs.iter().any(|r| !r.full),
-        reqs.iter().any(|r| r.full),
+        reqs.iter().any(|r| !r.full && !r.skip),
+        reqs.iter().any(|r| r.full && !r.skip),
     )
 }
 

@@ -86,6 +86,12 @@ macro_rules! sph_deck_tests {
             shock_3d => "sph/shock_3d.in",
             membrane => "sph/membrane.in",
             rhosum_n => "sph/rhosum_n.in",
+            example_heat_2d => "sph/examples/in.sph_heat_conduction_2d",
+            example_heat_3d => "sph/examples/in.sph_heat_conduction_3d",
+            example_shock2d => "sph/examples/in.shock2d",
+            example_shock3d => "sph/examples/in.shock3d",
+            example_cavity_flow => "sph/examples/in.cavity_flow",
+            example_water_collapse => "sph/examples/in.water_collapse",
         }
     };
 }

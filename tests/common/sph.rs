@@ -58,6 +58,26 @@ pub const TOL_TRAJ_FORCE: f64 = 1e-8;
 /// Tolerance of thermo values of single-step decks.
 pub const TOL_STEP_THERMO: f64 = 1e-11;
 
+/// Dump and thermo columns where the reference LAMMPS reads memory it never set, so
+/// its values are not a specification: (deck, column). In LAMMPS's cavity_flow
+/// example, `pair_coeff 2 3 none` under `pair_style hybrid sph/taitwater/morris`
+/// leaves the 2-3 pairs in the sub-style's list (PairHybrid keeps a `none` pair
+/// whose i,i and j,j belong to the one sub-style) while PairHybrid::init_one never
+/// sets the sub-style's cutsq[2][3]: LAMMPS 22 Jul 2025 then couples the few
+/// wall/driver particles that sit on top of each other (5e-8 apart) and no other
+/// 2-3 pair; rlmp couples none. Positions, velocities and densities are unaffected
+/// and asserted; these columns are printed, not asserted.
+pub const LAMMPS_UNDEFINED: &[(&str, &str)] = &[
+    ("sph/examples/in.cavity_flow", "c_e_peratom"),
+    ("sph/examples/in.cavity_flow", "c_esph"),
+    ("sph/examples/in.cavity_flow", "v_etot"),
+];
+
+/// True when LAMMPS's value of `column` in `deck` is undefined ([`LAMMPS_UNDEFINED`]).
+pub fn lammps_undefined(deck: &str, column: &str) -> bool {
+    LAMMPS_UNDEFINED.iter().any(|&(d, c)| d == deck && c == column)
+}
+
 /// All decks of `inputs/sph/MANIFEST`.
 pub fn manifest() -> Vec<Deck> {
     let path = common::repo_root().join("inputs/sph/MANIFEST");
@@ -371,9 +391,9 @@ pub fn thermo_blocks(log: &str) -> Vec<(Vec<String>, Vec<Vec<f64>>)> {
     out
 }
 
-/// Largest relative deviation of thermo values (floor 1e-3 x column max);
-/// Err on a structural mismatch.
-pub fn thermo_deviation(reference: &str, got: &str) -> Result<(f64, usize), String> {
+/// Largest relative deviation of thermo values (floor 1e-3 x column max), leaving
+/// out the columns named in `skip`; Err on a structural mismatch.
+pub fn thermo_deviation(reference: &str, got: &str, skip: &[&str]) -> Result<(f64, usize), String> {
     let r = thermo_blocks(reference);
     let g = thermo_blocks(got);
     let nrows = r.iter().map(|b| b.1.len()).sum();
@@ -402,6 +422,9 @@ pub fn thermo_deviation(reference: &str, got: &str) -> Result<(f64, usize), Stri
             .filter(|v| v.is_finite())
             .fold(0.0f64, |m, v| m.max(v.abs()));
         for c in 0..rh.len() {
+            if skip.contains(&rh[c].as_str()) {
+                continue;
+            }
             let colmax = rr.iter().map(|row| row[c].abs()).fold(0.0, f64::max);
             for (a, b) in rr.iter().zip(gr) {
                 let (x, y) = (a[c], b[c]);
@@ -426,6 +449,82 @@ pub fn thermo_deviation(reference: &str, got: &str) -> Result<(f64, usize), Stri
         }
     }
     Ok((worst, nrows))
+}
+
+/// The lines of a log that must read as LAMMPS's: everything but the version
+/// banner, the thread lines, the rows of thermo blocks (compared as numbers) and the
+/// lines that report times, rates or memory.
+pub fn log_text_lines(log: &str) -> Vec<&str> {
+    let timing = [
+        "LAMMPS (",
+        "rlmp (",
+        "OMP_NUM_THREADS",
+        "  using ",
+        "Loop time",
+        "Performance:",
+        "Per MPI rank memory",
+        "Total wall time",
+        "Section |",
+        "----------",
+        "Pair    |",
+        "Bond    |",
+        "Neigh   |",
+        "Comm    |",
+        "Output  |",
+        "Modify  |",
+        "Other   |",
+    ];
+    let mut out = Vec::new();
+    let mut in_thermo = false;
+    for l in log.lines() {
+        let first = l.split_whitespace().next();
+        if first == Some("Step") {
+            in_thermo = true;
+            out.push(l);
+            continue;
+        }
+        if l.starts_with("Loop time") {
+            in_thermo = false;
+        }
+        let numeric_row = l.split_whitespace().all(|t| common::parse_num(t).is_some());
+        if (in_thermo && numeric_row)
+            || timing.iter().any(|t| l.starts_with(t))
+            || l.contains("% CPU use with")
+            || l.contains(" CPU = ")
+        {
+            continue;
+        }
+        out.push(l);
+    }
+    out
+}
+
+/// The first line where `got`'s log text differs from `reference`'s
+/// ([`log_text_lines`]), with its neighbours, or None when they read alike.
+pub fn log_text_diff(reference: &str, got: &str) -> Option<String> {
+    let (r, g) = (log_text_lines(reference), log_text_lines(got));
+    let k = r.iter().zip(&g).position(|(a, b)| a != b).or_else(|| {
+        (r.len() != g.len()).then_some(r.len().min(g.len()))
+    })?;
+    let show = |v: &[&str]| {
+        v[k.saturating_sub(2)..(k + 3).min(v.len())]
+            .iter()
+            .map(|l| format!("      | {l}"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    Some(format!(
+        "log.lammps text differs at its line {} of the compared lines:\n    LAMMPS:\n{}\n    rlmp:\n{}",
+        k + 1,
+        show(&r),
+        show(&g)
+    ))
+}
+
+/// Decks whose whole log text is compared with LAMMPS's ([`log_text_diff`]):
+/// LAMMPS's published SPH examples.
+pub fn compares_log_text(deck: &str) -> bool {
+    deck.starts_with("sph/examples/")
 }
 
 /// Outcome of comparing one run with a reference directory.
@@ -497,8 +596,10 @@ pub fn compare(deck: &Deck, label: &str, ref_dir: &Path, got: &RunOutput) -> Out
                 traj_tol = tol;
             }
             let first_setup = is_first_setup_file(f);
-            let asserted = !(first_setup && lax_setup);
+            let undefined = lammps_undefined(&deck.path, &col);
+            let asserted = !(first_setup && lax_setup) && !undefined;
             let verdict = match (d <= tol, asserted, first_setup) {
+                (false, false, _) if undefined => "differs (LAMMPS value undefined, not asserted)",
                 (true, _, false) => "ok",
                 (true, _, true) => "ok (first setup: ghost vest = 0)",
                 (false, true, _) => "FAIL",
@@ -554,7 +655,27 @@ pub fn compare(deck: &Deck, label: &str, ref_dir: &Path, got: &RunOutput) -> Out
             } else {
                 traj_tol
             };
-            match thermo_deviation(&r, &g) {
+            if compares_log_text(&deck.path) {
+                match log_text_diff(&r, &g) {
+                    Some(e) => out.problems.push(e),
+                    None => out
+                        .lines
+                        .push(format!("  {label} log.lammps text: as LAMMPS's")),
+                }
+            }
+            let skip: Vec<&str> = LAMMPS_UNDEFINED
+                .iter()
+                .filter(|(d, _)| *d == deck.path)
+                .map(|(_, c)| *c)
+                .collect();
+            if let Ok((d, _)) = thermo_deviation(&r, &g, &[]) {
+                if !skip.is_empty() {
+                    out.lines.push(format!(
+                        "  {label} log.lammps thermo incl. {skip:?} (LAMMPS value undefined, not asserted) rlmp {d:9.2e}"
+                    ));
+                }
+            }
+            match thermo_deviation(&r, &g, &skip) {
                 Ok((d, nrows)) => {
                     out.lines.push(format!(
                         "  {label} log.lammps thermo ({nrows} rows) rlmp {d:9.2e}  tol {tol:8.1e}  {}",
@@ -799,10 +920,21 @@ mod tests {
     fn thermo_metric() {
         let r = "x\n   Step  KinEng  Press\n 0 1.0 2.0\n 10 1.5 -2.0\nLoop time of 1\n";
         let g = "x\n   Step  KinEng  Press\n 0 1.0 2.0\n 10 1.5000015 -2.0\nLoop time of 1\n";
-        let (d, n) = thermo_deviation(r, g).unwrap();
+        let (d, n) = thermo_deviation(r, g, &[]).unwrap();
+        assert_eq!(thermo_deviation(r, g, &["KinEng"]).unwrap().0, 0.0);
         assert_eq!(n, 2);
         assert!((d - 1e-6).abs() < 1e-9);
-        assert!(thermo_deviation(r, "   Step  KinEng\n 0 1\nLoop time\n").is_err());
+        assert!(thermo_deviation(r, "   Step  KinEng\n 0 1\nLoop time\n", &[]).is_err());
+    }
+
+    #[test]
+    fn log_text_metric() {
+        let r = "LAMMPS (22 Jul 2025)\n  Time step     : 5e-05\n   Step  Press\n 0 1.5\nLoop time of 0.1 on 1 procs\nTotal # of neighbors = 4\n";
+        let g = "rlmp (x)\n  Time step     : 5e-05\n   Step  Press\n 0 1.6\nLoop time of 0.2 on 1 procs\nTotal # of neighbors = 4\n";
+        assert_eq!(log_text_diff(r, g), None);
+        assert!(log_text_diff(r, &g.replace("5e-05", "0.00005")).is_some());
+        assert!(log_text_diff(r, &g.replace("= 4", "= 2")).is_some());
+        assert!(log_text_diff(r, &format!("{g}WARNING: x\n")).is_some());
     }
 
     #[test]

@@ -22,6 +22,9 @@ pub struct PairHybrid {
     map: Vec<Vec<Vec<usize>>>,
     /// Per sub-style: covers every type pair (no skip list), from the last init.
     covers_all: Vec<bool>,
+    /// The only sub-style's list has the master cutoff for every type pair (`none`
+    /// pairs included), from the last init.
+    trimmed: bool,
 }
 
 /// Factory for `hybrid`.
@@ -45,6 +48,7 @@ impl PairHybrid {
             setflag: Vec::new(),
             map: Vec::new(),
             covers_all: Vec::new(),
+            trimmed: false,
         }
     }
 
@@ -221,7 +225,14 @@ impl Pair for PairHybrid {
                     }
                 }
             }
-            self.covers_all[m] = (1..=n).all(|i| (i..=n).all(|j| assigned[i][j]));
+            // LAMMPS's skip rule (PairHybrid::init_style): a type pair given to no
+            // sub-style (`none`) is not skipped when i,i and j,j both belong to this
+            // sub-style alone
+            let only_m = |k: usize| map[k][k].len() == 1 && map[k][k][0] == m;
+            let kept = |i: usize, j: usize| {
+                assigned[i][j] || (map[i][j].is_empty() && only_m(i) && only_m(j))
+            };
+            self.covers_all[m] = (1..=n).all(|i| (i..=n).all(|j| kept(i, j)));
             if !used {
                 bail!("Pair hybrid sub-style {} is not used", self.names[m]);
             }
@@ -233,6 +244,18 @@ impl Pair for PairHybrid {
                         cut[i][j] = cut[i][j].max(c);
                         cut[j][i] = cut[i][j];
                     }
+                }
+            }
+        }
+        // A single sub-style's unskipped list is built with its largest cutoff for
+        // every type pair (LAMMPS's trimmed request, `cut X` in the list info): the
+        // `none` pairs are in it (the sub-style's cutoff table leaves them out)
+        self.trimmed = self.styles.len() == 1 && self.covers_all[0];
+        if self.trimmed {
+            let cmax = cut.iter().flatten().copied().fold(0.0, f64::max);
+            for row in cut.iter_mut().skip(1) {
+                for c in row.iter_mut().skip(1) {
+                    *c = cmax;
                 }
             }
         }
@@ -264,6 +287,7 @@ impl Pair for PairHybrid {
         for (m, p) in self.styles.iter().enumerate() {
             for mut r in p.list_requests() {
                 r.skip = !self.covers_all.get(m).copied().unwrap_or(true);
+                r.cut = self.trimmed;
                 v.push(r);
             }
         }

@@ -71,6 +71,9 @@ pub struct ListRequest {
     pub full: bool,
     /// A hybrid sub-style that does not cover every type pair (a skip list).
     pub skip: bool,
+    /// The list has its own cutoff, the master one, for every type pair (LAMMPS's
+    /// `set_cutoff` of a hybrid's only sub-style; printed as `cut X`).
+    pub cut: bool,
 }
 
 /// A pair style.
@@ -136,6 +139,7 @@ pub trait Pair: Send {
             name: self.style().to_string(),
             full: false,
             skip: false,
+            cut: false,
         }]
     }
 }

@@ -336,6 +336,7 @@ impl Pair for PairSphRhosum {
             name: "sph/rhosum".into(),
             full: true,
             skip: false,
+            cut: false,
         }]
     }
     fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair> {
