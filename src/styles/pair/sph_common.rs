@@ -244,13 +244,19 @@ impl<'a> VestView<'a> {
 
 /// Which way round LAMMPS's half list holds a pair, for the pair terms that are not
 /// symmetric in i and j (sph/idealgas's cross-type viscosity, set for the lower type
-/// first only). Owned pairs: from a half list derived from sph/rhosum's full list
-/// (`npair_halffull`) the lower storage index comes first; from half/bin/newton the
-/// atom of the lower bin in (z, y, x) order, the lower index within one bin. Pairs
-/// with a periodic image: [`crate::engine::neighbor::ghost_is_j`]. rlmp's storage
-/// order is LAMMPS's (same sort), so the indices compare as LAMMPS's do.
+/// first only). LAMMPS decides at the list build, from the positions of then
+/// (`Neighbor::xhold` here): owned pairs from a half list derived from sph/rhosum's
+/// full list (`npair_halffull`) have the lower storage index first, from
+/// half/bin/newton the atom of the lower bin in (z, y, x) order, the lower index
+/// within one bin; pairs with a periodic image: [`crate::engine::neighbor::ghost_is_j`].
+/// rlmp's storage order is LAMMPS's (same sort), so the indices compare as LAMMPS's.
 pub struct Orientation<'a> {
-    x: &'a [Vec3],
+    /// Positions at the last list build.
+    built: &'a [Vec3],
+    /// Current positions (to recover a pair's periodic image).
+    now: &'a [Vec3],
+    prd: Vec3,
+    periodic: [bool; 3],
     /// `None` for the half-from-full rule.
     bins: Option<crate::engine::lmplist::Bins>,
 }
@@ -258,10 +264,15 @@ pub struct Orientation<'a> {
 impl<'a> Orientation<'a> {
     /// The rule of the current neighbour list.
     pub fn new(sim: &'a Sim) -> Self {
+        let now = &sim.atoms.x[..];
+        let hold = &sim.neighbor.xhold[..];
         let bins = (!sim.neighbor.halffull)
             .then(|| crate::engine::lmplist::Bins::new(&sim.domain, sim.neighbor.cutneighmax));
         Orientation {
-            x: &sim.atoms.x,
+            built: if hold.len() == now.len() { hold } else { now },
+            now,
+            prd: sim.domain.prd(),
+            periodic: [0, 1, 2].map(|d| sim.domain.periodic(d)),
             bins,
         }
     }
@@ -270,12 +281,28 @@ impl<'a> Orientation<'a> {
     /// periodic image at `x_i - del` when `image`.
     #[inline]
     pub fn i_first(&self, i: usize, j: usize, image: bool, del: &Vec3) -> bool {
-        let xi = self.x[i];
+        let xi = self.built[i];
         if image {
-            return crate::engine::neighbor::ghost_is_j(self.bins.as_ref(), &xi, &(xi - del));
+            // the image as the build saw it: x_j then, shifted by the same periods
+            let seen = self.now[i] - del - self.now[j];
+            let mut xj = self.built[j];
+            for d in 0..3 {
+                if self.periodic[d] && self.prd[d] > 0.0 {
+                    let k = (seen[d] / self.prd[d]).round();
+                    // (a pair reaches a few periods at most; a non-finite position
+                    // must not loop)
+                    let k = if k.abs() <= 64.0 { k } else { 0.0 };
+                    let mut m = 0.0;
+                    while m < k.abs() {
+                        xj[d] += k.signum() * self.prd[d];
+                        m += 1.0;
+                    }
+                }
+            }
+            return crate::engine::neighbor::ghost_is_j(self.bins.as_ref(), &xi, &xj);
         }
         if let Some(b) = &self.bins {
-            let (ci, cj) = (b.coord(&xi), b.coord(&self.x[j]));
+            let (ci, cj) = (b.coord(&xi), b.coord(&self.built[j]));
             let (ki, kj) = ([ci[2], ci[1], ci[0]], [cj[2], cj[1], cj[0]]);
             if ki != kj {
                 return kj > ki;
