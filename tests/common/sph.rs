@@ -75,7 +75,9 @@ pub const LAMMPS_UNDEFINED: &[(&str, &str)] = &[
 
 /// True when LAMMPS's value of `column` in `deck` is undefined ([`LAMMPS_UNDEFINED`]).
 pub fn lammps_undefined(deck: &str, column: &str) -> bool {
-    LAMMPS_UNDEFINED.iter().any(|&(d, c)| d == deck && c == column)
+    LAMMPS_UNDEFINED
+        .iter()
+        .any(|&(d, c)| d == deck && c == column)
 }
 
 /// All decks of `inputs/sph/MANIFEST`.
@@ -503,9 +505,11 @@ pub fn log_text_lines(log: &str) -> Vec<&str> {
 /// ([`log_text_lines`]), with its neighbours, or None when they read alike.
 pub fn log_text_diff(reference: &str, got: &str) -> Option<String> {
     let (r, g) = (log_text_lines(reference), log_text_lines(got));
-    let k = r.iter().zip(&g).position(|(a, b)| a != b).or_else(|| {
-        (r.len() != g.len()).then_some(r.len().min(g.len()))
-    })?;
+    let k = r
+        .iter()
+        .zip(&g)
+        .position(|(a, b)| a != b)
+        .or_else(|| (r.len() != g.len()).then_some(r.len().min(g.len())))?;
     let show = |v: &[&str]| {
         v[k.saturating_sub(2)..(k + 3).min(v.len())]
             .iter()
