@@ -281,7 +281,6 @@ impl<'a> Orientation<'a> {
     /// periodic image at `x_i - del` when `image`.
     #[inline]
     pub fn i_first(&self, i: usize, j: usize, image: bool, del: &Vec3) -> bool {
-        let xi = self.built[i];
         if image {
             // the image as the build saw it: x_j then, shifted by the same periods
             let seen = self.now[i] - del - self.now[j];
@@ -299,8 +298,27 @@ impl<'a> Orientation<'a> {
                     }
                 }
             }
-            return crate::engine::neighbor::ghost_is_j(self.bins.as_ref(), &xi, &xj);
+            return crate::engine::neighbor::ghost_is_j(self.bins.as_ref(), &self.built[i], &xj);
         }
+        self.owned_i_first(i, j)
+    }
+
+    /// [`Self::i_first`] for a pair given by its list shift (`None`: no image).
+    #[inline]
+    pub fn i_first_shifted(&self, i: usize, j: usize, shift: Option<&Vec3>) -> bool {
+        match shift {
+            Some(s) => {
+                let xj = self.built[j] + s;
+                crate::engine::neighbor::ghost_is_j(self.bins.as_ref(), &self.built[i], &xj)
+            }
+            None => self.owned_i_first(i, j),
+        }
+    }
+
+    /// The side of a pair of two owned atoms.
+    #[inline]
+    fn owned_i_first(&self, i: usize, j: usize) -> bool {
+        let xi = self.built[i];
         if let Some(b) = &self.bins {
             let (ci, cj) = (b.coord(&xi), b.coord(&self.built[j]));
             let (ki, kj) = ([ci[2], ci[1], ci[0]], [cj[2], cj[1], cj[0]]);

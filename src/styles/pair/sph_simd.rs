@@ -606,7 +606,14 @@ mod x86 {
             let mut own = Own::new();
             for g in groups(list.pairs(TIGHT.then_some(tight), i), nall, shifts.len()) {
                 let ([xj, yj, zj, vxj], [vyj, vzj, prj, cj]) = load_particles(pp, shifts, &g);
-                let ([cutsq, h, kw, visc], vmj) = lane_table(typ, row, mass, n1, &g);
+                let ([cutsq, h, kw, mut visc], vmj) = lane_table(typ, row, mass, n1, &g);
+                if let Some(o) = inp.orient {
+                    let mut v = [0.0f64; 4];
+                    _mm256_storeu_pd(v.as_mut_ptr(), visc);
+                    let lanes = [0, 1, 2, 3].map(|l| (g.j[l], g.sh[l]));
+                    super::one_sided_visc(o, inp, i, ti, lanes, &mut v, g.n);
+                    visc = _mm256_loadu_pd(v.as_ptr());
+                }
                 let rr = |l: usize| *rho.get_unchecked(g.j[l]);
                 let rhoj = _mm256_set_pd(rr(3), rr(2), rr(1), rr(0));
                 let (dx, dy, dz, rsq, inside) = separation((xi, yi, zi), (xj, yj, zj), cutsq, g.n);
@@ -902,6 +909,37 @@ pub struct MonaghanIn<'a> {
     pub tab: &'a [[f64; 4]],
     pub mass: &'a [f64],
     pub n1: usize,
+    /// LAMMPS's side of each pair, where a cross-type viscosity is one-sided
+    /// (sph/idealgas with several types); `None` for a symmetric table.
+    pub orient: Option<&'a super::sph_common::Orientation<'a>>,
+}
+
+/// The viscosity of lane `l` (pair i, `g.j[l]`) as LAMMPS reads it: the table row of
+/// LAMMPS's i-type when its list holds the pair from j.
+#[inline(never)]
+fn one_sided_visc(
+    o: &super::sph_common::Orientation<'_>,
+    inp: &MonaghanIn,
+    i: usize,
+    ti: usize,
+    lanes: [(usize, usize); 4],
+    visc: &mut [f64; 4],
+    n: usize,
+) {
+    let n1 = inp.n1;
+    for (l, &(j, sh)) in lanes.iter().enumerate().take(n) {
+        let tj = (inp.typ[j] as usize).min(n1 - 1);
+        if tj == ti {
+            continue;
+        }
+        let shift = (sh != 0).then(|| {
+            let s = inp.shifts[sh];
+            crate::system::Vec3::new(s[0], s[1], s[2])
+        });
+        if !o.i_first_shifted(i, j, shift.as_ref()) {
+            visc[l] = inp.tab[tj * n1 + ti][3];
+        }
+    }
 }
 
 /// The Monaghan loop (sph/taitwater, sph/idealgas: pressure and artificial
@@ -1229,6 +1267,7 @@ mod tests {
                 tab: &tab,
                 mass: &mass,
                 n1: 3,
+                orient: None,
             };
             let mut b = Blocks::default();
             b.run(n, n, |lo, hi, acc| monaghan::<true>(&inp, lo, hi, acc));

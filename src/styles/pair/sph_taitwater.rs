@@ -52,7 +52,7 @@ pub fn monaghan_step(
     ps: &mut Vec<super::sph_common::SphP>,
 ) -> bool {
     use rayon::prelude::*;
-    if sim.neighbor.vest_ghost.is_some() || !super::sph_simd::available() || co.one_sided() {
+    if sim.neighbor.vest_ghost.is_some() || !super::sph_simd::available() {
         return false;
     }
     let mass = type_masses(sim);
@@ -68,6 +68,7 @@ pub fn monaghan_step(
             s1: c[i],
         })
         .collect_into_vec(ps);
+    let orient = co.one_sided().then(|| super::sph_common::Orientation::new(sim));
     let list = &sim.neighbor.list;
     let shifts = super::sph_simd::padded_shifts(list);
     let inp = super::sph_simd::MonaghanIn {
@@ -80,6 +81,7 @@ pub fn monaghan_step(
         tab: &co.lanes,
         mass: &mass,
         n1: co.n + 1,
+        orient: orient.as_ref(),
     };
     let ev = sim.force.evflag;
     let n = list.inum().min(nall);
