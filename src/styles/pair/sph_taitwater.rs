@@ -68,7 +68,9 @@ pub fn monaghan_step(
             s1: c[i],
         })
         .collect_into_vec(ps);
-    let orient = co.one_sided().then(|| super::sph_common::Orientation::new(sim));
+    let orient = co
+        .one_sided()
+        .then(|| super::sph_common::Orientation::new(sim));
     let list = &sim.neighbor.list;
     let shifts = super::sph_simd::padded_shifts(list);
     let inp = super::sph_simd::MonaghanIn {
