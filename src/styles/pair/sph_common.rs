@@ -267,6 +267,12 @@ impl SphCoeffs {
         }
     }
 
+    /// True when a pair's viscosity depends on which atom LAMMPS's list holds first
+    /// ([`Self::visc_upper_only`] with more than one type).
+    pub fn one_sided(&self) -> bool {
+        self.visc_upper_only && self.n > 1
+    }
+
     /// The table entry of types (ti, tj).
     #[inline]
     pub fn get(&self, ti: usize, tj: usize) -> &PairTab {
@@ -329,6 +335,94 @@ impl<'a> VestView<'a> {
             }
             _ => self.own[i] - self.own[j],
         }
+    }
+}
+
+/// Which way round LAMMPS's half list holds a pair, for the pair terms that are not
+/// symmetric in i and j (sph/idealgas's cross-type viscosity, set for the lower type
+/// first only). LAMMPS decides at the list build, from the positions of then
+/// (`Neighbor::xhold` here): owned pairs from a half list derived from sph/rhosum's
+/// full list (`npair_halffull`) have the lower storage index first, from
+/// half/bin/newton the atom of the lower bin in (z, y, x) order, the lower index
+/// within one bin; pairs with a periodic image: [`crate::engine::neighbor::ghost_is_j`].
+/// rlmp's storage order is LAMMPS's (same sort), so the indices compare as LAMMPS's.
+pub struct Orientation<'a> {
+    /// Positions at the last list build.
+    built: &'a [Vec3],
+    /// Current positions (to recover a pair's periodic image).
+    now: &'a [Vec3],
+    prd: Vec3,
+    periodic: [bool; 3],
+    /// `None` for the half-from-full rule.
+    bins: Option<crate::engine::lmplist::Bins>,
+}
+
+impl<'a> Orientation<'a> {
+    /// The rule of the current neighbour list.
+    pub fn new(sim: &'a Sim) -> Self {
+        let now = &sim.atoms.x[..];
+        let hold = &sim.neighbor.xhold[..];
+        let bins = (!sim.neighbor.halffull)
+            .then(|| crate::engine::lmplist::Bins::new(&sim.domain, sim.neighbor.cutneighmax));
+        Orientation {
+            built: if hold.len() == now.len() { hold } else { now },
+            now,
+            prd: sim.domain.prd(),
+            periodic: [0, 1, 2].map(|d| sim.domain.periodic(d)),
+            bins,
+        }
+    }
+
+    /// True when LAMMPS's list holds the pair as (i, j) (i's list has j); j is a
+    /// periodic image at `x_i - del` when `image`.
+    #[inline]
+    pub fn i_first(&self, i: usize, j: usize, image: bool, del: &Vec3) -> bool {
+        if image {
+            // the image as the build saw it: x_j then, shifted by the same periods
+            let seen = self.now[i] - del - self.now[j];
+            let mut xj = self.built[j];
+            for d in 0..3 {
+                if self.periodic[d] && self.prd[d] > 0.0 {
+                    let k = (seen[d] / self.prd[d]).round();
+                    // (a pair reaches a few periods at most; a non-finite position
+                    // must not loop)
+                    let k = if k.abs() <= 64.0 { k } else { 0.0 };
+                    let mut m = 0.0;
+                    while m < k.abs() {
+                        xj[d] += k.signum() * self.prd[d];
+                        m += 1.0;
+                    }
+                }
+            }
+            return crate::engine::neighbor::ghost_is_j(self.bins.as_ref(), &self.built[i], &xj);
+        }
+        self.owned_i_first(i, j)
+    }
+
+    /// [`Self::i_first`] for a pair given by its list shift (`None`: no image).
+    #[inline]
+    pub fn i_first_shifted(&self, i: usize, j: usize, shift: Option<&Vec3>) -> bool {
+        match shift {
+            Some(s) => {
+                let xj = self.built[j] + s;
+                crate::engine::neighbor::ghost_is_j(self.bins.as_ref(), &self.built[i], &xj)
+            }
+            None => self.owned_i_first(i, j),
+        }
+    }
+
+    /// The side of a pair of two owned atoms.
+    #[inline]
+    fn owned_i_first(&self, i: usize, j: usize) -> bool {
+        let xi = self.built[i];
+        if let Some(b) = &self.bins {
+            let (ci, cj) = (b.coord(&xi), b.coord(&self.built[j]));
+            let (ki, kj) = ([ci[2], ci[1], ci[0]], [cj[2], cj[1], cj[0]]);
+            if ki != kj {
+                return kj > ki;
+            }
+        }
+        i < j
     }
 }
 

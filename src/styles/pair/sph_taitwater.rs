@@ -68,6 +68,9 @@ pub fn monaghan_step(
             s1: c[i],
         })
         .collect_into_vec(ps);
+    let orient = co
+        .one_sided()
+        .then(|| super::sph_common::Orientation::new(sim));
     let list = &sim.neighbor.list;
     let shifts = super::sph_simd::padded_shifts(list);
     let inp = super::sph_simd::MonaghanIn {
@@ -80,6 +83,7 @@ pub fn monaghan_step(
         tab: &co.lanes,
         mass: &mass,
         n1: co.n + 1,
+        orient: orient.as_ref(),
     };
     let ev = sim.force.evflag;
     let n = list.inum().min(nall);
@@ -112,6 +116,10 @@ pub struct MonaghanKernel<'a> {
     /// Constant added to both P/ρ² terms of a pair with cutoff h (sph/lj's long-range
     /// correction); `None` for the other styles.
     pub lrc: Option<fn(f64) -> f64>,
+    /// LAMMPS's orientation of each pair, where the viscosity of a cross-type pair
+    /// depends on it ([`SphCoeffs::visc_upper_only`] with several types); `None`
+    /// when the table is symmetric.
+    pub orient: Option<super::sph_common::Orientation<'a>>,
 }
 
 impl PairKernel for MonaghanKernel<'_> {
@@ -140,7 +148,12 @@ impl PairKernel for MonaghanKernel<'_> {
         let dvdr = del.dot(&dv);
         let fvisc = if dvdr < 0.0 {
             let mu = t.h * dvdr / (rsq + t.reg);
-            -t.visc * (self.c[i] + self.c[j]) * mu / (self.rho[i] + self.rho[j])
+            // the viscosity LAMMPS reads: [itype][jtype] of its own orientation
+            let visc = match &self.orient {
+                Some(o) if ti != tj && !o.i_first(i, j, image, del) => self.co.get(tj, ti).visc,
+                _ => t.visc,
+            };
+            -visc * (self.c[i] + self.c[j]) * mu / (self.rho[i] + self.rho[j])
         } else {
             0.0
         };
@@ -199,6 +212,7 @@ impl Pair for PairSphTaitwater {
                 c: &c,
                 vest: VestView::new(sim),
                 lrc: None,
+                orient: None,
             };
             super::sph_common::sph_half_loop(sim, co, &k, out, sim.force.evflag)
         });
