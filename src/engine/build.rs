@@ -23,12 +23,11 @@ pub fn init(sim: &mut Sim) -> Result<()> {
 /// [`init`] for a command that also requests an occasional full list (`extra` names
 /// it in the `Neighbor list info` block, e.g. `create_bonds`).
 pub fn init_with(sim: &mut Sim, extra: &[&str]) -> Result<()> {
-    init_full(sim, extra, false)
+    init_full(sim, extra)
 }
 
-/// [`init_with`]; `run_setup` is true when called by `run` (LAMMPS prints the
-/// `Communication cutoff adjusted` warning only then).
-pub fn init_full(sim: &mut Sim, extra: &[&str], run_setup: bool) -> Result<()> {
+/// [`init_with`] (kept for `run`'s call).
+pub fn init_full(sim: &mut Sim, extra: &[&str]) -> Result<()> {
     let ntypes = sim.atoms.ntypes;
     let skin = sim.neighbor.skin.unwrap_or(sim.units.skin);
     sim.neighbor.skin_used = skin;
@@ -63,32 +62,7 @@ pub fn init_full(sim: &mut Sim, extra: &[&str], run_setup: bool) -> Result<()> {
     }
     sim.neighbor.cutneighsq = cutneighsq;
     sim.neighbor.cutneighmax = cutneighmax;
-    // Comm::get_comm_cutoff(): a bond-length estimate when there is no pair style
-    let user = sim.neighbor.comm_cutoff;
-    let mut cutghost = cutneighmax.max(user);
-    if let Some(b) = sim.force.bond.as_ref() {
-        let mut maxbond: f64 = 0.0;
-        for t in 1..=sim.atoms.nbondtypes {
-            maxbond = maxbond.max(b.equilibrium_distance(t));
-        }
-        maxbond *= if sim.force.newton_bond { 1.5 } else { 1.0 };
-        maxbond += skin;
-        if sim.force.pair.is_none() && user == 0.0 {
-            cutghost = cutghost.max(maxbond);
-        } else if maxbond > cutghost {
-            sim.warning(&format!(
-                "Communication cutoff {} is shorter than a bond length based estimate of {}. This may lead to errors.",
-                super::special::short(cutghost),
-                super::special::short(maxbond)
-            ));
-        }
-    }
-    if run_setup && user > 0.0 && cutghost > user {
-        sim.warning(&format!(
-            "Communication cutoff adjusted to {}",
-            super::special::short(cutghost)
-        ));
-    }
+    let cutghost = comm_cutoff_value(sim).0;
     sim.neighbor.cutghost = cutghost;
     sim.neighbor.boxcheck = sim.domain.nonperiodic_shrink();
     sim.neighbor.cutneighmin = if ntypes > 0 {
@@ -102,14 +76,68 @@ pub fn init_full(sim: &mut Sim, extra: &[&str], run_setup: bool) -> Result<()> {
     } else {
         0.0
     };
-    print_info(sim, extra);
+    // LAMMPS's print_pairwise_info() asks get_comm_cutoff() (and so warns) only when
+    // it prints the block
+    if let Some(info) = info_block(sim, extra) {
+        comm_cutoff(sim, false);
+        sim.message(&info);
+        sim.neighbor.info_printed = Some(info);
+    }
     Ok(())
 }
 
-/// Print LAMMPS's `Neighbor list info ...` block (when it differs from the last one
-/// printed). `extra` names occasional lists requested by commands (e.g.
-/// `create_bonds`), printed before the pair list as full lists.
-pub fn print_info(sim: &mut Sim, extra: &[&str]) {
+/// LAMMPS's `Comm::get_comm_cutoff()` (serial), called by `Neighbor::init` and by each
+/// `Comm::setup` (run setup, rebuilds of a changing box): the larger of the neighbour
+/// cutoff and `comm_modify cutoff`, raised to a bond-length estimate when there is no
+/// pair style and no user cutoff, else a warning when that estimate is longer;
+/// `setup` (LAMMPS's `update->setupflag`) adds the warning that the neighbour cutoff
+/// overrode the user's.
+pub fn comm_cutoff(sim: &mut Sim, setup: bool) -> f64 {
+    let (cutghost, maxbond) = comm_cutoff_value(sim);
+    if let Some(maxbond) = maxbond {
+        sim.warning(&format!(
+            "Communication cutoff {} is shorter than a bond length based estimate of {}. This may lead to errors.",
+            super::special::short(cutghost),
+            super::special::short(maxbond)
+        ));
+    }
+    let user = sim.neighbor.comm_cutoff;
+    if setup && user > 0.0 && cutghost > user {
+        sim.warning(&format!(
+            "Communication cutoff adjusted to {}",
+            super::special::short(cutghost)
+        ));
+    }
+    cutghost
+}
+
+/// [`comm_cutoff`]'s value, and the bond-length estimate when it exceeds the cutoff
+/// in use (the warning case), without printing.
+fn comm_cutoff_value(sim: &Sim) -> (f64, Option<f64>) {
+    let skin = sim.neighbor.skin.unwrap_or(sim.units.skin);
+    let user = sim.neighbor.comm_cutoff;
+    let mut cutghost = sim.neighbor.cutneighmax.max(user);
+    let mut longer = None;
+    if let Some(b) = sim.force.bond.as_ref() {
+        let mut maxbond: f64 = 0.0;
+        for t in 1..=sim.atoms.nbondtypes {
+            maxbond = maxbond.max(b.equilibrium_distance(t));
+        }
+        maxbond *= if sim.force.newton_bond { 1.5 } else { 1.0 };
+        maxbond += skin;
+        if sim.force.pair.is_none() && user == 0.0 {
+            cutghost = cutghost.max(maxbond);
+        } else if maxbond > cutghost {
+            longer = Some(maxbond);
+        }
+    }
+    (cutghost, longer)
+}
+
+/// LAMMPS's `Neighbor list info ...` block, when it differs from the last one printed
+/// (`None`: nothing to print). `extra` names occasional lists requested by commands
+/// (e.g. `create_bonds`), printed before the pair list as full lists.
+fn info_block(sim: &Sim, extra: &[&str]) -> Option<String> {
     let n = &sim.neighbor;
     let newton = sim.force.newton_pair;
     let dim = sim.domain.dimension;
@@ -147,7 +175,7 @@ pub fn print_info(sim: &mut Sim, extra: &[&str]) {
     );
     let has_pair = sim.force.pair.is_some();
     if !has_pair && extra.is_empty() {
-        return;
+        return None;
     }
     let atomonly = if sim.atoms.style.molecular {
         ""
@@ -188,10 +216,7 @@ pub fn print_info(sim: &mut Sim, extra: &[&str]) {
         s.push('\n');
     }
     s.pop();
-    if sim.neighbor.info_printed.as_deref() != Some(s.as_str()) {
-        sim.message(&s);
-        sim.neighbor.info_printed = Some(s);
-    }
+    (sim.neighbor.info_printed.as_deref() != Some(s.as_str())).then_some(s)
 }
 
 /// The pair-list blocks of the `Neighbor list info` (LAMMPS's request resolution
@@ -492,7 +517,7 @@ pub fn bond_list(sim: &mut Sim) -> Result<Vec<BondEntry>> {
                 let Some(j) = a.index_of(partner) else {
                     match sim.neighbor.lostbond_policy {
                         LostPolicy::Error => bail!(
-                            "Bond atoms {} {} missing on proc 0 at step {}",
+                            "Bond atoms {} {} missing on proc 0 at step {}\nFor more information see https://docs.lammps.org/err0005",
                             a.tag[i],
                             partner,
                             step
@@ -519,8 +544,10 @@ pub fn bond_list(sim: &mut Sim) -> Result<Vec<BondEntry>> {
             }
         }
     }
-    if let Some((a, b)) = warn {
-        sim.warning(&format!("Bond atoms {a} {b} missing at step {step}"));
+    if warn.is_some() {
+        sim.warning(&format!(
+            "Bond atoms missing at step {step}\nFor more information see https://docs.lammps.org/err0005"
+        ));
     }
     Ok(list)
 }

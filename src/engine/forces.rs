@@ -26,9 +26,8 @@ pub fn compute(sim: &mut Sim) -> Result<()> {
     Ok(())
 }
 
-/// The bond compute over `sim.neighbor.bondlist`, closest image of each partner.
-/// A bond longer than half the smallest periodic box length, or a non-finite bond
-/// length, stops the run with an ERROR naming the atoms and the step.
+/// The bond compute over `sim.neighbor.bondlist`: each partner is the image the list
+/// chose at the last build (LAMMPS's bond list and `bond_harmonic::compute`).
 pub fn bonds(sim: &mut Sim) -> Result<()> {
     let Some(bond) = sim.force.bond.take() else {
         return Ok(());
@@ -39,19 +38,6 @@ pub fn bonds(sim: &mut Sim) -> Result<()> {
 }
 
 fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()> {
-    let prd = sim.domain.prd();
-    let mut half = f64::INFINITY;
-    for d in 0..3 {
-        if sim.domain.periodic(d) && (d < 2 || sim.domain.dimension == 3) {
-            half = half.min(0.5 * prd[d]);
-        }
-    }
-    let halfsq = half * half;
-    let periodic = [
-        sim.domain.periodic(0),
-        sim.domain.periodic(1),
-        sim.domain.periodic(2),
-    ];
     let mut ebond = 0.0;
     let mut v = [0.0f64; 6];
     let list = std::mem::take(&mut sim.neighbor.bondlist);
@@ -74,6 +60,9 @@ fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()>
     let mut result = Ok(());
     for b in &list {
         let xi = sim.atoms.x[b.i];
+        // the partner is the image the bond list picked at the last build (LAMMPS's
+        // closest_image among owned + ghost atoms); as in LAMMPS, no minimum-image
+        // correction is applied between builds
         let xj = if b.j < nlocal {
             sim.atoms.x[b.j]
         } else {
@@ -88,26 +77,8 @@ fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()>
                 }
             }
         };
-        let mut del = xi - xj;
-        // closest image, with LAMMPS's arithmetic: the image sits at x_j + k*L
-        // (a ghost coordinate), and del = x_i - image
-        for d in 0..3 {
-            if periodic[d] && del[d].abs() > 0.5 * prd[d] && del[d].is_finite() {
-                let k = (del[d] / prd[d]).round();
-                del[d] = xi[d] - (xj[d] + k * prd[d]);
-            }
-        }
+        let del = xi - xj;
         let rsq = del.norm_squared();
-        if !rsq.is_finite() || rsq > halfsq {
-            result = Err(crate::err!(
-                "Bond atoms {} {} are {} apart at step {}: bond/angle/dihedral extent > half of periodic box length",
-                sim.atoms.tag[b.i],
-                sim.atoms.tag[b.j],
-                crate::util::fmt_g(rsq.sqrt(), 6),
-                sim.update.ntimestep
-            ));
-            break;
-        }
         let (e, fbond) = bond.single(b.btype, rsq);
         let f = del * fbond;
         sim.atoms.f[b.i] += f;

@@ -15,38 +15,112 @@ pub fn init(sim: &mut Sim) -> Result<()> {
         crate::bail!("Run command before simulation box is defined");
     }
     crate::styles::fix::integrate_warnings(sim);
-    build::init_full(sim, &[], true)?;
+    build::init_full(sim, &[])?;
     call_fixes(sim, 0, |f, s| f.init(s))?;
     Ok(())
 }
 
-/// `Domain::image_check()`: warn when a bond's atoms are more than half a periodic box
-/// apart once their image flags are applied.
-fn image_check(sim: &mut Sim) {
-    if !sim.atoms.style.molecular {
-        return;
-    }
-    let prd = sim.domain.prd();
+/// The bonds of the owned atoms as (i, j) index pairs (LAMMPS's `atom->map` of each
+/// partner, bonds of type <= 0 skipped), for the setup checks. A missing partner is an
+/// ERROR with `thermo_modify lost/bond error`; `what` names the check in the message.
+/// Also returns whether a partner was missing.
+fn bond_pairs(sim: &Sim, what: &str) -> Result<(Vec<(usize, usize)>, bool)> {
     let a = &sim.atoms;
-    let mut bad = false;
-    'outer: for i in 0..a.len() {
-        for &(_, partner) in &a.bonds[i] {
-            let Some(j) = a.index_of(partner) else {
+    let mut pairs = Vec::new();
+    let mut missing = false;
+    for i in 0..a.len() {
+        for &(bt, partner) in &a.bonds[i] {
+            if bt <= 0 {
                 continue;
-            };
-            let ui = sim.domain.unmap(&a.x[i], &a.image[i]);
-            let uj = sim.domain.unmap(&a.x[j], &a.image[j]);
-            for d in 0..3 {
-                if sim.domain.periodic(d) && (ui[d] - uj[d]).abs() > 0.5 * prd[d] {
-                    bad = true;
-                    break 'outer;
+            }
+            match a.index_of(partner) {
+                Some(j) => pairs.push((i, j)),
+                None => {
+                    if sim.neighbor.lostbond_policy == super::neighbor::LostPolicy::Error {
+                        crate::bail!("{}", missing_message(what));
+                    }
+                    missing = true;
                 }
             }
         }
     }
-    if bad {
-        sim.warning("Inconsistent image flags");
+    Ok((pairs, missing))
+}
+
+fn missing_message(what: &str) -> String {
+    format!("Bond atom missing in {what}\nFor more information see https://docs.lammps.org/err0014")
+}
+
+/// The `lost/bond warn` warning of a setup check that found a partner missing.
+fn warn_missing(sim: &mut Sim, missing: bool, what: &str) {
+    if missing && sim.neighbor.lostbond_policy == super::neighbor::LostPolicy::Warn {
+        sim.warning(&missing_message(what));
     }
+}
+
+/// True when the box has a periodic dimension (the setup bond checks run only then).
+fn any_periodic(sim: &Sim) -> bool {
+    let d = &sim.domain;
+    d.periodic(0) || d.periodic(1) || (d.dimension == 3 && d.periodic(2))
+}
+
+/// `Domain::image_check()`: warn when a bond's atoms, unwrapped by their image flags,
+/// are more than half a periodic box length (or a whole non-periodic one) apart.
+fn image_check(sim: &mut Sim) -> Result<()> {
+    if !sim.atoms.style.molecular || !any_periodic(sim) {
+        return Ok(());
+    }
+    let (pairs, missing) = bond_pairs(sim, "image check")?;
+    let prd = sim.domain.prd();
+    let dims = if sim.domain.dimension == 3 { 3 } else { 2 };
+    let a = &sim.atoms;
+    let bad = pairs.iter().any(|&(i, j)| {
+        let ui = sim.domain.unmap(&a.x[i], &a.image[i]);
+        let uj = sim.domain.unmap(&a.x[j], &a.image[j]);
+        (0..dims).any(|d| {
+            let del = (ui[d] - uj[d]).abs();
+            if sim.domain.periodic(d) {
+                del > 0.5 * prd[d]
+            } else {
+                del > prd[d]
+            }
+        })
+    });
+    if bad {
+        sim.warning(
+            "Inconsistent image flags\nFor more information see https://docs.lammps.org/err0027",
+        );
+    }
+    warn_missing(sim, missing, "image check");
+    Ok(())
+}
+
+/// LAMMPS's `BONDSTRETCH`: the margin the box-size check allows a bond to stretch.
+const BONDSTRETCH: f64 = 1.1;
+
+/// `Domain::box_too_small_check()`: warn when the longest bond (minimum image), times
+/// `BONDSTRETCH`, exceeds half a periodic box length, since the bond list's closest
+/// image could then pick the wrong image. The run goes on.
+fn box_too_small_check(sim: &mut Sim) -> Result<()> {
+    if !sim.atoms.style.molecular || !any_periodic(sim) {
+        return Ok(());
+    }
+    let (pairs, missing) = bond_pairs(sim, "box size check")?;
+    warn_missing(sim, missing, "box size check");
+    let a = &sim.atoms;
+    let mut maxsq: f64 = 0.0;
+    for &(i, j) in &pairs {
+        let mut del = a.x[i] - a.x[j];
+        sim.domain.minimum_image(&mut del);
+        maxsq = maxsq.max(del.norm_squared());
+    }
+    let maxdelta = maxsq.sqrt() * BONDSTRETCH;
+    let prd = sim.domain.prd();
+    let dims = if sim.domain.dimension == 3 { 3 } else { 2 };
+    if (0..dims).any(|d| sim.domain.periodic(d) && maxdelta > 0.5 * prd[d]) {
+        sim.warning("Bond/angle/dihedral extent > half of periodic box length");
+    }
+    Ok(())
 }
 
 /// `Verlet::setup(1)`: wrap, sort, neighbour and bond lists, forces, fix setup, then
@@ -68,12 +142,13 @@ pub fn setup(sim: &mut Sim) -> Result<()> {
     }
     build::pbc(sim)?;
     build::reset_box(sim)?;
-    comm_warning(sim);
+    comm_warning(sim, true);
     build::remove_lost(sim);
     if sim.atoms.sortfreq > 0 {
         sort::sort(sim);
     }
-    image_check(sim);
+    image_check(sim)?;
+    box_too_small_check(sim)?;
     call_fixes(sim, mask::PRE_NEIGHBOR, |f, s| f.setup_pre_neighbor(s))?;
     build::build_lists(sim, false)?;
     sim.neighbor.nbuild = 0;
@@ -95,9 +170,11 @@ pub fn setup(sim: &mut Sim) -> Result<()> {
     Ok(())
 }
 
-/// `Comm::setup()`'s warning when there is no ghost cutoff (printed at every comm
-/// setup: run setup and rebuilds of a changing box).
-fn comm_warning(sim: &mut Sim) {
+/// `Comm::setup()`'s warnings (printed at every comm setup: run setup, `setup` true,
+/// and rebuilds of a changing box): those of `get_comm_cutoff()`, and one when there
+/// is no ghost cutoff.
+fn comm_warning(sim: &mut Sim, setup: bool) {
+    build::comm_cutoff(sim, setup);
     if sim.neighbor.cutghost == 0.0 {
         sim.warning("Communication cutoff is 0.0. No ghost atoms will be generated. Energies and forces may be wrong and atoms may get lost.");
     }
@@ -113,7 +190,7 @@ fn rebuild(sim: &mut Sim) -> Result<()> {
     build::pbc(sim)?;
     if sim.neighbor.boxcheck {
         build::reset_box(sim)?;
-        comm_warning(sim);
+        comm_warning(sim, false);
     }
     build::remove_lost(sim);
     if sim.atoms.sortfreq > 0 && sim.update.ntimestep >= sim.neighbor.nextsort {
@@ -202,6 +279,7 @@ pub fn steps(sim: &mut Sim, n: i64) -> Result<f64> {
 /// `Verlet::cleanup()`: post_run fixes, bring the time bookkeeping up to date.
 pub fn cleanup(sim: &mut Sim) -> Result<()> {
     call_fixes(sim, mask::POST_RUN, |f, s| f.post_run(s))?;
+    box_too_small_check(sim)?;
     let u = &mut sim.update;
     u.atime += (u.ntimestep - u.atimestep) as f64 * u.dt;
     u.atimestep = u.ntimestep;

@@ -235,7 +235,8 @@ fn create_and_delete_bonds() {
     );
 }
 
-/// A bond partner that no longer exists stops the run at the next bond-list build.
+/// A bond partner that no longer exists stops the run in the setup's image check (a
+/// periodic box), as in LAMMPS.
 #[test]
 fn missing_bond_partner_is_an_error() {
     let mut sim = sc_box(2);
@@ -243,7 +244,10 @@ fn missing_bond_partner_is_an_error() {
     cmd(&mut sim, "bond_style harmonic").unwrap();
     cmd(&mut sim, "bond_coeff 1 1.0 1.0").unwrap();
     let e = cmd(&mut sim, "run 0").unwrap_err();
-    assert_eq!(e.msg, "Bond atoms 1 99 missing on proc 0 at step 0");
+    assert_eq!(
+        e.msg,
+        "Bond atom missing in image check\nFor more information see https://docs.lammps.org/err0014"
+    );
 }
 
 /// Atoms leaving through a fixed boundary are dropped at the next rebuild and reported

@@ -59,6 +59,9 @@ macro_rules! manifest_deck_tests {
             error_undefined_variable_formula => "errors/undefined_variable_formula.in",
             error_divide_by_zero => "errors/divide_by_zero.in",
             error_include_recursion => "errors/include_recursion.in",
+            bonds_periodic_lid => "bonds_periodic_lid.in",
+            bonds_fast_partner => "bonds_fast_partner.in",
+            bonds_hot_misc => "bonds_hot_misc.in",
         }
     };
 }

@@ -74,6 +74,8 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
     }
     build::pbc(sim)?;
     build::reset_box(sim)?;
+    // comm->setup()
+    build::comm_cutoff(sim, false);
     build::remove_lost(sim);
 
     let n = sim.atoms.len();

@@ -200,7 +200,7 @@ pub fn integrate_warnings(sim: &mut Sim) {
         .map(|s| s.info.groupbit)
         .collect();
     if bits.is_empty() {
-        sim.warning("No fixes with time integration, atoms won't move");
+        sim.warning("No fixes with time integration, atoms won't move\nFor more information see https://docs.lammps.org/err0028");
         return;
     }
     let twice = sim
