@@ -130,6 +130,18 @@ impl Domain {
             let lo = self.boxlo[d];
             let hi = self.boxhi[d];
             let prd = hi - lo;
+            if !x[d].is_finite() || !(prd > 0.0) {
+                // LAMMPS would loop forever; the coordinate is reported non-numeric later
+                continue;
+            }
+            let far = ((x[d] - lo) / prd).floor();
+            if far.abs() > 1.0e6 {
+                // far away: jump most of the way at once (LAMMPS steps one period at a
+                // time, which takes as long as the distance is large)
+                let k = far - far.signum() * 2.0;
+                x[d] -= k * prd;
+                image[d] = image[d].wrapping_add(k.clamp(-1.0e9, 1.0e9) as i32);
+            }
             while x[d] < lo {
                 x[d] += prd;
                 image[d] -= 1;

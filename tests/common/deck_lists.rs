@@ -62,6 +62,10 @@ macro_rules! manifest_deck_tests {
             bonds_periodic_lid => "bonds_periodic_lid.in",
             bonds_fast_partner => "bonds_fast_partner.in",
             bonds_hot_misc => "bonds_hot_misc.in",
+            displace_atoms_styles => "displace_atoms_styles.in",
+            displace_atoms_2d => "displace_atoms_2d.in",
+            error_displace_random_seed => "errors/displace_random_seed.in",
+            error_displace_rotate_2d => "errors/displace_rotate_2d.in",
         }
     };
 }
