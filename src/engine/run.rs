@@ -220,6 +220,7 @@ const EV_FREE_FIXES: &[&str] = &[
     "viscous",
     "spring/self",
     "adapt",
+    "dt/reset",
 ];
 
 /// LAMMPS's `ev_set`: energy and virial are needed on thermo steps, on dump steps,

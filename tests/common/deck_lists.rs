@@ -66,6 +66,8 @@ macro_rules! manifest_deck_tests {
             displace_atoms_2d => "displace_atoms_2d.in",
             error_displace_random_seed => "errors/displace_random_seed.in",
             error_displace_rotate_2d => "errors/displace_rotate_2d.in",
+            fix_dt_reset => "fix_dt_reset.in",
+            error_dt_reset_fix_move => "errors/dt_reset_fix_move.in",
         }
     };
 }
@@ -93,6 +95,7 @@ macro_rules! sph_deck_tests {
             shock_3d => "sph/shock_3d.in",
             membrane => "sph/membrane.in",
             rhosum_n => "sph/rhosum_n.in",
+            water_collapse_dtreset => "sph/water_collapse_dtreset.in",
         }
     };
 }

@@ -8,6 +8,7 @@ use crate::sim::Sim;
 pub mod adapt;
 pub mod addforce;
 pub mod common;
+pub mod dt_reset;
 pub mod enforce2d;
 pub mod gravity;
 pub mod move_;
@@ -164,6 +165,7 @@ pub type FixFactory = fn(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Resu
 pub const REGISTRY: &[(&str, FixFactory)] = &[
     ("adapt", adapt::create),
     ("addforce", addforce::create),
+    ("dt/reset", dt_reset::create),
     ("enforce2d", enforce2d::create),
     ("gravity", gravity::create),
     ("move", move_::create),
