@@ -101,3 +101,33 @@ mod tests {
         assert!(numeric("abc").is_err());
     }
 }
+
+/// The rotation arithmetic shared by `displace_atoms rotate` and `fix move rotate`
+/// (LAMMPS's, operation for operation): for a point `x`, an axis through `point` with
+/// unit vector `r`, and the cosine and sine of the angle, returns `(c, disp)` where
+/// `c = ((x - point).r) r` is the part along the axis and `disp = a cos + (r x a) sin`
+/// (with `a = x - point - c`) the rotated perpendicular part; the rotated point is
+/// `point + c + disp`.
+pub fn rotate_about_axis(
+    x: [f64; 3],
+    point: [f64; 3],
+    r: [f64; 3],
+    cosine: f64,
+    sine: f64,
+) -> ([f64; 3], [f64; 3]) {
+    let d = [x[0] - point[0], x[1] - point[1], x[2] - point[2]];
+    let ddotr = d[0] * r[0] + d[1] * r[1] + d[2] * r[2];
+    let c = [ddotr * r[0], ddotr * r[1], ddotr * r[2]];
+    let a = [d[0] - c[0], d[1] - c[1], d[2] - c[2]];
+    let b = [
+        r[1] * a[2] - r[2] * a[1],
+        r[2] * a[0] - r[0] * a[2],
+        r[0] * a[1] - r[1] * a[0],
+    ];
+    let disp = [
+        a[0] * cosine + b[0] * sine,
+        a[1] * cosine + b[1] * sine,
+        a[2] * cosine + b[2] * sine,
+    ];
+    (c, disp)
+}

@@ -227,20 +227,13 @@ fn rotate(sim: &mut Sim, bit: u32, a: &[String], scale: Vec3) -> Result<()> {
         // unwrapped coordinates, image flags cleared
         let x = sim.domain.unmap(&sim.atoms.x[i], &sim.atoms.image[i]);
         sim.atoms.image[i] = [0; 3];
-        let d = [x.x - point.x, x.y - point.y, x.z - point.z];
-        let ddotr = d[0] * r[0] + d[1] * r[1] + d[2] * r[2];
-        let c = [ddotr * r[0], ddotr * r[1], ddotr * r[2]];
-        let av = [d[0] - c[0], d[1] - c[1], d[2] - c[2]];
-        let b = [
-            r[1] * av[2] - r[2] * av[1],
-            r[2] * av[0] - r[0] * av[2],
-            r[0] * av[1] - r[1] * av[0],
-        ];
-        let disp = [
-            av[0] * cosine + b[0] * sine,
-            av[1] * cosine + b[1] * sine,
-            av[2] * cosine + b[2] * sine,
-        ];
+        let (c, disp) = crate::util::rotate_about_axis(
+            [x.x, x.y, x.z],
+            [point.x, point.y, point.z],
+            r,
+            cosine,
+            sine,
+        );
         let xi = &mut sim.atoms.x[i];
         xi.x = point.x + c[0] + disp[0];
         xi.y = point.y + c[1] + disp[1];

@@ -385,20 +385,13 @@ impl Fix for FixMove {
                     let arg = omega * delta;
                     let (cosine, sine) = (arg.cos(), arg.sin());
                     let r = runit;
-                    let d = [x0[0] - point[0], x0[1] - point[1], x0[2] - point[2]];
-                    let ddotr = d[0] * r[0] + d[1] * r[1] + d[2] * r[2];
-                    let c = [ddotr * r[0], ddotr * r[1], ddotr * r[2]];
-                    let av = [d[0] - c[0], d[1] - c[1], d[2] - c[2]];
-                    let b = [
-                        r[1] * av[2] - r[2] * av[1],
-                        r[2] * av[0] - r[0] * av[2],
-                        r[0] * av[1] - r[1] * av[0],
-                    ];
-                    let disp = [
-                        av[0] * cosine + b[0] * sine,
-                        av[1] * cosine + b[1] * sine,
-                        av[2] * cosine + b[2] * sine,
-                    ];
+                    let (c, disp) = crate::util::rotate_about_axis(
+                        [x0[0], x0[1], x0[2]],
+                        [point[0], point[1], point[2]],
+                        [r[0], r[1], r[2]],
+                        cosine,
+                        sine,
+                    );
                     a.x[i][0] = point[0] + c[0] + disp[0];
                     a.x[i][1] = point[1] + c[1] + disp[1];
                     a.x[i][2] = point[2] + c[2] + disp[2];
