@@ -123,7 +123,8 @@ fn comm_cutoff_value(sim: &Sim) -> (f64, Option<f64>) {
         for t in 1..=sim.atoms.nbondtypes {
             maxbond = maxbond.max(b.equilibrium_distance(t));
         }
-        maxbond *= if sim.force.newton_bond { 1.5 } else { 1.0 };
+        // LAMMPS's heuristic for bonds without angles: 1.5 x with newton_bond on or off
+        maxbond *= 1.5;
         maxbond += skin;
         if sim.force.pair.is_none() && user == 0.0 {
             cutghost = cutghost.max(maxbond);

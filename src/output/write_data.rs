@@ -136,34 +136,6 @@ pub fn data_text(sim: &Sim, coeffs: bool, pair_ij: bool) -> Result<String> {
     Ok(s)
 }
 
-/// LAMMPS's `Comm::get_comm_cutoff()` (serial): the larger of the neighbour cutoff and
-/// `comm_modify cutoff`, raised to a bond-length estimate (1.5 x the longest bond
-/// equilibrium length + skin with newton bond on, 2.25 x with it off) when there is no
-/// pair style and no user cutoff; warns when that estimate exceeds the cutoff in use.
-pub fn comm_cutoff(sim: &mut Sim) -> f64 {
-    let skin = sim.neighbor.skin_used;
-    let mut maxbond: f64 = 0.0;
-    if let Some(b) = sim.force.bond.as_ref() {
-        for t in 1..=sim.atoms.nbondtypes {
-            maxbond = maxbond.max(b.equilibrium_distance(t));
-        }
-        maxbond *= if sim.force.newton_bond { 1.5 } else { 2.25 };
-        maxbond += skin;
-    }
-    let user = sim.neighbor.comm_cutoff;
-    let mut cut = user.max(sim.neighbor.cutneighmax);
-    if sim.force.pair.is_none() && user == 0.0 {
-        cut = cut.max(maxbond);
-    } else if maxbond > cut {
-        sim.warning(&format!(
-            "Communication cutoff {} is shorter than a bond length based estimate of {}. This may lead to errors.",
-            fmt_shortest(cut),
-            fmt_shortest(maxbond)
-        ));
-    }
-    cut
-}
-
 /// The `write_data` command.
 pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
     if args.is_empty() {
@@ -213,7 +185,8 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
     if prd.x < skin || prd.y < skin || (sim.domain.dimension == 3 && prd.z < skin) {
         sim.warning("Proc sub-domain size < neighbor skin, could lead to lost atoms");
     }
-    if comm_cutoff(sim) == 0.0 {
+    // comm->setup()
+    if crate::engine::build::comm_cutoff(sim, false) == 0.0 {
         sim.warning("Communication cutoff is 0.0. No ghost atoms will be generated. Energies and forces may be wrong and atoms may get lost.");
     }
     crate::engine::build::remove_lost(sim);
