@@ -136,11 +136,10 @@ impl Domain {
             }
             let far = ((x[d] - lo) / prd).floor();
             if far.abs() > 1.0e6 {
-                // far away: jump most of the way at once (LAMMPS steps one period at a
-                // time, which takes as long as the distance is large)
-                let k = far - far.signum() * 2.0;
-                x[d] -= k * prd;
-                image[d] = image[d].wrapping_add(k.clamp(-1.0e9, 1.0e9) as i32);
+                // far away: wrap at once (LAMMPS steps one period at a time, which
+                // takes as long as the distance is large)
+                x[d] = lo + (x[d] - lo).rem_euclid(prd);
+                image[d] = image[d].wrapping_add(far.clamp(-1.0e9, 1.0e9) as i32);
             }
             while x[d] < lo {
                 x[d] += prd;
@@ -251,5 +250,32 @@ impl Domain {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// remap() ends for coordinates any distance away, and non-finite ones are left
+    /// for the non-numeric check (LAMMPS would loop forever on those).
+    #[test]
+    fn remap_far_and_non_finite() {
+        let mut d = Domain::default();
+        d.boxlo = Vec3::zeros();
+        d.boxhi = Vec3::new(4.0, 4.0, 4.0);
+        let mut img = [0; 3];
+        let mut x = Vec3::new(9.0, -1.0, 2.0);
+        d.remap(&mut x, &mut img);
+        assert_eq!((x, img), (Vec3::new(1.0, 3.0, 2.0), [2, -1, 0]));
+        for far in [1e300, -1e300, 1e12] {
+            let mut img = [0; 3];
+            let mut x = Vec3::new(far, 0.0, 0.0);
+            d.remap(&mut x, &mut img);
+            assert!(x.x >= 0.0 && x.x < 4.0, "{far}: {}", x.x);
+        }
+        let mut x = Vec3::new(f64::INFINITY, f64::NAN, 1.0);
+        d.remap(&mut x, &mut img);
+        assert!(x.x.is_infinite() && x.y.is_nan());
     }
 }
