@@ -111,6 +111,18 @@ pub fn comm_cutoff(sim: &mut Sim, setup: bool) -> f64 {
     cutghost
 }
 
+/// `Comm::setup()`'s warnings (printed at every comm setup: run setup, `setup` true,
+/// rebuilds of a changing box, and the commands that set up ghosts themselves):
+/// those of `get_comm_cutoff()`, and one when there is no ghost cutoff. Returns the
+/// cutoff.
+pub fn comm_setup(sim: &mut Sim, setup: bool) -> f64 {
+    let cut = comm_cutoff(sim, setup);
+    if cut == 0.0 {
+        sim.warning("Communication cutoff is 0.0. No ghost atoms will be generated. Energies and forces may be wrong and atoms may get lost.");
+    }
+    cut
+}
+
 /// [`comm_cutoff`]'s value, and the bond-length estimate when it exceeds the cutoff
 /// in use (the warning case), without printing.
 fn comm_cutoff_value(sim: &Sim) -> (f64, Option<f64>) {

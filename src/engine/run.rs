@@ -142,7 +142,7 @@ pub fn setup(sim: &mut Sim) -> Result<()> {
     }
     build::pbc(sim)?;
     build::reset_box(sim)?;
-    comm_warning(sim, true);
+    build::comm_setup(sim, true);
     build::remove_lost(sim);
     if sim.atoms.sortfreq > 0 {
         sort::sort(sim);
@@ -170,16 +170,6 @@ pub fn setup(sim: &mut Sim) -> Result<()> {
     Ok(())
 }
 
-/// `Comm::setup()`'s warnings (printed at every comm setup: run setup, `setup` true,
-/// and rebuilds of a changing box): those of `get_comm_cutoff()`, and one when there
-/// is no ghost cutoff.
-fn comm_warning(sim: &mut Sim, setup: bool) {
-    build::comm_cutoff(sim, setup);
-    if sim.neighbor.cutghost == 0.0 {
-        sim.warning("Communication cutoff is 0.0. No ghost atoms will be generated. Energies and forces may be wrong and atoms may get lost.");
-    }
-}
-
 /// One rebuild step of the loop: pre_exchange fixes, wrap, box reset, lost atoms,
 /// sort when due, pre_neighbor fixes, lists.
 fn rebuild(sim: &mut Sim) -> Result<()> {
@@ -190,7 +180,7 @@ fn rebuild(sim: &mut Sim) -> Result<()> {
     build::pbc(sim)?;
     if sim.neighbor.boxcheck {
         build::reset_box(sim)?;
-        comm_warning(sim, false);
+        build::comm_setup(sim, false);
     }
     build::remove_lost(sim);
     if sim.atoms.sortfreq > 0 && sim.update.ntimestep >= sim.neighbor.nextsort {

@@ -185,10 +185,7 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
     if prd.x < skin || prd.y < skin || (sim.domain.dimension == 3 && prd.z < skin) {
         sim.warning("Proc sub-domain size < neighbor skin, could lead to lost atoms");
     }
-    // comm->setup()
-    if crate::engine::build::comm_cutoff(sim, false) == 0.0 {
-        sim.warning("Communication cutoff is 0.0. No ghost atoms will be generated. Energies and forces may be wrong and atoms may get lost.");
-    }
+    crate::engine::build::comm_setup(sim, false);
     crate::engine::build::remove_lost(sim);
     if coeffs && !pair_ij {
         if let Some(mut pair) = sim.force.pair.take() {

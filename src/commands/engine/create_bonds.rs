@@ -94,7 +94,7 @@ fn many(sim: &mut Sim, args: &[String]) -> Result<()> {
     build::pbc(sim)?;
     build::reset_box(sim)?;
     // comm->setup() and the standard list build: LAMMPS warns twice here
-    build::comm_cutoff(sim, false);
+    build::comm_setup(sim, false);
     build::comm_cutoff(sim, false);
     build::remove_lost(sim);
     let list = lmplist::full_list(

@@ -74,8 +74,7 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
     }
     build::pbc(sim)?;
     build::reset_box(sim)?;
-    // comm->setup()
-    build::comm_cutoff(sim, false);
+    build::comm_setup(sim, false);
     build::remove_lost(sim);
 
     let n = sim.atoms.len();
