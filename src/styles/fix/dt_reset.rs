@@ -60,7 +60,7 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
             return Err(illegal());
         }
     }
-    if !(xmax > 0.0) {
+    if xmax <= 0.0 {
         return Err(illegal());
     }
     let mut lattice = true;
@@ -80,7 +80,7 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
             }
             "emax" => {
                 let e = numeric(v)?;
-                if !(e > 0.0) {
+                if e <= 0.0 {
                     return Err(illegal());
                 }
                 emax = Some(e);
