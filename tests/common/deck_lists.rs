@@ -68,6 +68,7 @@ macro_rules! manifest_deck_tests {
             error_displace_rotate_2d => "errors/displace_rotate_2d.in",
             fix_dt_reset => "fix_dt_reset.in",
             error_dt_reset_fix_move => "errors/dt_reset_fix_move.in",
+            bonds_missing_warn => "bonds_missing_warn.in",
         }
     };
 }
