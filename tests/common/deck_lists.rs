@@ -77,6 +77,16 @@ macro_rules! manifest_deck_tests {
             stiff_gas_liquid => "stiff/gas_liquid.in",
             stiff_rings_meet => "stiff/rings_meet.in",
             stiff_gas_idealgas => "stiff/gas_idealgas.in",
+            bonds_periodic_lid => "bonds_periodic_lid.in",
+            bonds_fast_partner => "bonds_fast_partner.in",
+            bonds_hot_misc => "bonds_hot_misc.in",
+            displace_atoms_styles => "displace_atoms_styles.in",
+            displace_atoms_2d => "displace_atoms_2d.in",
+            error_displace_random_seed => "errors/displace_random_seed.in",
+            error_displace_rotate_2d => "errors/displace_rotate_2d.in",
+            fix_dt_reset => "fix_dt_reset.in",
+            error_dt_reset_fix_move => "errors/dt_reset_fix_move.in",
+            bonds_missing_warn => "bonds_missing_warn.in",
         }
     };
 }
@@ -110,6 +120,7 @@ macro_rules! sph_deck_tests {
             example_shock3d => "sph/examples/in.shock3d",
             example_cavity_flow => "sph/examples/in.cavity_flow",
             example_water_collapse => "sph/examples/in.water_collapse",
+            water_collapse_dtreset => "sph/water_collapse_dtreset.in",
         }
     };
 }

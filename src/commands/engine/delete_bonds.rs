@@ -74,6 +74,7 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
     }
     build::pbc(sim)?;
     build::reset_box(sim)?;
+    build::comm_setup(sim, false);
     build::remove_lost(sim);
 
     let n = sim.atoms.len();

@@ -1,17 +1,21 @@
-//! `fix ID group dt/reset N Tmin Tmax Xmax [units lattice|box] [emax Emax]` (LAMMPS
-//! `FixDtReset`): every N steps (and at run setup) choose the largest timestep with
-//! which no atom of the group moves farther than Xmax (nor, with emax, gains more
-//! energy than Emax), clamp it to [Tmin, Tmax] (`NULL` = no bound), and when it
-//! differs from the current one bring the elapsed time up to date, set it and tell
-//! every fix (`Fix::reset_dt`). Its scalar is the last step at which dt changed.
+//! `fix ID group dt/reset N Tmin Tmax Xmax [units box|lattice] [emax Emax]` (LAMMPS
+//! `FixDtReset`): every N steps (and at run setup) the timestep becomes the largest
+//! one for which no atom of the group moves more than Xmax in one step (from its
+//! velocity and force), nor, with `emax`, changes its kinetic energy by more than
+//! Emax; bounded by Tmin/Tmax (`NULL`: unbounded). When it changes, the elapsed time
+//! is brought up to date first (`time` stays continuous) and every fix is told
+//! (`Fix::reset_dt`, e.g. fix sph's cached factors; fix move refuses). Its global
+//! scalar is the step of the last change (intensive).
 
 use super::{mask, Fix, FixInfo};
-use crate::bail;
 use crate::error::Result;
 use crate::sim::Sim;
-use crate::util;
+use crate::util::{inumeric, numeric};
 
-/// The adaptive timestep.
+/// LAMMPS's `BIG`: the per-atom bound when a velocity or force is zero.
+const BIG: f64 = 1.0e20;
+
+/// Adaptive timestep.
 pub struct FixDtReset {
     groupbit: u32,
     nevery: i64,
@@ -19,70 +23,73 @@ pub struct FixDtReset {
     tmax: Option<f64>,
     /// Largest displacement per step, in box units.
     xmax: f64,
-    /// Largest energy change per step (`emax`), if given.
+    /// Largest kinetic-energy change per step (`None`: not limited).
     emax: Option<f64>,
-    /// Step of the last change of dt.
+    /// Step of the last timestep change.
     laststep: i64,
 }
 
-const ILLEGAL: &str = "Illegal fix dt/reset command";
+fn illegal() -> crate::error::Error {
+    crate::err!("Illegal fix dt/reset command")
+}
 
-/// Factory for `fix ID group dt/reset ...`.
+/// Factory for `fix ID group dt/reset N Tmin Tmax Xmax [keyword value ...]`.
 pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn Fix>> {
     if args.len() < 4 {
-        bail!("{ILLEGAL}");
+        return Err(illegal());
     }
-    let nevery = util::inumeric(&args[0])?;
+    let nevery = inumeric(&args[0])?;
     if nevery <= 0 {
-        bail!("{ILLEGAL}");
+        return Err(illegal());
     }
     let bound = |s: &str| -> Result<Option<f64>> {
         if s == "NULL" {
-            return Ok(None);
+            Ok(None)
+        } else {
+            Ok(Some(numeric(s)?))
         }
-        let v = util::numeric(s)?;
-        if v < 0.0 {
-            bail!("{ILLEGAL}");
-        }
-        Ok(Some(v))
     };
-    let (tmin, tmax) = (bound(&args[1])?, bound(&args[2])?);
+    let tmin = bound(&args[1])?;
+    let tmax = bound(&args[2])?;
+    let mut xmax = numeric(&args[3])?;
+    if tmin.is_some_and(|t| t < 0.0) || tmax.is_some_and(|t| t < 0.0) {
+        return Err(illegal());
+    }
     if let (Some(lo), Some(hi)) = (tmin, tmax) {
         if lo >= hi {
-            bail!("{ILLEGAL}");
+            return Err(illegal());
         }
     }
-    let mut xmax = util::numeric(&args[3])?;
     if xmax <= 0.0 {
-        bail!("{ILLEGAL}");
+        return Err(illegal());
     }
-    let mut lattice_units = true;
+    let mut lattice = true;
     let mut emax = None;
-    let mut k = 4;
-    while k < args.len() {
-        let Some(val) = args.get(k + 1) else {
-            bail!("{ILLEGAL}");
+    let mut i = 4;
+    while i < args.len() {
+        let Some(v) = args.get(i + 1) else {
+            return Err(illegal());
         };
-        match args[k].as_str() {
+        match args[i].as_str() {
             "units" => {
-                lattice_units = match val.as_str() {
+                lattice = match v.as_str() {
                     "box" => false,
                     "lattice" => true,
-                    _ => bail!("{ILLEGAL}"),
+                    _ => return Err(illegal()),
                 }
             }
             "emax" => {
-                let e = util::numeric(val)?;
+                let e = numeric(v)?;
                 if e <= 0.0 {
-                    bail!("{ILLEGAL}");
+                    return Err(illegal());
                 }
                 emax = Some(e);
             }
-            _ => bail!("{ILLEGAL}"),
+            _ => return Err(illegal()),
         }
-        k += 2;
+        i += 2;
     }
-    if lattice_units {
+    if lattice {
         xmax *= sim.lattice.xlattice;
     }
     Ok(Box::new(FixDtReset {
@@ -97,22 +104,21 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
 }
 
 impl FixDtReset {
-    /// The new timestep from the group's velocities and forces (LAMMPS's order).
-    fn choose(&self, sim: &Sim) -> f64 {
-        const BIG: f64 = 1.0e20;
-        let a = &sim.atoms;
+    /// The new timestep from the current velocities and forces, with LAMMPS's
+    /// per-atom arithmetic.
+    fn new_dt(&self, sim: &Sim) -> f64 {
         let (ftm2v, mvv2e) = (sim.units.ftm2v, sim.units.mvv2e);
+        let a = &sim.atoms;
         let xmax = self.xmax;
         let mut dtmin = BIG;
         for i in 0..a.len() {
             if a.mask[i] & self.groupbit == 0 {
                 continue;
             }
-            let m = a.mass.get(a.typ[i] as usize).copied().unwrap_or(f64::NAN);
-            let massinv = 1.0 / m;
+            let massinv = 1.0 / a.mass_of(i);
             let (v, f) = (a.v[i], a.f[i]);
-            let vsq = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-            let fsq = f[0] * f[0] + f[1] * f[1] + f[2] * f[2];
+            let vsq = v.x * v.x + v.y * v.y + v.z * v.z;
+            let fsq = f.x * f.x + f.y * f.y + f.z * f.z;
             let dtv = if vsq > 0.0 { xmax / vsq.sqrt() } else { BIG };
             let dtf = if fsq > 0.0 {
                 (2.0 * xmax / (ftm2v * fsq.sqrt() * massinv)).sqrt()
@@ -120,27 +126,29 @@ impl FixDtReset {
                 BIG
             };
             let mut dt = dtv.min(dtf);
-            if let Some(e) = self.emax {
+            if let Some(emax) = self.emax {
                 if vsq > 0.0 && fsq > 0.0 {
-                    let dte = e / (fsq * vsq).sqrt() / (ftm2v * mvv2e).sqrt();
+                    let dte = emax / (fsq * vsq).sqrt() / (ftm2v * mvv2e).sqrt();
                     dt = dt.min(dte);
                 }
             }
             let dtsq = dt * dt;
-            let del = |d: usize| dt * v[d] + 0.5 * dtsq * massinv * f[d] * ftm2v;
-            let (dx, dy, dz) = (del(0), del(1), del(2));
-            let delr = (dx * dx + dy * dy + dz * dz).sqrt();
+            let delx = dt * v.x + 0.5 * dtsq * massinv * f.x * ftm2v;
+            let dely = dt * v.y + 0.5 * dtsq * massinv * f.y * ftm2v;
+            let delz = dt * v.z + 0.5 * dtsq * massinv * f.z * ftm2v;
+            let delr = (delx * delx + dely * dely + delz * delz).sqrt();
             if delr > xmax {
                 dt *= xmax / delr;
             }
             dtmin = dtmin.min(dt);
         }
         let mut dt = dtmin;
+        // C's MAX/MIN, as LAMMPS applies the bounds
         if let Some(lo) = self.tmin {
-            dt = dt.max(lo);
+            dt = if dt > lo { dt } else { lo };
         }
         if let Some(hi) = self.tmax {
-            dt = dt.min(hi);
+            dt = if dt < hi { dt } else { hi };
         }
         dt
     }
@@ -176,9 +184,9 @@ impl Fix for FixDtReset {
 }
 
 impl FixDtReset {
-    /// Choose dt; when it changed, bring the time up to date, set it, tell the fixes.
+    /// `end_of_step()`: set the new timestep when it differs from the current one.
     fn reset(&mut self, sim: &mut Sim) -> Result<()> {
-        let dt = self.choose(sim);
+        let dt = self.new_dt(sim);
         if dt == sim.update.dt {
             return Ok(());
         }
@@ -188,7 +196,7 @@ impl FixDtReset {
         u.atimestep = u.ntimestep;
         u.dt = dt;
         u.dt_default = false;
-        // this fix is out of the list while it runs, so it is not called itself
+        // every other fix (this one is out of its slot while it runs)
         crate::styles::modify::call_fixes(sim, 0, |f, s| f.reset_dt(s))
     }
 }
@@ -197,28 +205,56 @@ impl FixDtReset {
 mod tests {
     use super::super::common::testutil::*;
     use super::*;
+    use crate::system::Vec3;
 
-    #[test]
-    fn bad_arguments_are_errors() {
-        let mut sim = sim_with(&[(1, [1.0, 1.0, 1.0])]);
-        let info = FixInfo {
+    fn info() -> FixInfo {
+        FixInfo {
             id: "dt".into(),
             style: "dt/reset".into(),
             group: 0,
             groupbit: 1,
-        };
-        let a = |s: &str| s.split_whitespace().map(String::from).collect::<Vec<_>>();
+        }
+    }
+
+    #[test]
+    fn bounds_and_time_bookkeeping() {
+        let mut sim = sim_with(&[(1, [1.0, 1.0, 1.0]), (1, [2.0, 2.0, 2.0])]);
+        sim.update.dt = 0.1;
+        sim.update.ntimestep = 10;
+        let mut f = create(&mut sim, &info(), &words("2 NULL 0.5 0.01 units box")).unwrap();
+        sim.atoms.v[0] = Vec3::new(2.0, 0.0, 0.0);
+        // dt = Xmax / |v| = 0.005 (no force)
+        f.setup(&mut sim).unwrap();
+        assert_eq!(sim.update.dt, 0.01 / 2.0);
+        assert_eq!(sim.update.atimestep, 10);
+        assert_eq!(f.compute_scalar(&mut sim).unwrap(), 10.0);
+        // an odd step is skipped (Nevery = 2)
+        sim.update.ntimestep = 13;
+        sim.atoms.v[0] = Vec3::new(4.0, 0.0, 0.0);
+        f.end_of_step(&mut sim).unwrap();
+        assert_eq!(sim.update.dt, 0.005);
+        sim.update.ntimestep = 14;
+        f.end_of_step(&mut sim).unwrap();
+        assert_eq!(sim.update.dt, 0.0025);
+        assert_eq!(sim.update.atime, 1.0 + 4.0 * 0.005);
+        assert_eq!(f.compute_scalar(&mut sim).unwrap(), 14.0);
+        // Tmin bounds it from below
+        let mut g = create(&mut sim, &info(), &words("1 0.004 NULL 0.01 units box")).unwrap();
+        g.setup(&mut sim).unwrap();
+        assert_eq!(sim.update.dt, 0.004);
         for bad in [
             "1 NULL 0.1",
-            "0 NULL 0.1 0.5",
-            "1 0.2 0.1 0.5",
-            "1 NULL 0.1 0",
-            "1 NULL 0.1 0.5 units foo",
-            "1 NULL 0.1 0.5 emax",
-            "1 NULL 0.1 0.5 bogus 1",
+            "0 NULL 0.1 0.1",
+            "1 0.2 0.1 0.1",
+            "1 -1 NULL 0.1",
+            "1 NULL NULL 0",
+            "1 NULL NULL 0.1 units foo",
+            "1 NULL NULL 0.1 emax 0",
+            "1 NULL NULL 0.1 emax",
+            "1 NULL NULL 0.1 bogus 1",
         ] {
-            assert!(create(&mut sim, &info, &a(bad)).is_err(), "{bad}");
+            let e = create(&mut sim, &info(), &words(bad)).err().expect(bad);
+            assert_eq!(e.msg, "Illegal fix dt/reset command", "{bad}");
         }
-        assert!(create(&mut sim, &info, &a("1 NULL 0.1 0.5 units box emax 2")).is_ok());
     }
 }
