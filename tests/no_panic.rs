@@ -1,4 +1,4 @@
-//! No input panics: rlmp runs every deck of the repository (each `*.in` below
+//! No input panics: rlmp runs every deck of the repository (each `*.in` or `in.*` below
 //! `inputs/`, the decks of both manifests with their command-line arguments, and the
 //! included or unlisted ones on their own) with `RUST_BACKTRACE=0`, and no run may
 //! print `panicked` or die of a signal. Exit status and output are not checked here
@@ -14,7 +14,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-/// Every `*.in` file below `dir`, as paths relative to `root`, sorted.
+/// Every `*.in` or `in.*` file (LAMMPS's example naming) below `dir`, as paths relative to `root`, sorted.
 fn decks_below(root: &Path, dir: &Path, out: &mut Vec<String>) {
     let Ok(entries) = fs::read_dir(dir) else {
         return;
@@ -23,7 +23,9 @@ fn decks_below(root: &Path, dir: &Path, out: &mut Vec<String>) {
         let p = e.path();
         if p.is_dir() {
             decks_below(root, &p, out);
-        } else if p.extension().is_some_and(|x| x == "in") {
+        } else if p.extension().is_some_and(|x| x == "in")
+            || p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("in."))
+        {
             if let Ok(rel) = p.strip_prefix(root) {
                 out.push(rel.to_string_lossy().replace('\\', "/"));
             }

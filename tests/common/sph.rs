@@ -455,7 +455,8 @@ pub fn thermo_deviation(reference: &str, got: &str, skip: &[&str]) -> Result<(f6
 
 /// The lines of a log that must read as LAMMPS's: everything but the version
 /// banner, the thread lines, the rows of thermo blocks (compared as numbers) and the
-/// lines that report times, rates or memory.
+/// lines that report times, rates or memory; rlmp's own additions (`rlmp:` lines and
+/// `WARNING: rlmp:` warnings, which LAMMPS does not print) are left out of rlmp's log.
 pub fn log_text_lines(log: &str) -> Vec<&str> {
     let timing = [
         "LAMMPS (",
@@ -491,6 +492,8 @@ pub fn log_text_lines(log: &str) -> Vec<&str> {
         let numeric_row = l.split_whitespace().all(|t| common::parse_num(t).is_some());
         if (in_thermo && numeric_row)
             || timing.iter().any(|t| l.starts_with(t))
+            || l.starts_with("rlmp:")
+            || l.starts_with("WARNING: rlmp:")
             || l.contains("% CPU use with")
             || l.contains(" CPU = ")
         {
