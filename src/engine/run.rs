@@ -87,9 +87,7 @@ fn image_check(sim: &mut Sim) -> Result<()> {
         })
     });
     if bad {
-        sim.warning(
-            "Inconsistent image flags\nFor more information see https://docs.lammps.org/err0027",
-        );
+        sim.warning("Inconsistent image flags");
     }
     warn_missing(sim, missing, "image check");
     Ok(())
