@@ -10,7 +10,10 @@ pub fn numeric(s: &str) -> Result<f64> {
         && t.chars()
             .all(|c| c.is_ascii_digit() || matches!(c, '+' | '-' | '.' | 'e' | 'E'));
     match (ok, t.parse::<f64>()) {
-        (true, Ok(v)) => Ok(v),
+        (true, Ok(v)) if v.is_finite() => Ok(v),
+        (true, Ok(_)) => Err(err!(
+            "Floating point number {t} in input script or data file is out of range"
+        )),
         _ => Err(err!(
             "Expected floating point parameter instead of '{s}' in input script or data file"
         )),
@@ -23,6 +26,15 @@ pub fn inumeric(s: &str) -> Result<i64> {
     t.parse::<i64>().map_err(|_| {
         err!("Expected integer parameter instead of '{s}' in input script or data file")
     })
+}
+
+/// Parse an integer argument that must fit LAMMPS's 32-bit `int` (`utils::inumeric`).
+pub fn inumeric32(s: &str) -> Result<i64> {
+    let v = inumeric(s)?;
+    if v < i32::MIN as i64 || v > i32::MAX as i64 {
+        bail!("Integer {} in input script or data file is out of range", s.trim());
+    }
+    Ok(v)
 }
 
 /// Parse a non-negative index (type, count).

@@ -131,6 +131,9 @@ pub struct Neighbor {
     /// `comm_modify cutoff` (ghost cutoff lower bound) and `vel`.
     pub comm_cutoff: f64,
     pub comm_vel: bool,
+    /// `neigh_modify binsize` (0 = half the neighbour cutoff); rlmp's lists pick their
+    /// own bins, this only feeds LAMMPS's bin checks ([`check_bins`]).
+    pub binsize_user: f64,
 
     /// Largest neighbour cutoff (largest pair cutoff + skin; 0 without a pair style).
     pub cutneighmax: f64,
@@ -213,6 +216,7 @@ impl Default for Neighbor {
             page: 100000,
             comm_cutoff: 0.0,
             comm_vel: false,
+            binsize_user: 0.0,
             cutneighmax: 0.0,
             cutneighmin: 0.0,
             cutghost: 0.0,
@@ -406,4 +410,57 @@ mod tests {
         assert!(!n.decide(&x3, &lo, &hi)); // ago 1, odd
         assert!(n.decide(&x3, &lo, &hi)); // ago 2
     }
+}
+
+/// The errors of LAMMPS's `NBinStandard::setup_bins` (neighbor style bin), checked
+/// where LAMMPS sets up its bins (run setup, and each rebuild of a changing box):
+/// a domain of more than `INT_MAX` bins along a side, bins much smaller than the
+/// cutoff (a box far thinner than the cutoff), more than `INT_MAX` bins in all.
+/// rlmp's own lists bin differently; these keep its verdicts LAMMPS's.
+pub fn check_bins(sim: &crate::sim::Sim) -> crate::error::Result<()> {
+    let nb = &sim.neighbor;
+    if nb.style != "bin" {
+        return Ok(());
+    }
+    let dom = &sim.domain;
+    let prd = dom.prd();
+    let three = dom.dimension == 3;
+    let mut optimal = if nb.binsize_user > 0.0 {
+        nb.binsize_user
+    } else {
+        0.5 * nb.cutneighmax
+    };
+    if optimal == 0.0 {
+        optimal = prd.x;
+    }
+    let inv = 1.0 / optimal;
+    let max = i32::MAX as f64;
+    if (0..3).any(|d| !(prd[d] * inv <= max)) {
+        crate::bail!("Domain too large for neighbor bins");
+    }
+    let mut mbins = 1.0;
+    for d in 0..3 {
+        if d == 2 && !three {
+            continue;
+        }
+        let nbin = (prd[d] * inv).trunc().max(1.0);
+        let bininv = nbin / prd[d];
+        if optimal * bininv > 100.0 {
+            crate::bail!("Cannot use neighbor bins - box size << cutoff");
+        }
+        // lowest and highest bins a ghost atom can be in, one more each side
+        const SMALL: f64 = 1.0e-6;
+        let clo = dom.boxlo[d] - nb.cutghost - SMALL * prd[d];
+        let mut lo = ((clo - dom.boxlo[d]) * bininv).trunc();
+        if clo < dom.boxlo[d] {
+            lo -= 1.0;
+        }
+        let chi = dom.boxhi[d] + nb.cutghost + SMALL * prd[d];
+        let hi = ((chi - dom.boxlo[d]) * bininv).trunc();
+        mbins *= (hi + 1.0) - (lo - 1.0) + 1.0;
+    }
+    if !(mbins <= max) {
+        crate::bail!("Too many neighbor bins");
+    }
+    Ok(())
 }

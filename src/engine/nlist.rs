@@ -376,6 +376,10 @@ impl Grid {
         }
         let nall = x.len() + xg.len();
         let mut binsize = cutneighmax;
+        if !(binsize > 0.0) {
+            // no cutoff: one bin (the loop below would never grow a zero bin size)
+            binsize = (0..3).map(|d| hi[d] - lo[d]).fold(1.0, f64::max);
+        }
         let maxbins = (8 * nall).max(1000) as f64;
         let mut nb = [1usize; 3];
         loop {

@@ -62,16 +62,17 @@ pub fn setup(sim: &mut Sim) -> Result<()> {
     );
     sim.output.console.screen_only(&text);
     // atom->setup(): sort bins
-    if sim.atoms.sortfreq > 0 && sort::sort_bins(sim).is_none() {
+    if sim.atoms.sortfreq > 0 && sort::sort_bins(sim)?.is_none() {
         sim.atoms.sortfreq = 0;
         sim.warning("No pairwise cutoff or binsize set. Atom sorting therefore disabled.");
     }
     build::pbc(sim)?;
     build::reset_box(sim)?;
     comm_warning(sim);
+    super::neighbor::check_bins(sim)?;
     build::remove_lost(sim);
     if sim.atoms.sortfreq > 0 {
-        sort::sort(sim);
+        sort::sort(sim)?;
     }
     image_check(sim);
     call_fixes(sim, mask::PRE_NEIGHBOR, |f, s| f.setup_pre_neighbor(s))?;
@@ -114,10 +115,11 @@ fn rebuild(sim: &mut Sim) -> Result<()> {
     if sim.neighbor.boxcheck {
         build::reset_box(sim)?;
         comm_warning(sim);
+        super::neighbor::check_bins(sim)?;
     }
     build::remove_lost(sim);
     if sim.atoms.sortfreq > 0 && sim.update.ntimestep >= sim.neighbor.nextsort {
-        sort::sort(sim);
+        sort::sort(sim)?;
     }
     sim.timer.stamp_to(Comm);
     call_fixes(sim, mask::PRE_NEIGHBOR, |f, s| f.pre_neighbor(s))?;

@@ -2,6 +2,7 @@
 //! `atom_modify sort` binsize (default half the neighbour cutoff) over the box, bin
 //! index `iz*nby*nbx + iy*nbx + ix`, atoms in storage order within a bin.
 
+use crate::error::Result;
 use crate::sim::Sim;
 use crate::system::Vec3;
 
@@ -14,14 +15,15 @@ pub struct SortBins {
 }
 
 /// Bin geometry for the current box, or `None` when there is no bin size (no pair
-/// cutoff and no user binsize): the caller disables sorting.
-pub fn sort_bins(sim: &Sim) -> Option<SortBins> {
+/// cutoff and no user binsize): the caller disables sorting. More than `INT_MAX`
+/// bins is LAMMPS's error.
+pub fn sort_bins(sim: &Sim) -> Result<Option<SortBins>> {
     let binsize = if sim.atoms.userbinsize > 0.0 {
         sim.atoms.userbinsize
     } else if sim.neighbor.cutneighmax > 0.0 {
         0.5 * sim.neighbor.cutneighmax
     } else {
-        return None;
+        return Ok(None);
     };
     let bininv = 1.0 / binsize;
     let lo = sim.domain.boxlo;
@@ -43,12 +45,15 @@ pub fn sort_bins(sim: &Sim) -> Option<SortBins> {
             *n = 1;
         }
     }
+    if nbin.iter().map(|&n| n as f64).product::<f64>() > i32::MAX as f64 {
+        crate::bail!("Too many atom sorting bins");
+    }
     let bininv = Vec3::new(
         nbin[0] as f64 / prd.x,
         nbin[1] as f64 / prd.y,
         nbin[2] as f64 / prd.z,
     );
-    Some(SortBins { lo, nbin, bininv })
+    Ok(Some(SortBins { lo, nbin, bininv }))
 }
 
 /// The permutation LAMMPS's sort applies: `order[k]` is the old index of new atom `k`.
@@ -85,26 +90,29 @@ pub fn sort_order(x: &[Vec3], b: &SortBins) -> Vec<usize> {
 
 /// LAMMPS's `Atom::sort()`: set the next sort step, then permute the atoms (and tell
 /// fixes and the pair style) unless there is a single bin.
-pub fn sort(sim: &mut Sim) {
+pub fn sort(sim: &mut Sim) -> Result<()> {
     let freq = sim.atoms.sortfreq;
     if freq <= 0 {
-        return;
+        return Ok(());
     }
     let step = sim.update.ntimestep;
     sim.neighbor.nextsort = (step / freq) * freq + freq;
-    let Some(b) = sort_bins(sim) else { return };
+    let Some(b) = sort_bins(sim)? else {
+        return Ok(());
+    };
     if b.nbin[0] * b.nbin[1] * b.nbin[2] == 1 {
-        return;
+        return Ok(());
     }
     let order = sort_order(&sim.atoms.x, &b);
     if order.iter().enumerate().all(|(k, &o)| k == o) {
-        return;
+        return Ok(());
     }
     sim.atoms.permute(&order);
     sim.modify.reorder(&order);
     if let Some(p) = sim.force.pair.as_mut() {
         p.reorder(&order);
     }
+    Ok(())
 }
 
 #[cfg(test)]

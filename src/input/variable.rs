@@ -224,15 +224,15 @@ pub fn set(sim: &mut Sim, args: &[String]) -> Result<()> {
             let nnum = if has_pad { n - 3 } else { n - 2 };
             let (first, last) = match (style, nnum) {
                 (_, 1) => {
-                    let last = crate::util::inumeric(&args[2])?;
+                    let last = crate::util::inumeric32(&args[2])?;
                     if last <= 0 {
                         bail!("Invalid variable {style} argument: {last}");
                     }
                     (1, last)
                 }
                 ("loop", 2) => {
-                    let first = crate::util::inumeric(&args[2])?;
-                    let last = crate::util::inumeric(&args[3])?;
+                    let first = crate::util::inumeric32(&args[2])?;
+                    let last = crate::util::inumeric32(&args[3])?;
                     if first > last || last < 0 {
                         bail!("Illegal variable loop command: {first} > {last}");
                     }

@@ -75,6 +75,18 @@ impl AtomStyle {
     }
 }
 
+/// The most atom (or bond) types rlmp accepts: per-type-pair tables hold `n * n`
+/// entries, so a mistyped count must not allocate gigabytes.
+pub const MAX_TYPES: usize = 4096;
+
+/// `n` as a count of `what` types (`atom`, `bond`), or an error above [`MAX_TYPES`].
+pub fn check_types(n: usize, what: &str) -> crate::error::Result<usize> {
+    if n > MAX_TYPES {
+        crate::bail!("Too many {what} types: {n} (rlmp supports at most {MAX_TYPES})");
+    }
+    Ok(n)
+}
+
 /// One atom's data, used to add atoms (create_atoms, read_data).
 #[derive(Debug, Clone, Default)]
 pub struct NewAtom {

@@ -3,6 +3,10 @@
 
 use super::Vec3;
 
+/// How many box lengths outside a periodic box `Domain::remap` still wraps a
+/// coordinate (one period per step, as LAMMPS does); farther is an error.
+pub const MAX_REMAP_PERIODS: f64 = 1.0e6;
+
 /// Boundary condition of one face: p (periodic), f (fixed), s (shrink-wrap), m (shrink
 /// with minimum).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -122,7 +126,11 @@ impl Domain {
     }
 
     /// Remap a point into the periodic box (no image bookkeeping beyond the return value).
-    pub fn remap(&self, x: &mut Vec3, image: &mut [i32; 3]) {
+    ///
+    /// LAMMPS loops one period at a time and never ends for a coordinate that is
+    /// infinite or so far out that adding a period does not change it; rlmp refuses
+    /// coordinates more than [`MAX_REMAP_PERIODS`] periods outside the box.
+    pub fn remap(&self, x: &mut Vec3, image: &mut [i32; 3]) -> crate::error::Result<()> {
         for d in 0..3 {
             if !self.periodic(d) {
                 continue;
@@ -130,6 +138,15 @@ impl Domain {
             let lo = self.boxlo[d];
             let hi = self.boxhi[d];
             let prd = hi - lo;
+            let periods = ((x[d] - lo) / prd).abs();
+            if !(periods <= MAX_REMAP_PERIODS) {
+                crate::bail!(
+                    "Atom coordinate {} is too far outside the periodic box to remap it ({} to {})",
+                    x[d],
+                    lo,
+                    hi
+                );
+            }
             while x[d] < lo {
                 x[d] += prd;
                 image[d] -= 1;
@@ -140,6 +157,7 @@ impl Domain {
             }
             x[d] = x[d].max(lo);
         }
+        Ok(())
     }
 
     /// Unwrapped coordinate `x + image*L`.

@@ -65,6 +65,7 @@ pub fn neigh_modify(sim: &mut Sim, args: &[String]) -> Result<()> {
                 if v < 0.0 {
                     bail!("Invalid neigh_modify binsize argument: {v}");
                 }
+                sim.neighbor.binsize_user = v;
             }
             "cluster" => {
                 if logical(val(i)?)? {

@@ -70,11 +70,11 @@ pub fn parse(ntimestep: i64, args: &[String]) -> Result<RunOptions> {
     }
     if upto {
         o.nsteps -= ntimestep;
-        if o.nsteps < 0 {
+        if o.nsteps < 0 || o.nsteps > i32::MAX as i64 {
             bail!("Invalid run command upto value: {}", args[0]);
         }
     }
-    if o.nsteps < 0 {
+    if o.nsteps < 0 || o.nsteps > i32::MAX as i64 {
         bail!("Invalid run command N value: {}", args[0]);
     }
     if let Some(s) = o.start {

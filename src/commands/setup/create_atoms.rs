@@ -256,7 +256,7 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
             let mut x = *x;
             if remap {
                 let mut img = [0; 3];
-                sim.domain.remap(&mut x, &mut img);
+                sim.domain.remap(&mut x, &mut img)?;
             }
             if inside(&x) {
                 created.push(new_atom(ntype as i32, x));

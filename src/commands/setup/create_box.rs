@@ -23,13 +23,13 @@ pub fn box_text(sim: &Sim, prefix: &str) -> String {
 }
 
 /// Checks shared by create_box and read_data before the box is set.
-pub fn check_2d(sim: &Sim) -> Result<()> {
+pub fn check_2d(sim: &Sim, who: &str) -> Result<()> {
     if sim.domain.dimension == 2 {
         if !sim.domain.periodic(2) {
             bail!("Cannot run 2d simulation with nonperiodic Z dimension");
         }
         if sim.domain.boxlo.z >= 0.0 || sim.domain.boxhi.z <= 0.0 {
-            bail!("Create_box region zlo/zhi for 2d simulation must straddle 0.0");
+            bail!("{who} zlo/zhi for 2d simulation must straddle 0.0");
         }
     }
     Ok(())
@@ -43,7 +43,7 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
     if sim.domain.box_exist {
         bail!("Cannot create_box after simulation box is defined\nFor more information see https://docs.lammps.org/err0034");
     }
-    let ntypes = unumeric(&args[0])?;
+    let ntypes = crate::system::atoms::check_types(unumeric(&args[0])?, "atom")?;
     let Some(region) = sim.regions.find(&args[1]) else {
         bail!("Create_box region {} does not exist", args[1]);
     };
@@ -70,7 +70,7 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
                     bail!("No bonds allowed with atom style {}", sim.atoms.style.name);
                 }
                 if kw == "bond/types" {
-                    nbondtypes = n;
+                    nbondtypes = crate::system::atoms::check_types(n, "bond")?;
                 } else {
                     extra_bond = n;
                 }
@@ -102,7 +102,7 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
     }
     sim.domain.boxlo = lo;
     sim.domain.boxhi = hi;
-    check_2d(sim)?;
+    check_2d(sim, "Create_box region")?;
     let msg = box_text(sim, "Created ");
     sim.message(&msg);
     sim.domain.set_initial_box(true)?;

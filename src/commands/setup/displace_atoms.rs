@@ -78,7 +78,7 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
     }
     for i in 0..n {
         let (x, img) = (&mut sim.atoms.x[i], &mut sim.atoms.image[i]);
-        sim.domain.remap(x, img);
+        sim.domain.remap(x, img)?;
     }
     Ok(())
 }

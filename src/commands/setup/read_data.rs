@@ -7,7 +7,7 @@ use super::create_box::{box_text, check_2d};
 use crate::bail;
 use crate::error::Result;
 use crate::sim::Sim;
-use crate::system::atoms::NewAtom;
+use crate::system::atoms::{check_types, NewAtom};
 use crate::system::Vec3;
 use crate::util::{inumeric, numeric};
 use std::time::Instant;
@@ -158,7 +158,8 @@ impl<'a> Lines<'a> {
     /// `n` data lines with comments stripped (blank lines are an error in LAMMPS'
     /// fixed-count sections, they count as lines).
     fn take(&mut self, n: usize) -> Result<Vec<&'a str>> {
-        let mut v = Vec::with_capacity(n);
+        // the count comes from the file's header: never allocate from it
+        let mut v = Vec::with_capacity(n.min(self.lines.len() - self.pos));
         for _ in 0..n {
             let l = self.next()?;
             let l = match l.find('#') {
@@ -183,26 +184,60 @@ struct Header {
     hi: Option<Vec3>,
 }
 
+/// A count of the header (LAMMPS `bigint`: atoms, bonds ...); `w` is all digits.
 fn parse_count(w: &str) -> Result<usize> {
     match w.parse::<i64>() {
-        Ok(v) if v >= 0 => Ok(v as usize),
-        _ => bail!("Expected integer parameter instead of '{w}' in input script or data file"),
+        Ok(v) if v < i64::MAX => Ok(v as usize),
+        Ok(_) => bail!("System in data file is too big"),
+        Err(_) => bail!("Integer {w} in input script or data file is out of range"),
     }
+}
+
+/// A per-type count of the header (LAMMPS `int`: atom types, bond types ...).
+fn parse_types(w: &str) -> Result<usize> {
+    Ok(crate::util::inumeric32(w)? as usize)
 }
 
 /// Parse one header line; false when it is not a header line (a section starts).
 fn header_line(h: &mut Header, line: &str) -> Result<bool> {
     let w: Vec<&str> = line.split_whitespace().collect();
     let is_num = |s: &str| s.parse::<f64>().is_ok();
+    // LAMMPS matches count lines as `^\s*\d+\s+atoms\s` ...: digits only
+    let is_count = |s: &str| s.bytes().all(|b| b.is_ascii_digit());
     if w.len() >= 2 && is_num(w[0]) {
         let rest = w[1..].join(" ");
+        let count_kw = matches!(
+            rest.as_str(),
+            "atoms"
+                | "bonds"
+                | "atom types"
+                | "bond types"
+                | "extra bond per atom"
+                | "extra special per atom"
+                | "angles"
+                | "dihedrals"
+                | "impropers"
+                | "angle types"
+                | "dihedral types"
+                | "improper types"
+                | "extra angle per atom"
+                | "extra dihedral per atom"
+                | "extra improper per atom"
+                | "ellipsoids"
+                | "lines"
+                | "triangles"
+                | "bodies"
+        );
+        if count_kw && !is_count(w[0]) {
+            return Ok(false);
+        }
         match rest.as_str() {
             "atoms" => h.natoms = parse_count(w[0])?,
             "bonds" => h.nbonds = parse_count(w[0])?,
-            "atom types" => h.ntypes = parse_count(w[0])?,
-            "bond types" => h.nbondtypes = parse_count(w[0])?,
-            "extra bond per atom" => h.extra_bond = parse_count(w[0])?,
-            "extra special per atom" => h.extra_special = parse_count(w[0])?,
+            "atom types" => h.ntypes = check_types(parse_types(w[0])?, "atom")?,
+            "bond types" => h.nbondtypes = check_types(parse_types(w[0])?, "bond")?,
+            "extra bond per atom" => h.extra_bond = parse_types(w[0])?,
+            "extra special per atom" => h.extra_special = parse_types(w[0])?,
             "angles"
             | "dihedrals"
             | "impropers"
@@ -309,7 +344,7 @@ fn parse_atom(cols: &[Col], line: &str, nwords: usize) -> Result<NewAtom> {
     if (nwords != cols.len() && nwords != cols.len() + 3) || w.len() != nwords {
         return Err(bad_atom(line));
     }
-    let f = |s: &str| -> Result<f64> { s.parse::<f64>().map_err(|_| bad_atom(line)) };
+    let f = |s: &str| -> Result<f64> { numeric(s) };
     let int = |s: &str| -> Result<i64> { s.parse::<i64>().map_err(|_| bad_atom(line)) };
     let mut a = NewAtom::default();
     for (c, s) in cols.iter().zip(&w) {
@@ -380,7 +415,7 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
     if !adding {
         sim.domain.boxlo = h.lo.unwrap_or(Vec3::new(-0.5, -0.5, -0.5));
         sim.domain.boxhi = h.hi.unwrap_or(Vec3::new(0.5, 0.5, 0.5));
-        check_2d(sim)?;
+        check_2d(sim, "Read_data")?;
     }
     if adding {
         let flo = h.lo.unwrap_or(Vec3::new(-0.5, -0.5, -0.5)) + o.shift;
@@ -397,8 +432,9 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
     sim.domain.set_initial_box(false)?;
     if !adding {
         sim.domain.box_exist = true;
-        sim.atoms.set_ntypes(h.ntypes + o.extra_atom_types);
-        sim.atoms.nbondtypes = h.nbondtypes + o.extra_bond_types;
+        sim.atoms
+            .set_ntypes(check_types(h.ntypes.saturating_add(o.extra_atom_types), "atom")?);
+        sim.atoms.nbondtypes = check_types(h.nbondtypes.saturating_add(o.extra_bond_types), "bond")?;
         sim.atoms.extra_bond_per_atom = o.extra_bond_per_atom.unwrap_or(h.extra_bond);
         sim.atoms.extra_special_per_atom = o.extra_special_per_atom.unwrap_or(h.extra_special);
         crate::styles::compute::ensure_defaults(sim)?;
@@ -460,10 +496,14 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
                     let tag = w[0].parse::<i64>().map_err(|_| bad())? + id_offset;
                     let mut v = Vec3::zeros();
                     for d in 0..3 {
-                        v[d] = w[1 + d].parse::<f64>().map_err(|_| bad())?;
+                        v[d] = numeric(w[1 + d])?;
                     }
-                    if let Some(i) = sim.atoms.index_of(tag) {
-                        sim.atoms.v[i] = v;
+                    match sim.atoms.index_of(tag) {
+                        Some(i) => sim.atoms.v[i] = v,
+                        None => bail!(
+                            "Invalid atom ID {} in Velocities section of data file: {l}",
+                            w[0]
+                        ),
                     }
                 }
                 sim.message(&format!("  {} velocities", h.natoms));
@@ -657,8 +697,17 @@ fn read_atoms(sim: &mut Sim, cols: &[Col], data: &[&str], o: &Opts, id_offset: i
         if !sph {
             a.cv = 0.0;
         }
+        if dom.dimension == 2 {
+            if a.x.z.abs() > 1.0e-12 {
+                bail!("Read_data atom z coord is non-zero for 2d simulation");
+            }
+            if a.image[2] != 0 {
+                bail!("Z-direction image flag must be 0 for 2d-systems");
+            }
+            a.x.z = 0.0;
+        }
         a.x += o.shift;
-        dom.remap(&mut a.x, &mut a.image);
+        dom.remap(&mut a.x, &mut a.image)?;
         if (0..3).all(|d| a.x[d] >= lo[d] && a.x[d] < hi[d]) {
             if sim.atoms.index_of(a.tag).is_some() {
                 bail!("Duplicate atom IDs exist");
