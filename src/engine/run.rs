@@ -16,6 +16,8 @@ pub fn init(sim: &mut Sim) -> Result<()> {
     }
     crate::styles::fix::integrate_warnings(sim);
     build::init_full(sim, &[], true)?;
+    // atom->init(): every per-type mass must be set
+    crate::commands::setup::velocity::check_mass(sim)?;
     call_fixes(sim, 0, |f, s| f.init(s))?;
     Ok(())
 }

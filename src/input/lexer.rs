@@ -33,8 +33,11 @@ pub fn read_command(lines: &[String], pos: &mut usize) -> Option<(String, usize)
         ntriple += numtriple(raw);
         let trimmed = raw.trim_end_matches(|c: char| c.is_ascii() && is_space(c as u8));
         if let Some(stripped) = trimmed.strip_suffix('&') {
-            buf.push_str(stripped);
-            continue;
+            // at the end of the file LAMMPS has no line to append: the `&` stays
+            if *pos < lines.len() {
+                buf.push_str(stripped);
+                continue;
+            }
         }
         buf.push_str(trimmed);
         if ntriple % 2 == 1 {
@@ -44,6 +47,24 @@ pub fn read_command(lines: &[String], pos: &mut usize) -> Option<(String, usize)
         break;
     }
     Some((buf, start))
+}
+
+/// LAMMPS's `utils::utf8_subst`: the non-ASCII look-alikes it knows (a byte-order
+/// mark, non-breaking and other Unicode spaces, curly quotes, minus and plus signs)
+/// become their ASCII characters. Other non-ASCII characters stay as they are (LAMMPS
+/// garbles them into stray bytes).
+pub fn utf8_subst(line: &str) -> String {
+    line.chars()
+        .map(|c| match c {
+            '\u{a0}' | '\u{2000}'..='\u{200b}' | '\u{202f}' | '\u{2060}' | '\u{2063}'
+            | '\u{feff}' => ' ',
+            '\u{2d6}' | '\u{2064}' => '+',
+            '\u{2d7}' | '\u{2212}' => '-',
+            '\u{2018}' | '\u{2019}' => '\'',
+            '\u{201c}' | '\u{201d}' => '"',
+            c => c,
+        })
+        .collect()
 }
 
 /// Find the first `pat` in `s` at or after byte `from`.

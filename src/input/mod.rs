@@ -108,6 +108,8 @@ pub struct InputState {
     pub error_place: Option<ErrorPlace>,
     /// Nesting of [`execute`] calls (an `if` running an `if` ...), bounded.
     pub exec_depth: usize,
+    /// The non-ASCII warning was printed (LAMMPS prints it once).
+    pub utf8_warned: bool,
 }
 
 impl Default for InputState {
@@ -122,6 +124,7 @@ impl Default for InputState {
             last_line: String::new(),
             error_place: None,
             exec_depth: 0,
+            utf8_warned: false,
         }
     }
 }
@@ -173,7 +176,14 @@ fn execute_one(sim: &mut Sim, line: &str) -> Result<()> {
         st.echo_text(&mut sim.output.console, line);
     }
     sim.input.last_line = line.to_string();
-    let copy = lexer::strip_comment(line)?;
+    let mut copy = lexer::strip_comment(line)?;
+    if !copy.is_ascii() {
+        copy = lexer::utf8_subst(&copy);
+        if !sim.input.utf8_warned {
+            sim.input.utf8_warned = true;
+            sim.warning("Detected non-ASCII characters in input. Will try to continue by replacing with ASCII equivalents where known.");
+        }
+    }
     let copy = if sim.input.label_active {
         copy
     } else {

@@ -233,10 +233,18 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
     }
     let text = data_text(sim, coeffs, pair_ij)?;
     let file = args[0].replace('*', &sim.update.ntimestep.to_string());
-    if let Err(e) = std::fs::write(&file, text) {
+    // opening and writing fail differently (a missing directory, a full disk)
+    let reason = |e: std::io::Error| {
         let msg = e.to_string();
-        let msg = msg.split(" (os error").next().unwrap_or(&msg).to_string();
-        bail!("Cannot open data file {file}: {msg}");
+        msg.split(" (os error").next().unwrap_or(&msg).to_string()
+    };
+    let mut f = match std::fs::File::create(&file) {
+        Ok(f) => f,
+        Err(e) => bail!("Cannot open data file {file}: {}", reason(e)),
+    };
+    use std::io::Write;
+    if let Err(e) = f.write_all(text.as_bytes()).and_then(|_| f.flush()) {
+        bail!("Error writing data file {file}: {}", reason(e));
     }
     Ok(())
 }
