@@ -16,6 +16,13 @@ use crate::system::Vec3;
 pub(crate) const MARK: char = '\u{1}';
 
 /// A formula error that the enclosing variable will prefix with its name.
+/// Most nested node evaluations (over a formula's tree and the formulas of the
+/// variables it references): each is a few hundred bytes of the run thread's stack.
+pub const MAX_EVAL_DEPTH: usize = 3 * super::formula::MAX_DEPTH;
+
+/// What a math-function node counts for in [`MAX_EVAL_DEPTH`] besides its own level.
+const MATH_WEIGHT: usize = 3;
+
 pub(crate) fn ferr(msg: impl Into<String>) -> Error {
     Error::new(format!("{MARK}{}", msg.into()))
 }
@@ -163,8 +170,19 @@ impl<'a> Ctx<'a> {
         Ok(())
     }
 
-    /// Evaluate a node.
+    /// Evaluate a node. The recursion is bounded over all nested evaluations (a
+    /// formula's tree, and the formulas of the variables it references).
     pub fn eval(&mut self, node: &Node) -> Result<Val> {
+        if self.sim.vars.eval_depth >= MAX_EVAL_DEPTH {
+            return Err(ferr("Variable formula is nested too deeply"));
+        }
+        self.sim.vars.eval_depth += 1;
+        let r = self.eval_node(node);
+        self.sim.vars.eval_depth -= 1;
+        r
+    }
+
+    fn eval_node(&mut self, node: &Node) -> Result<Val> {
         match node {
             Node::Num(v) => Ok(Val::S(*v)),
             Node::Neg(a) => {
@@ -175,12 +193,21 @@ impl<'a> Ctx<'a> {
                 let v = self.eval(a)?;
                 map1(v, |x| Ok(truth(x == 0.0)))
             }
-            Node::Bin(op, a, b) => {
-                let x = self.eval(a)?;
-                let y = self.eval(b)?;
-                binop(*op, x, y, self.atom)
+            Node::Chain(first, rest) => {
+                let mut acc = self.eval(first)?;
+                for (op, b) in rest {
+                    let y = self.eval(b)?;
+                    acc = binop(*op, acc, y, self.atom)?;
+                }
+                Ok(acc)
             }
-            Node::Math(name, args) => self.math(name, args),
+            Node::Math(name, args) => {
+                // a math function's frame is several times a plain node's
+                self.sim.vars.eval_depth += MATH_WEIGHT;
+                let r = self.math(name, args);
+                self.sim.vars.eval_depth -= MATH_WEIGHT;
+                r
+            }
             Node::Func(name, args) => self.func(name, args),
             Node::Compute { id, upper, idx } => self.compute_ref(id, *upper, idx),
             Node::Fix { id, upper, idx } => self.fix_ref(id, *upper, idx),

@@ -43,7 +43,9 @@ pub enum Node {
     Num(f64),
     Neg(Box<Node>),
     Not(Box<Node>),
-    Bin(BinOp, Box<Node>, Box<Node>),
+    /// `a op1 b op2 c ...` of one precedence level, evaluated left to right (a flat
+    /// list, so that a long sum does not make a deep tree).
+    Chain(Box<Node>, Vec<(BinOp, Node)>),
     /// Math function with formula arguments (`sqrt(x)`, `atan2(y,x)`, `ramp(a,b)`, ...).
     Math(String, Vec<Node>),
     /// Group, special or feature function with raw text arguments (`xcm(all,x)`,
@@ -115,8 +117,12 @@ pub struct ParseError(pub String);
 
 const SYNTAX: &str = "Invalid syntax in variable formula";
 
-/// Maximum nesting of parentheses and functions (protects the stack).
-const MAX_DEPTH: usize = 200;
+/// Maximum nesting of parentheses, functions and prefix operators. LAMMPS (8 MiB
+/// stack) evaluates 15000 nested parentheses and crashes at 20000; rlmp parses and
+/// evaluates this many within the run thread's 64 MiB stack and refuses more.
+pub const MAX_DEPTH: usize = 20_000;
+
+const NESTED: &str = "Variable formula is nested too deeply";
 
 /// Parse a whole formula.
 pub fn parse(s: &str) -> Result<Node, ParseError> {
@@ -141,6 +147,12 @@ pub fn parse(s: &str) -> Result<Node, ParseError> {
 
 /// Split function arguments at top-level commas (LAMMPS `parse_args`).
 pub fn split_args(s: &str) -> Vec<String> {
+    split_arg_slices(s).into_iter().map(String::from).collect()
+}
+
+/// [`split_args`] as slices of `s` (no copies: nested math functions re-split their
+/// arguments at every level).
+fn split_arg_slices(s: &str) -> Vec<&str> {
     let mut args = Vec::new();
     let mut depth = 0i32;
     let mut start = 0;
@@ -149,13 +161,13 @@ pub fn split_args(s: &str) -> Vec<String> {
             '(' => depth += 1,
             ')' => depth -= 1,
             ',' if depth == 0 => {
-                args.push(s[start..i].trim().to_string());
+                args.push(s[start..i].trim());
                 start = i + 1;
             }
             _ => {}
         }
     }
-    args.push(s[start..].trim().to_string());
+    args.push(s[start..].trim());
     args
 }
 
@@ -171,7 +183,6 @@ struct Parser {
     err: Option<ParseError>,
 }
 
-type Level<'a> = fn(&mut Parser, &'a str) -> IResult<&'a str, Node>;
 
 impl Parser {
     fn fail<'a, T>(&mut self, i: &'a str, msg: &str) -> IResult<&'a str, T> {
@@ -184,87 +195,73 @@ impl Parser {
         )))
     }
 
+    /// A formula: operands (unary expressions) joined by binary operators, folded
+    /// into [`Node::Chain`]s by precedence with an explicit stack (no recursion per
+    /// operator or precedence level; only parentheses and functions nest).
     fn expr<'a>(&mut self, i: &'a str) -> IResult<&'a str, Node> {
-        self.or(i)
-    }
-
-    fn left<'a>(
-        &mut self,
-        i: &'a str,
-        next: Level<'a>,
-        ops: &[(&'static str, BinOp)],
-    ) -> IResult<&'a str, Node> {
-        let (mut i, mut lhs) = next(self, i)?;
+        // operands with the precedence level of the chain they head (None: closed)
+        let mut vals: Vec<(Node, Option<u8>)> = Vec::new();
+        let mut ops: Vec<(u8, BinOp)> = Vec::new();
+        let (mut i, first) = self.unary(i)?;
+        vals.push((first, None));
         loop {
             let (j, _) = multispace0(i)?;
-            let found = ops.iter().find(|(s, _)| j.starts_with(s));
-            match found {
-                None => return Ok((i, lhs)),
-                Some((s, op)) => {
-                    let (k, rhs) = next(self, &j[s.len()..])?;
-                    lhs = Node::Bin(*op, Box::new(lhs), Box::new(rhs));
-                    i = k;
+            let Some((text, level, op)) = binary_op(j) else {
+                break;
+            };
+            while let Some(&(top, _)) = ops.last() {
+                if top < level {
+                    break;
                 }
+                reduce(&mut vals, &mut ops);
+            }
+            ops.push((level, op));
+            let (k, rhs) = self.unary(&j[text.len()..])?;
+            vals.push((rhs, None));
+            i = k;
+        }
+        while !ops.is_empty() {
+            reduce(&mut vals, &mut ops);
+        }
+        match vals.pop() {
+            Some((node, _)) => Ok((i, node)),
+            None => bad(i),
+        }
+    }
+
+    /// Prefix `-` and `!` (read in a loop), then a primary.
+    fn unary<'a>(&mut self, i: &'a str) -> IResult<&'a str, Node> {
+        let mut negate = Vec::new();
+        let mut i = i;
+        loop {
+            let (j, _) = multispace0(i)?;
+            if let Some(rest) = j.strip_prefix('-') {
+                negate.push(true);
+                i = rest;
+            } else if j.starts_with('!') && !j.starts_with("!=") {
+                negate.push(false);
+                i = &j[1..];
+            } else {
+                i = j;
+                break;
             }
         }
-    }
-
-    fn or<'a>(&mut self, i: &'a str) -> IResult<&'a str, Node> {
-        self.left(i, Parser::and, &[("||", BinOp::Or), ("|^", BinOp::Xor)])
-    }
-    fn and<'a>(&mut self, i: &'a str) -> IResult<&'a str, Node> {
-        self.left(i, Parser::eq, &[("&&", BinOp::And)])
-    }
-    fn eq<'a>(&mut self, i: &'a str) -> IResult<&'a str, Node> {
-        self.left(i, Parser::cmp, &[("==", BinOp::Eq), ("!=", BinOp::Ne)])
-    }
-    fn cmp<'a>(&mut self, i: &'a str) -> IResult<&'a str, Node> {
-        self.left(
-            i,
-            Parser::add,
-            &[
-                ("<=", BinOp::Le),
-                ("<", BinOp::Lt),
-                (">=", BinOp::Ge),
-                (">", BinOp::Gt),
-            ],
-        )
-    }
-    fn add<'a>(&mut self, i: &'a str) -> IResult<&'a str, Node> {
-        self.left(i, Parser::mul, &[("+", BinOp::Add), ("-", BinOp::Sub)])
-    }
-    fn mul<'a>(&mut self, i: &'a str) -> IResult<&'a str, Node> {
-        self.left(
-            i,
-            Parser::pow,
-            &[("*", BinOp::Mul), ("/", BinOp::Div), ("%", BinOp::Mod)],
-        )
-    }
-    fn pow<'a>(&mut self, i: &'a str) -> IResult<&'a str, Node> {
-        self.left(i, Parser::unary, &[("^", BinOp::Pow)])
-    }
-
-    fn unary<'a>(&mut self, i: &'a str) -> IResult<&'a str, Node> {
-        let (i, _) = multispace0(i)?;
-        if let Some(rest) = i.strip_prefix('-') {
-            let (r, n) = self.nested(rest, Parser::unary)?;
-            return Ok((r, Node::Neg(Box::new(n))));
+        // each prefix is a level of the tree (evaluated recursively)
+        if self.depth + negate.len() > MAX_DEPTH {
+            return self.fail(i, NESTED);
         }
-        if i.starts_with('!') && !i.starts_with("!=") {
-            let (r, n) = self.nested(&i[1..], Parser::unary)?;
-            return Ok((r, Node::Not(Box::new(n))));
+        self.depth += negate.len();
+        let r = self.primary(i);
+        self.depth -= negate.len();
+        let (rest, mut node) = r?;
+        for neg in negate.into_iter().rev() {
+            node = if neg {
+                Node::Neg(Box::new(node))
+            } else {
+                Node::Not(Box::new(node))
+            };
         }
-        self.primary(i)
-    }
-
-    fn nested<'a>(&mut self, i: &'a str, f: Level<'a>) -> IResult<&'a str, Node> {
-        self.depth += 1;
-        if self.depth > MAX_DEPTH {
-            return self.fail(i, "Variable formula is nested too deeply");
-        }
-        let r = f(self, i);
-        self.depth -= 1;
-        r
+        Ok((rest, node))
     }
 
     fn primary<'a>(&mut self, i: &'a str) -> IResult<&'a str, Node> {
@@ -328,15 +325,15 @@ impl Parser {
                 Some(x) => x,
                 None => return self.fail(rest, SYNTAX),
             };
-            let args = split_args(contents);
+            let args = split_arg_slices(contents);
             if MATH_FUNCTIONS.contains(&word) {
                 let mut nodes = Vec::new();
-                for a in &args {
+                for a in args {
                     nodes.push(self.sub_formula(a)?);
                 }
                 return Ok((after, Node::Math(lower, nodes)));
             }
-            return Ok((after, Node::Func(lower, args)));
+            return Ok((after, Node::Func(lower, args.into_iter().map(String::from).collect())));
         }
         if rest.starts_with('[') {
             let (r, mut idx) = self.brackets(rest, 1)?;
@@ -354,7 +351,7 @@ impl Parser {
         self.depth += 1;
         if self.depth > MAX_DEPTH {
             if self.err.is_none() {
-                self.err = Some(ParseError("Variable formula is nested too deeply".into()));
+                self.err = Some(ParseError(NESTED.into()));
             }
             return Err(nom::Err::Failure(nom::error::Error::new(
                 "",
@@ -416,6 +413,51 @@ impl Parser {
         }
         Ok((i, idx))
     }
+}
+
+/// The binary operators by precedence level (low to high), two-character ones first.
+const BINARY_OPS: &[(&str, u8, BinOp)] = &[
+    ("||", 0, BinOp::Or),
+    ("|^", 0, BinOp::Xor),
+    ("&&", 1, BinOp::And),
+    ("==", 2, BinOp::Eq),
+    ("!=", 2, BinOp::Ne),
+    ("<=", 3, BinOp::Le),
+    (">=", 3, BinOp::Ge),
+    ("<", 3, BinOp::Lt),
+    (">", 3, BinOp::Gt),
+    ("+", 4, BinOp::Add),
+    ("-", 4, BinOp::Sub),
+    ("*", 5, BinOp::Mul),
+    ("/", 5, BinOp::Div),
+    ("%", 5, BinOp::Mod),
+    ("^", 6, BinOp::Pow),
+];
+
+/// The binary operator at the start of `i`: its text, level and operator.
+fn binary_op(i: &str) -> Option<(&'static str, u8, BinOp)> {
+    BINARY_OPS
+        .iter()
+        .find(|(t, _, _)| i.starts_with(t))
+        .map(|&(t, l, o)| (t, l, o))
+}
+
+/// Apply the top operator to the top two operands: appended to the left operand's
+/// chain when that chain is of the same level, else a new chain.
+fn reduce(vals: &mut Vec<(Node, Option<u8>)>, ops: &mut Vec<(u8, BinOp)>) {
+    let (Some((level, op)), Some((rhs, _)), Some((lhs, lhs_level))) =
+        (ops.pop(), vals.pop(), vals.pop())
+    else {
+        return;
+    };
+    let node = match (lhs, lhs_level) {
+        (Node::Chain(first, mut rest), Some(l)) if l == level => {
+            rest.push((op, rhs));
+            Node::Chain(first, rest)
+        }
+        (lhs, _) => Node::Chain(Box::new(lhs), vec![(op, rhs)]),
+    };
+    vals.push((node, Some(level)));
 }
 
 /// `(...)` at the start of `i`: the contents and the text after the closing paren.
@@ -490,15 +532,25 @@ mod tests {
         // -2^2 = (-2)^2
         assert_eq!(
             parse("-2^2").unwrap(),
-            Node::Bin(BinOp::Pow, Box::new(Node::Neg(num(2.0))), num(2.0))
+            Node::Chain(Box::new(Node::Neg(num(2.0))), vec![(BinOp::Pow, Node::Num(2.0))])
         );
         // 2^3^2 = (2^3)^2
         assert_eq!(
             parse("2^3^2").unwrap(),
-            Node::Bin(
-                BinOp::Pow,
-                Box::new(Node::Bin(BinOp::Pow, num(2.0), num(3.0))),
-                num(2.0)
+            Node::Chain(
+                num(2.0),
+                vec![(BinOp::Pow, Node::Num(3.0)), (BinOp::Pow, Node::Num(2.0))]
+            )
+        );
+        // 1-2*3+4: a chain of sums over a chain of products
+        assert_eq!(
+            parse("1-2*3+4").unwrap(),
+            Node::Chain(
+                num(1.0),
+                vec![
+                    (BinOp::Sub, Node::Chain(num(2.0), vec![(BinOp::Mul, Node::Num(3.0))])),
+                    (BinOp::Add, Node::Num(4.0)),
+                ]
             )
         );
         assert!(parse("2 3").is_err());

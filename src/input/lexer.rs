@@ -288,7 +288,8 @@ mod tests {
             read_command(&l, &mut pos),
             Some(("print \"\"\"x\ny\"\"\"".into(), 4))
         );
-        assert_eq!(read_command(&l, &mut pos), Some(("b ".into(), 6)));
+        // a `&` on the last line has nothing to join: it stays, as in LAMMPS
+        assert_eq!(read_command(&l, &mut pos), Some(("b &".into(), 6)));
         assert_eq!(read_command(&l, &mut pos), None);
     }
 

@@ -73,6 +73,9 @@ pub struct Variables {
     pub random_atom: Option<RanMars>,
     /// Next value index handed out to universe/uloop variables by `next`.
     pub uloop_next: usize,
+    /// Depth of formula evaluation, counted across variables that reference
+    /// variables (bounded: see [`super::eval::MAX_EVAL_DEPTH`]).
+    pub eval_depth: usize,
 }
 
 impl Variables {
