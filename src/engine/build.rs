@@ -529,6 +529,7 @@ pub fn bond_list(sim: &mut Sim) -> Result<Vec<BondEntry>> {
 /// `comm->borders()` + `neighbor->build()`), and remember the positions for the next
 /// distance check. `count` adds the build to the `nbuild` tally.
 pub fn build_lists(sim: &mut Sim, count: bool) -> Result<()> {
+    super::comm::check_ghosts(&sim.domain, sim.neighbor.cutghost, sim.atoms.len())?;
     let ghosts = nlist::make_ghosts(&sim.atoms, &sim.domain, sim.neighbor.cutghost);
     // LAMMPS's ghosts (its slabs are inclusive, so the count differs from ours)
     // LAMMPS's own ghosts are needed by the bond list; for atomic styles only their

@@ -27,6 +27,31 @@ pub struct Comm {
     pub images: Vec<Vec<usize>>,
 }
 
+/// Most ghost atoms rlmp makes (about 5 GB of ghost data with the lists).
+pub const MAX_GHOSTS: f64 = 5.0e7;
+
+/// Refuse a ghost cutoff that would make an absurd number of ghost atoms (LAMMPS
+/// runs out of memory or crashes on these): more than 65535 periodic images of the
+/// box, or more than [`MAX_GHOSTS`] ghosts estimated from the volume of the ghost
+/// shell.
+pub fn check_ghosts(domain: &Domain, cutghost: f64, nlocal: usize) -> crate::error::Result<()> {
+    let prd = domain.prd();
+    let (mut images, mut volume) = (1.0f64, 1.0f64);
+    for d in 0..3 {
+        if domain.periodic(d) && prd[d] > 0.0 && !(d == 2 && domain.dimension == 2) {
+            images *= 2.0 * (cutghost / prd[d]).ceil() + 1.0;
+            volume *= 1.0 + 2.0 * cutghost / prd[d];
+        }
+    }
+    let ghosts = nlocal as f64 * (volume - 1.0);
+    if !(images <= u16::MAX as f64) || !(ghosts <= MAX_GHOSTS) {
+        crate::bail!(
+            "Communication cutoff {cutghost} is too large for the periodic box: {images:.0} images of it, about {ghosts:.0} ghost atoms (rlmp makes at most {MAX_GHOSTS:.0})"
+        );
+    }
+    Ok(())
+}
+
 impl Comm {
     /// `CommBrick::setup` + `borders` for one process: per periodic dimension,
     /// `2*maxneed` swaps; even swaps copy atoms with `x <= lo + cutghost` shifted by +L,

@@ -102,7 +102,17 @@ fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()>
             result = Err(crate::err!(
                 "Bond atoms {} {} are {} apart at step {}: bond/angle/dihedral extent > half of periodic box length",
                 sim.atoms.tag[b.i],
-                sim.atoms.tag[b.j],
+                // a ghost partner is named by its owner's ID
+                if b.j < nlocal {
+                    sim.atoms.tag[b.j]
+                } else {
+                    sim.neighbor
+                        .comm
+                        .owner
+                        .get(b.j - nlocal)
+                        .and_then(|&o| sim.atoms.tag.get(o).copied())
+                        .unwrap_or(0)
+                },
                 crate::util::fmt_g(rsq.sqrt(), 6),
                 sim.update.ntimestep
             ));

@@ -4,6 +4,10 @@
 use crate::bail;
 use crate::error::Result;
 
+/// Largest width or precision of a format (Rust's formatter stops at 65535; C's
+/// would print that many characters).
+pub const MAX_FIELD: usize = 65535;
+
 /// C's `%.{prec}g` (with `alt` = the `#` flag keeping trailing zeros).
 pub fn format_g(v: f64, prec: usize, alt: bool) -> String {
     if v.is_nan() {
@@ -140,6 +144,9 @@ impl Format {
             }
             while i < chars.len() && chars[i].is_ascii_digit() {
                 spec.width = spec.width * 10 + chars[i].to_digit(10).unwrap_or(0) as usize;
+                if spec.width > MAX_FIELD {
+                    bail!("Field width larger than {MAX_FIELD} in format string '{fmt}'");
+                }
                 i += 1;
             }
             if i < chars.len() && chars[i] == '*' {
@@ -153,6 +160,9 @@ impl Format {
                 }
                 while i < chars.len() && chars[i].is_ascii_digit() {
                     p = p * 10 + chars[i].to_digit(10).unwrap_or(0) as usize;
+                    if p > MAX_FIELD {
+                        bail!("Precision larger than {MAX_FIELD} in format string '{fmt}'");
+                    }
                     i += 1;
                 }
                 spec.prec = Some(p);
@@ -259,8 +269,8 @@ pub fn format_spec(s: &Spec, a: Arg) -> String {
                 if p == 0 && mag == 0 {
                     digits.clear();
                 }
-                while digits.len() < p {
-                    digits.insert(0, '0');
+                if digits.len() < p {
+                    digits.insert_str(0, &"0".repeat(p - digits.len()));
                 }
             }
             if s.alt && mag != 0 {

@@ -174,7 +174,9 @@ impl Domain {
     pub fn minimum_image(&self, dx: &mut Vec3) {
         let p = self.prd();
         for d in 0..3 {
-            if self.periodic(d) && dx[d].abs() > 0.5 * p[d] {
+            // LAMMPS refuses a separation of more than 16 periods ("Atoms have moved
+            // too far apart"); rlmp leaves it as it is rather than loop on it
+            if self.periodic(d) && dx[d].abs() > 0.5 * p[d] && dx[d].abs() <= 16.0 * p[d] {
                 if dx[d] < 0.0 {
                     while dx[d] < 0.0 {
                         dx[d] += p[d];

@@ -93,7 +93,9 @@ fn many(sim: &mut Sim, args: &[String]) -> Result<()> {
     }
     build::pbc(sim)?;
     build::reset_box(sim)?;
+    crate::engine::neighbor::check_bins(sim)?;
     build::remove_lost(sim);
+    crate::engine::comm::check_ghosts(&sim.domain, sim.neighbor.cutghost, sim.atoms.len())?;
     let list = lmplist::full_list(
         &sim.atoms,
         &sim.domain,

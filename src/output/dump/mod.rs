@@ -203,7 +203,7 @@ impl Dump {
                     self.every = n;
                 }
                 "pad" => {
-                    let n = inumeric(val)?;
+                    let n = crate::util::inumeric32(val)?;
                     if n < 0 {
                         bail!("Illegal dump_modify pad value: {n}");
                     }
@@ -321,7 +321,15 @@ impl Dump {
             return self.file.clone();
         }
         let s = if self.pad > 0 {
-            format!("{:0width$}", step, width = self.pad)
+            // zero-padded by hand: a width beyond 65535 would stop Rust's formatter
+            let digits = step.to_string();
+            // (past PATH_MAX the file cannot be opened however long the name is)
+            let zeros = self.pad.saturating_sub(digits.len()).min(4097);
+            let (sign, digits) = match digits.strip_prefix('-') {
+                Some(d) => ("-", d.to_string()),
+                None => ("", digits),
+            };
+            format!("{sign}{}{digits}", "0".repeat(zeros))
         } else {
             step.to_string()
         };

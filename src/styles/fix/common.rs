@@ -148,14 +148,16 @@ pub fn remap_near(domain: &Domain, xnew: &mut Vec3, xold: &Vec3) {
             let n = ((xnew[d] - xold[d]) / period) as i64;
             xnew[d] -= n as f64 * period;
         }
-        while xnew[d] - xold[d] > half {
+        // (a step that no longer changes a huge or infinite coordinate ends the loop,
+        // which never would in LAMMPS)
+        while xnew[d] - xold[d] > half && xnew[d] - period != xnew[d] {
             xnew[d] -= period;
         }
         if xold[d] - xnew[d] > period {
             let n = ((xold[d] - xnew[d]) / period) as i64;
             xnew[d] += n as f64 * period;
         }
-        while xold[d] - xnew[d] > half {
+        while xold[d] - xnew[d] > half && xnew[d] + period != xnew[d] {
             xnew[d] += period;
         }
     }
