@@ -59,6 +59,18 @@ macro_rules! manifest_deck_tests {
             error_undefined_variable_formula => "errors/undefined_variable_formula.in",
             error_divide_by_zero => "errors/divide_by_zero.in",
             error_include_recursion => "errors/include_recursion.in",
+            utf8_bom => "utf8_bom.in",
+            error_data_inf => "errors/data_inf.in",
+            error_data_nan => "errors/data_nan.in",
+            error_data_range => "errors/data_range.in",
+            error_data_z2d => "errors/data_z2d.in",
+            error_data_velocity_id => "errors/data_velocity_id.in",
+            error_sort_bins => "errors/sort_bins.in",
+            error_neighbor_bins => "errors/neighbor_bins.in",
+            error_run_out_of_range => "errors/run_out_of_range.in",
+            error_loop_out_of_range => "errors/loop_out_of_range.in",
+            error_masses_not_set => "errors/masses_not_set.in",
+            error_trailing_amp => "errors/trailing_amp.in",
         }
     };
 }
