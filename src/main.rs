@@ -24,19 +24,30 @@ fn main() {
     }
     // The whole run happens on a worker of the pool, so that the parallel loops it
     // starts run inline there instead of handing work to another thread and waiting.
+    // Without a pool the run still gets a thread with the workers' large stack (the
+    // formula nesting bounds are sized for it).
     let code = match thread_pool() {
         Some(pool) => pool.install(|| run(&opts, start)),
-        None => run(&opts, start),
+        None => std::thread::scope(|s| {
+            std::thread::Builder::new()
+                .stack_size(STACK_BYTES)
+                .spawn_scoped(s, || run(&opts, start))
+                .map(|h| h.join().unwrap_or(1))
+                .unwrap_or_else(|_| run(&opts, start))
+        }),
     };
     std::process::exit(code);
 }
+
+/// Stack of the thread the run happens on (64 MiB).
+const STACK_BYTES: usize = 64 << 20;
 
 /// The rayon pool: `RAYON_NUM_THREADS` threads (rayon reads it itself), else
 /// `OMP_NUM_THREADS` as LAMMPS users set it, else all cores. Workers get a large stack
 /// (deeply nested decks recurse). `None` when the pool cannot be built (the run then
 /// uses rayon's global pool).
 fn thread_pool() -> Option<rayon::ThreadPool> {
-    let mut b = rayon::ThreadPoolBuilder::new().stack_size(64 << 20);
+    let mut b = rayon::ThreadPoolBuilder::new().stack_size(STACK_BYTES);
     if std::env::var_os("RAYON_NUM_THREADS").is_none() {
         let n = std::env::var("OMP_NUM_THREADS")
             .ok()

@@ -15,7 +15,7 @@
 //! RLMP_FUZZ_CASES=100000 RLMP_FUZZ_SEED=7 cargo test --release --test fuzz -- --nocapture
 //! ```
 //!
-//! Environment: `RLMP_FUZZ_CASES` (default 1200), `RLMP_FUZZ_SEED` (default 1),
+//! Environment: `RLMP_FUZZ_CASES` (default 3000), `RLMP_FUZZ_SEED` (default 1),
 //! `RLMP_FUZZ_JOBS` (parallel runs, default 2), `RLMP_FUZZ_TIMEOUT` (seconds per case,
 //! default 10), `RLMP_FUZZ_CASE` (run only this case number). A failing case is kept in
 //! `target/fuzz-failures/seed<S>-case<K>/` (its deck, files and output) with the command
@@ -456,7 +456,7 @@ fn write_files(dir: &Path, files: &[(String, Vec<u8>)]) {
 
 #[test]
 fn mutated_inputs_never_crash_or_hang() {
-    let cases = env_num("RLMP_FUZZ_CASES", 1200);
+    let cases = env_num("RLMP_FUZZ_CASES", 3000);
     let seed = env_num("RLMP_FUZZ_SEED", 1);
     let jobs = env_num("RLMP_FUZZ_JOBS", 2).max(1) as usize;
     let limit = Duration::from_secs(env_num("RLMP_FUZZ_TIMEOUT", 10));
