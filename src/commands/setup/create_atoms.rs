@@ -246,6 +246,16 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
                             if !inside(&x) {
                                 continue;
                             }
+                            if created.len() == created.capacity() {
+                                // a huge lattice: LAMMPS's "Failed to allocate", not an abort
+                                let n = created.len().max(1024);
+                                if created.try_reserve(n).is_err() {
+                                    bail!(
+                                        "Failed to allocate memory for {} atoms in create_atoms",
+                                        created.len() + n
+                                    );
+                                }
+                            }
                             created.push(new_atom(basistype[m] as i32, x));
                         }
                     }
