@@ -373,23 +373,7 @@ fn run_case(dir: &Path, args: &[String], limit: Duration) -> (Option<i32>, bool,
         .stderr(err)
         .spawn()
         .expect("spawn rlmp");
-    let start = Instant::now();
-    let mut timed_out = false;
-    let status = loop {
-        match child.try_wait() {
-            Ok(Some(s)) => break s.code(),
-            Ok(None) => {
-                if start.elapsed() > limit {
-                    let _ = child.kill();
-                    let _ = child.wait();
-                    timed_out = true;
-                    break None;
-                }
-                std::thread::sleep(Duration::from_millis(5));
-            }
-            Err(_) => break None,
-        }
-    };
+    let (status, timed_out) = common::wait_limited(&mut child, limit);
     let output = fs::read(&out_path)
         .map(|b| String::from_utf8_lossy(&b).into_owned())
         .unwrap_or_default();

@@ -7,7 +7,7 @@ mod common;
 
 use std::fs;
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// Seconds one case may run.
 const LIMIT_S: u64 = 30;
@@ -32,18 +32,8 @@ fn run(name: &str, deck: &str, files: &[(&str, &str)]) -> (Option<i32>, String) 
         .stderr(err)
         .spawn()
         .unwrap();
-    let start = Instant::now();
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s.code();
-        }
-        if start.elapsed() > Duration::from_secs(LIMIT_S) {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("{name}: still running after {LIMIT_S} s (a hang)");
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    };
+    let (status, timed_out) = common::wait_limited(&mut child, Duration::from_secs(LIMIT_S));
+    assert!(!timed_out, "{name}: still running after {LIMIT_S} s (a hang)");
     let screen = fs::read_to_string(dir.join("screen.txt")).unwrap_or_default();
     let _ = fs::remove_dir_all(&dir);
     assert!(

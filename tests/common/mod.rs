@@ -248,23 +248,7 @@ pub fn run_deck(exe: &Path, deck: &Deck, tag: &str) -> RunOutput {
         .stderr(err)
         .spawn()
         .unwrap_or_else(|e| panic!("cannot start {}: {e}", exe.display()));
-    let start = Instant::now();
-    let mut timed_out = false;
-    let status = loop {
-        match child.try_wait() {
-            Ok(Some(s)) => break s.code(),
-            Ok(None) => {
-                if start.elapsed() > Duration::from_secs(DECK_TIMEOUT_S) {
-                    let _ = child.kill();
-                    let _ = child.wait();
-                    timed_out = true;
-                    break None;
-                }
-                std::thread::sleep(Duration::from_millis(10));
-            }
-            Err(e) => panic!("waiting for {}: {e}", exe.display()),
-        }
-    };
+    let (status, timed_out) = wait_limited(&mut child, Duration::from_secs(DECK_TIMEOUT_S));
     let read = |p: &Path| String::from_utf8_lossy(&fs::read(p).unwrap_or_default()).into_owned();
     let stdout = read(&stdout_path);
     let stderr = read(&stderr_path);
@@ -1336,4 +1320,24 @@ pub fn check_against_live_lammps(deck_path: &str) {
     let got = run_deck(&rlmp_exe(), &deck, "rlmp");
     let rep = compare_run(&deck, &reference.dir.path, &got);
     assert!(rep.is_ok(), "live LAMMPS comparison\n{}", rep.render());
+}
+
+/// Wait for `child` at most `limit`, then kill it: (exit status, killed for time).
+/// The status is None after a signal or the kill.
+pub fn wait_limited(child: &mut std::process::Child, limit: Duration) -> (Option<i32>, bool) {
+    let start = Instant::now();
+    loop {
+        match child.try_wait() {
+            Ok(Some(s)) => return (s.code(), false),
+            Ok(None) => {
+                if start.elapsed() > limit {
+                    let _ = child.kill();
+                    let _ = child.wait();
+                    return (None, true);
+                }
+                std::thread::sleep(Duration::from_millis(5));
+            }
+            Err(_) => return (None, false),
+        }
+    }
 }

@@ -198,6 +198,32 @@ fn parse_types(w: &str) -> Result<usize> {
     Ok(crate::util::inumeric32(w)? as usize)
 }
 
+/// The header's count lines rlmp reads.
+const COUNT_LINES: &[&str] = &[
+    "atoms",
+    "bonds",
+    "atom types",
+    "bond types",
+    "extra bond per atom",
+    "extra special per atom",
+];
+
+/// Count lines of topology the atom styles of rlmp do not have (allowed when 0).
+const NO_TOPOLOGY: &[&str] = &[
+    "angles",
+    "dihedrals",
+    "impropers",
+    "angle types",
+    "dihedral types",
+    "improper types",
+    "extra angle per atom",
+    "extra dihedral per atom",
+    "extra improper per atom",
+];
+
+/// Count lines of bonus data (never allowed).
+const NO_BONUS: &[&str] = &["ellipsoids", "lines", "triangles", "bodies"];
+
 /// Parse one header line; false when it is not a header line (a section starts).
 fn header_line(h: &mut Header, line: &str) -> Result<bool> {
     let w: Vec<&str> = line.split_whitespace().collect();
@@ -206,28 +232,9 @@ fn header_line(h: &mut Header, line: &str) -> Result<bool> {
     let is_count = |s: &str| s.bytes().all(|b| b.is_ascii_digit());
     if w.len() >= 2 && is_num(w[0]) {
         let rest = w[1..].join(" ");
-        let count_kw = matches!(
-            rest.as_str(),
-            "atoms"
-                | "bonds"
-                | "atom types"
-                | "bond types"
-                | "extra bond per atom"
-                | "extra special per atom"
-                | "angles"
-                | "dihedrals"
-                | "impropers"
-                | "angle types"
-                | "dihedral types"
-                | "improper types"
-                | "extra angle per atom"
-                | "extra dihedral per atom"
-                | "extra improper per atom"
-                | "ellipsoids"
-                | "lines"
-                | "triangles"
-                | "bodies"
-        );
+        let count_kw = COUNT_LINES.contains(&rest.as_str())
+            || NO_TOPOLOGY.contains(&rest.as_str())
+            || NO_BONUS.contains(&rest.as_str());
         if count_kw && !is_count(w[0]) {
             return Ok(false);
         }
@@ -238,20 +245,12 @@ fn header_line(h: &mut Header, line: &str) -> Result<bool> {
             "bond types" => h.nbondtypes = check_types(parse_types(w[0])?, "bond")?,
             "extra bond per atom" => h.extra_bond = parse_types(w[0])?,
             "extra special per atom" => h.extra_special = parse_types(w[0])?,
-            "angles"
-            | "dihedrals"
-            | "impropers"
-            | "angle types"
-            | "dihedral types"
-            | "improper types"
-            | "extra angle per atom"
-            | "extra dihedral per atom"
-            | "extra improper per atom" => {
+            k if NO_TOPOLOGY.contains(&k) => {
                 if parse_count(w[0])? != 0 {
                     bail!("No {} allowed with this atom style", w[1]);
                 }
             }
-            "ellipsoids" | "lines" | "triangles" | "bodies" => {
+            k if NO_BONUS.contains(&k) => {
                 bail!("No {} allowed with this atom style", w[1])
             }
             _ => {
