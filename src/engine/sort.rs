@@ -60,7 +60,6 @@ pub fn sort_bins(sim: &Sim) -> Result<Option<SortBins>> {
 pub fn sort_order(x: &[Vec3], b: &SortBins) -> Vec<usize> {
     let nbins = b.nbin[0] * b.nbin[1] * b.nbin[2];
     let mut bin_of = Vec::with_capacity(x.len());
-    let mut count = vec![0usize; nbins + 1];
     for p in x {
         let mut c = [0usize; 3];
         for d in 0..3 {
@@ -75,7 +74,17 @@ pub fn sort_order(x: &[Vec3], b: &SortBins) -> Vec<usize> {
         }
         let ibin = c[2] * b.nbin[1] * b.nbin[0] + c[1] * b.nbin[0] + c[0];
         bin_of.push(ibin);
-        count[ibin + 1] += 1;
+    }
+    if nbins > 4 * x.len() + 1024 {
+        // far more bins than atoms (a huge box): a stable sort by bin gives the same
+        // order without a per-bin array (LAMMPS's needs gigabytes there)
+        let mut order: Vec<usize> = (0..x.len()).collect();
+        order.sort_by_key(|&i| bin_of[i]);
+        return order;
+    }
+    let mut count = vec![0usize; nbins + 1];
+    for &b in &bin_of {
+        count[b + 1] += 1;
     }
     for k in 0..nbins {
         count[k + 1] += count[k];
@@ -135,5 +144,13 @@ mod tests {
             Vec3::new(9.0, 9.0, 0.0),  // bin 3 (clamped)
         ];
         assert_eq!(sort_order(&x, &b), vec![1, 3, 2, 4, 0, 5]);
+        // many more bins than atoms: the same order without a per-bin array
+        let wide = SortBins {
+            lo: Vec3::zeros(),
+            nbin: [2000, 2, 1],
+            bininv: Vec3::new(1000.0, 1.0, 1.0),
+        };
+        let x: Vec<Vec3> = x.iter().map(|p| Vec3::new(p.x * 1e-3, p.y, 0.0)).collect();
+        assert_eq!(sort_order(&x, &wide), vec![1, 3, 2, 4, 0, 5]);
     }
 }
