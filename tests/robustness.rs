@@ -158,3 +158,14 @@ fn runaway_velocities_end() {
         "runaway: exit {status:?}:\n{screen}"
     );
 }
+
+#[test]
+fn deep_if_conditions() {
+    // LAMMPS evaluates 2000 nested parentheses in an if condition (and crashes at 10000)
+    let n = 2000;
+    let deck = format!("if \"{}1{}\" then \"print YES\"\n", "(".repeat(n), ")".repeat(n));
+    expect_output("if_parens", &deck, "YES");
+    let n = 20_001;
+    let deck = format!("if \"{}1{}\" then \"print YES\"\n", "(".repeat(n), ")".repeat(n));
+    expect_error("if_parens_deep", &deck, &[], "nested too deeply");
+}

@@ -82,8 +82,9 @@ pub fn evaluate(s: &str) -> Result<f64> {
 }
 
 fn evaluate_depth(s: &str, depth: usize) -> Result<f64> {
-    if depth > 200 {
-        bail!("{SYNTAX}");
+    // LAMMPS evaluates 2000 nested parentheses and crashes at 10000
+    if depth > super::formula::MAX_DEPTH {
+        bail!("Boolean expression in if command is nested too deeply");
     }
     let b = s.as_bytes();
     let mut args: Vec<Arg> = Vec::new();
