@@ -320,9 +320,9 @@ fn cap_lengths(text: &[u8]) -> Vec<u8> {
     out
 }
 
-/// What went wrong in a case, if anything.
-fn verdict(status: Option<i32>, timed_out: bool, output: &str, deck: &[u8]) -> Option<String> {
-    let text = String::from_utf8_lossy(deck);
+/// What went wrong in a case, if anything (`files`: the text of all its input files).
+fn verdict(status: Option<i32>, timed_out: bool, output: &str, files: &[u8]) -> Option<String> {
+    let text = String::from_utf8_lossy(files);
     // a mutated label/jump/next loop may legitimately never end (in LAMMPS too)
     if timed_out && !text.contains("jump") {
         return Some("hang: killed after the time limit".into());
@@ -482,8 +482,9 @@ fn mutated_inputs_never_crash_or_hang() {
                 fs::create_dir_all(&dir).expect("scratch directory");
                 write_files(&dir, &files);
                 let (status, timed_out, output) = run_case(&dir, &corpus[ci].args, limit);
-                let deck = &files.iter().find(|(p, _)| p == "fuzz_case.in").expect("deck").1;
-                if let Some(why) = verdict(status, timed_out, &output, deck) {
+                // `quit` or `jump` may sit in an included file: look at all of them
+                let all: Vec<u8> = files.iter().flat_map(|(_, b)| b.iter().copied()).collect();
+                if let Some(why) = verdict(status, timed_out, &output, &all) {
                     let keep = failures_dir.join(format!("seed{seed}-case{k}"));
                     let _ = fs::remove_dir_all(&keep);
                     let _ = fs::create_dir_all(&keep);
