@@ -24,7 +24,8 @@ fn decks_below(root: &Path, dir: &Path, out: &mut Vec<String>) {
         if p.is_dir() {
             decks_below(root, &p, out);
         } else if p.extension().is_some_and(|x| x == "in")
-            || p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("in."))
+            || p.file_name()
+                .is_some_and(|n| n.to_string_lossy().starts_with("in."))
         {
             if let Ok(rel) = p.strip_prefix(root) {
                 out.push(rel.to_string_lossy().replace('\\', "/"));

@@ -16,6 +16,8 @@ pub fn init(sim: &mut Sim) -> Result<()> {
     }
     crate::styles::fix::integrate_warnings(sim);
     build::init_full(sim, &[])?;
+    // atom->init(): every per-type mass must be set
+    crate::commands::setup::velocity::check_mass(sim)?;
     call_fixes(sim, 0, |f, s| f.init(s))?;
     Ok(())
 }
@@ -134,16 +136,17 @@ pub fn setup(sim: &mut Sim) -> Result<()> {
     );
     sim.output.console.screen_only(&text);
     // atom->setup(): sort bins
-    if sim.atoms.sortfreq > 0 && sort::sort_bins(sim).is_none() {
+    if sim.atoms.sortfreq > 0 && sort::sort_bins(sim)?.is_none() {
         sim.atoms.sortfreq = 0;
         sim.warning("No pairwise cutoff or binsize set. Atom sorting therefore disabled.");
     }
     build::pbc(sim)?;
     build::reset_box(sim)?;
     build::comm_setup(sim, true);
+    super::neighbor::check_bins(sim)?;
     build::remove_lost(sim);
     if sim.atoms.sortfreq > 0 {
-        sort::sort(sim);
+        sort::sort(sim)?;
     }
     image_check(sim)?;
     box_too_small_check(sim)?;
@@ -182,10 +185,11 @@ fn rebuild(sim: &mut Sim) -> Result<()> {
     if sim.neighbor.boxcheck {
         build::reset_box(sim)?;
         build::comm_setup(sim, false);
+        super::neighbor::check_bins(sim)?;
     }
     build::remove_lost(sim);
     if sim.atoms.sortfreq > 0 && sim.update.ntimestep >= sim.neighbor.nextsort {
-        sort::sort(sim);
+        sort::sort(sim)?;
     }
     sim.timer.stamp_to(Comm);
     call_fixes(sim, mask::PRE_NEIGHBOR, |f, s| f.pre_neighbor(s))?;

@@ -3,6 +3,10 @@
 
 use super::Vec3;
 
+/// How many box lengths outside a periodic box `Domain::remap` still wraps a
+/// coordinate (one period per step, as LAMMPS does); farther is an error.
+pub const MAX_REMAP_PERIODS: f64 = 1.0e6;
+
 /// Boundary condition of one face: p (periodic), f (fixed), s (shrink-wrap), m (shrink
 /// with minimum).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -122,7 +126,12 @@ impl Domain {
     }
 
     /// Remap a point into the periodic box (no image bookkeeping beyond the return value).
-    pub fn remap(&self, x: &mut Vec3, image: &mut [i32; 3]) {
+    ///
+    /// LAMMPS loops one period at a time and never ends for a coordinate that is
+    /// infinite or so far out that adding a period does not change it; rlmp leaves a
+    /// non-finite coordinate to the non-numeric check and refuses coordinates more than
+    /// [`MAX_REMAP_PERIODS`] periods outside the box.
+    pub fn remap(&self, x: &mut Vec3, image: &mut [i32; 3]) -> crate::error::Result<()> {
         for d in 0..3 {
             if !self.periodic(d) {
                 continue;
@@ -131,15 +140,18 @@ impl Domain {
             let hi = self.boxhi[d];
             let prd = hi - lo;
             if !x[d].is_finite() || !(prd > 0.0) {
-                // LAMMPS would loop forever; the coordinate is reported non-numeric later
+                // LAMMPS would loop forever on an infinite coordinate; a non-finite one is
+                // reported (with its step, atom and likely cause) by the non-numeric check
                 continue;
             }
-            let far = ((x[d] - lo) / prd).floor();
-            if far.abs() > 1.0e6 {
-                // far away: wrap at once (LAMMPS steps one period at a time, which
-                // takes as long as the distance is large)
-                x[d] = lo + (x[d] - lo).rem_euclid(prd);
-                image[d] = image[d].wrapping_add(far.clamp(-1.0e9, 1.0e9) as i32);
+            let periods = ((x[d] - lo) / prd).abs();
+            if !(periods <= MAX_REMAP_PERIODS) {
+                crate::bail!(
+                    "Atom coordinate {} is too far outside the periodic box to remap it ({} to {})",
+                    x[d],
+                    lo,
+                    hi
+                );
             }
             while x[d] < lo {
                 x[d] += prd;
@@ -151,6 +163,7 @@ impl Domain {
             }
             x[d] = x[d].max(lo);
         }
+        Ok(())
     }
 
     /// Unwrapped coordinate `x + image*L`.
@@ -167,7 +180,9 @@ impl Domain {
     pub fn minimum_image(&self, dx: &mut Vec3) {
         let p = self.prd();
         for d in 0..3 {
-            if self.periodic(d) && dx[d].abs() > 0.5 * p[d] {
+            // LAMMPS refuses a separation of more than 16 periods ("Atoms have moved
+            // too far apart"); rlmp leaves it as it is rather than loop on it
+            if self.periodic(d) && dx[d].abs() > 0.5 * p[d] && dx[d].abs() <= 16.0 * p[d] {
                 if dx[d] < 0.0 {
                     while dx[d] < 0.0 {
                         dx[d] += p[d];
@@ -257,8 +272,10 @@ impl Domain {
 mod tests {
     use super::*;
 
-    /// remap() ends for coordinates any distance away, and non-finite ones are left
-    /// for the non-numeric check (LAMMPS would loop forever on those).
+    /// remap() wraps as LAMMPS does, refuses coordinates more than
+    /// [`MAX_REMAP_PERIODS`] periods away (LAMMPS loops on them for as long as the
+    /// distance is large), and leaves non-finite ones for the non-numeric check (LAMMPS
+    /// would loop forever on an infinite one).
     #[test]
     fn remap_far_and_non_finite() {
         let mut d = Domain::default();
@@ -266,16 +283,16 @@ mod tests {
         d.boxhi = Vec3::new(4.0, 4.0, 4.0);
         let mut img = [0; 3];
         let mut x = Vec3::new(9.0, -1.0, 2.0);
-        d.remap(&mut x, &mut img);
+        d.remap(&mut x, &mut img).unwrap();
         assert_eq!((x, img), (Vec3::new(1.0, 3.0, 2.0), [2, -1, 0]));
         for far in [1e300, -1e300, 1e12] {
             let mut img = [0; 3];
             let mut x = Vec3::new(far, 0.0, 0.0);
-            d.remap(&mut x, &mut img);
-            assert!(x.x >= 0.0 && x.x < 4.0, "{far}: {}", x.x);
+            let e = d.remap(&mut x, &mut img).unwrap_err();
+            assert!(e.to_string().contains("too far outside"), "{far}: {e}");
         }
         let mut x = Vec3::new(f64::INFINITY, f64::NAN, 1.0);
-        d.remap(&mut x, &mut img);
+        d.remap(&mut x, &mut img).unwrap();
         assert!(x.x.is_infinite() && x.y.is_nan());
     }
 }

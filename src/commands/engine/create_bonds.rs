@@ -96,7 +96,9 @@ fn many(sim: &mut Sim, args: &[String]) -> Result<()> {
     // comm->setup() and the standard list build: LAMMPS warns twice here
     build::comm_setup(sim, false);
     build::comm_cutoff(sim, false);
+    crate::engine::neighbor::check_bins(sim)?;
     build::remove_lost(sim);
+    crate::engine::comm::check_ghosts(&sim.domain, sim.neighbor.cutghost, sim.atoms.len())?;
     let list = lmplist::full_list(
         &sim.atoms,
         &sim.domain,
