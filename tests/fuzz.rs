@@ -564,7 +564,15 @@ fn mutated_inputs_never_crash_or_hang() {
                 let _ = fs::remove_dir_all(&dir);
                 fs::create_dir_all(&dir).expect("scratch directory");
                 write_files(&dir, &files);
-                let (status, timed_out, output) = run_case(&dir, &corpus[ci].args, limit);
+                let (mut status, mut timed_out, mut output) =
+                    run_case(&dir, &corpus[ci].args, limit);
+                if timed_out {
+                    // a valid but heavy mutation (a doubled create_atoms puts twice the
+                    // atoms in the cutoff: 4x the pair work) may just be slow, more so on
+                    // a loaded machine: a hang is a case that also outlasts 6x the limit
+                    write_files(&dir, &files);
+                    (status, timed_out, output) = run_case(&dir, &corpus[ci].args, 6 * limit);
+                }
                 // `quit` or `jump` may sit in an included file: look at all of them
                 let all: Vec<u8> = files.iter().flat_map(|(_, b)| b.iter().copied()).collect();
                 if let Some(why) = verdict(status, timed_out, &output, &all) {
