@@ -1348,8 +1348,14 @@ pub fn check_against_live_lammps(deck_path: &str) {
         ));
         return;
     };
+    check_against_lammps(&lmp, deck_path);
+}
+
+/// Run the LAMMPS `lmp` and rlmp on `deck_path` and compare rlmp with LAMMPS's fresh
+/// output (the check of [`check_against_live_lammps`], for any LAMMPS build).
+pub fn check_against_lammps(lmp: &Path, deck_path: &str) {
     let deck = deck(deck_path);
-    let reference = run_deck(&lmp, &deck, "lmp");
+    let reference = run_deck(lmp, &deck, "lmp");
     assert_eq!(
         reference.status,
         Some(deck.status),
