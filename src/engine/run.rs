@@ -26,7 +26,12 @@ pub fn init(sim: &mut Sim) -> Result<()> {
 /// partner, bonds of type <= 0 skipped), for the setup checks. A missing partner is an
 /// ERROR with `thermo_modify lost/bond error`; `what` names the check in the message.
 /// Also returns whether a partner was missing.
-fn bond_pairs(sim: &Sim, what: &str) -> Result<(Vec<(usize, usize)>, bool)> {
+/// `None` when the checks do not apply (no molecular atom style or no periodic
+/// dimension), so that they cost nothing there.
+fn bond_pairs(sim: &Sim, what: &str) -> Result<Option<(Vec<(usize, usize)>, bool)>> {
+    if !sim.atoms.style.molecular || !any_periodic(sim) {
+        return Ok(None);
+    }
     let a = &sim.atoms;
     let mut pairs = Vec::new();
     let mut missing = false;
@@ -46,7 +51,7 @@ fn bond_pairs(sim: &Sim, what: &str) -> Result<(Vec<(usize, usize)>, bool)> {
             }
         }
     }
-    Ok((pairs, missing))
+    Ok(Some((pairs, missing)))
 }
 
 fn missing_message(what: &str) -> String {
@@ -68,11 +73,7 @@ fn any_periodic(sim: &Sim) -> bool {
 
 /// `Domain::image_check()`: warn when a bond's atoms, unwrapped by their image flags,
 /// are more than half a periodic box length (or a whole non-periodic one) apart.
-fn image_check(sim: &mut Sim) -> Result<()> {
-    if !sim.atoms.style.molecular || !any_periodic(sim) {
-        return Ok(());
-    }
-    let (pairs, missing) = bond_pairs(sim, "image check")?;
+fn image_check(sim: &mut Sim, pairs: &[(usize, usize)], missing: bool) {
     let prd = sim.domain.prd();
     let dims = if sim.domain.dimension == 3 { 3 } else { 2 };
     let a = &sim.atoms;
@@ -92,7 +93,6 @@ fn image_check(sim: &mut Sim) -> Result<()> {
         sim.warning("Inconsistent image flags");
     }
     warn_missing(sim, missing, "image check");
-    Ok(())
 }
 
 /// LAMMPS's `BONDSTRETCH`: the margin the box-size check allows a bond to stretch.
@@ -101,15 +101,11 @@ const BONDSTRETCH: f64 = 1.1;
 /// `Domain::box_too_small_check()`: warn when the longest bond (minimum image), times
 /// `BONDSTRETCH`, exceeds half a periodic box length, since the bond list's closest
 /// image could then pick the wrong image. The run goes on.
-fn box_too_small_check(sim: &mut Sim) -> Result<()> {
-    if !sim.atoms.style.molecular || !any_periodic(sim) {
-        return Ok(());
-    }
-    let (pairs, missing) = bond_pairs(sim, "box size check")?;
+fn box_too_small_check(sim: &mut Sim, pairs: &[(usize, usize)], missing: bool) {
     warn_missing(sim, missing, "box size check");
     let a = &sim.atoms;
     let mut maxsq: f64 = 0.0;
-    for &(i, j) in &pairs {
+    for &(i, j) in pairs {
         let mut del = a.x[i] - a.x[j];
         sim.domain.minimum_image(&mut del);
         maxsq = maxsq.max(del.norm_squared());
@@ -120,7 +116,6 @@ fn box_too_small_check(sim: &mut Sim) -> Result<()> {
     if (0..dims).any(|d| sim.domain.periodic(d) && maxdelta > 0.5 * prd[d]) {
         sim.warning("Bond/angle/dihedral extent > half of periodic box length");
     }
-    Ok(())
 }
 
 /// `Verlet::setup(1)`: wrap, sort, neighbour and bond lists, forces, fix setup, then
@@ -148,8 +143,12 @@ pub fn setup(sim: &mut Sim) -> Result<()> {
     if sim.atoms.sortfreq > 0 {
         sort::sort(sim)?;
     }
-    image_check(sim)?;
-    box_too_small_check(sim)?;
+    // one pass over the bonds for both setup checks (a missing partner is an ERROR
+    // of the image check, as in LAMMPS, which runs it first)
+    if let Some((pairs, missing)) = bond_pairs(sim, "image check")? {
+        image_check(sim, &pairs, missing);
+        box_too_small_check(sim, &pairs, missing);
+    }
     call_fixes(sim, mask::PRE_NEIGHBOR, |f, s| f.setup_pre_neighbor(s))?;
     build::build_lists(sim, false)?;
     sim.neighbor.nbuild = 0;
@@ -270,6 +269,8 @@ pub fn steps(sim: &mut Sim, n: i64) -> Result<f64> {
         sim.timer.stamp_to(Output);
         build::check_finite(sim)?;
         super::stability::density_check(sim);
+        // rlmp's own checks are charged to no section (Other), as before
+        sim.timer.stamp();
     }
     Ok(t0.elapsed().as_secs_f64())
 }
@@ -277,7 +278,9 @@ pub fn steps(sim: &mut Sim, n: i64) -> Result<f64> {
 /// `Verlet::cleanup()`: post_run fixes, bring the time bookkeeping up to date.
 pub fn cleanup(sim: &mut Sim) -> Result<()> {
     call_fixes(sim, mask::POST_RUN, |f, s| f.post_run(s))?;
-    box_too_small_check(sim)?;
+    if let Some((pairs, missing)) = bond_pairs(sim, "box size check")? {
+        box_too_small_check(sim, &pairs, missing);
+    }
     let u = &mut sim.update;
     u.atime += (u.ntimestep - u.atimestep) as f64 * u.dt;
     u.atimestep = u.ntimestep;
