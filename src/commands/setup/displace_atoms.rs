@@ -169,13 +169,7 @@ fn random(sim: &mut Sim, bit: u32, a: &[String], scale: Vec3) -> Result<()> {
     let dx = scale.x * numeric(&a[0])?;
     let dy = scale.y * numeric(&a[1])?;
     let dz = scale.z * numeric(&a[2])?;
-    let seed = crate::util::inumeric(&a[3])?;
-    if seed < i32::MIN as i64 || seed > i32::MAX as i64 {
-        bail!(
-            "Integer {} in input script or data file is out of range",
-            a[3]
-        );
-    }
+    let seed = crate::util::inumeric32(&a[3])?;
     if seed <= 0 {
         bail!("Illegal displace_atoms random seed {}", a[3]);
     }

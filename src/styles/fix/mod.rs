@@ -137,7 +137,8 @@ pub trait Fix: Send {
     }
     /// Time-step limits or body accelerations of the fix (rlmp's stability report).
     fn stability(&self, sim: &Sim, info: &FixInfo, out: &mut crate::engine::stability::Info) {}
-    /// Timestep changed between runs.
+    /// The timestep changed (a `timestep` command between runs, or fix dt/reset during
+    /// one, as LAMMPS's `Fix::reset_dt`): refresh what was cached from it.
     fn reset_dt(&mut self, sim: &mut Sim) -> Result<()> {
         Ok(())
     }
