@@ -461,6 +461,17 @@ impl<'a> Ctx<'a> {
                 }
                 Ok(Val::S(p.vector(self.sim, i - 1)?))
             }
+            (false, 2) => {
+                let (i, j) = (ids[0] as usize, ids[1] as usize);
+                let (rows, cols) = shape.array;
+                if atom || rows == 0 {
+                    return Err(mismatch());
+                }
+                if i == 0 || j == 0 || i > rows || j > cols {
+                    return Err(out_of_range("array"));
+                }
+                Ok(Val::S(p.array(self.sim, i - 1, j - 1)?))
+            }
             (true, 1) | (true, 2) => {
                 let ncols = shape.ncols;
                 if ncols == 0 || (ids.len() == 1 && ncols != 1) || (ids.len() == 2 && ncols < 2) {

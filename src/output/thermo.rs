@@ -258,6 +258,19 @@ pub fn check_keywords(sim: &Sim, keywords: &[String]) -> Result<()> {
                     bail!("Could not find thermo custom compute ID: {}", r.id);
                 };
                 if let Some(c) = sim.modify.computes[k].compute.as_ref() {
+                    if r.index2 > 0 {
+                        let (rows, cols) = c.size_array();
+                        if rows == 0 {
+                            bail!("Thermo custom compute {} does not compute an array", r.id);
+                        }
+                        if r.index > rows || r.index2 > cols {
+                            bail!(
+                                "Thermo custom compute {} array is accessed out-of-range",
+                                r.id
+                            );
+                        }
+                        continue;
+                    }
                     if r.index == 0 && !c.has_scalar() {
                         bail!("Thermo custom compute {} does not compute a scalar", r.id);
                     }
@@ -277,6 +290,16 @@ pub fn check_keywords(sim: &Sim, keywords: &[String]) -> Result<()> {
                     bail!("Could not find thermo custom fix ID: {}", r.id);
                 };
                 if let Some(f) = sim.modify.fixes[k].fix.as_ref() {
+                    if r.index2 > 0 {
+                        let (rows, cols) = f.size_array();
+                        if rows == 0 {
+                            bail!("Thermo custom fix {} does not compute an array", r.id);
+                        }
+                        if r.index > rows || r.index2 > cols {
+                            bail!("Thermo custom fix {} array is accessed out-of-range", r.id);
+                        }
+                        continue;
+                    }
                     if r.index == 0 && !f.has_scalar() {
                         bail!("Thermo custom fix {} does not compute a scalar", r.id);
                     }

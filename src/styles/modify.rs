@@ -131,6 +131,8 @@ pub struct Shape {
     pub nvec: usize,
     /// Per-atom columns (0: none, 1: a per-atom vector).
     pub ncols: usize,
+    /// Rows and columns of the global array ((0, 0): none).
+    pub array: (usize, usize),
     pub extensive: bool,
 }
 
@@ -156,6 +158,7 @@ impl Provider {
                     scalar: c.has_scalar(),
                     nvec: c.size_vector(),
                     ncols: c.peratom_cols(),
+                    array: c.size_array(),
                     extensive: c.extensive(),
                 })
             }
@@ -169,6 +172,7 @@ impl Provider {
                     scalar: f.has_scalar(),
                     nvec: f.size_vector(),
                     ncols: f.peratom_cols(),
+                    array: f.size_array(),
                     extensive: f.extensive(),
                 })
             }
@@ -188,6 +192,14 @@ impl Provider {
         match self {
             Provider::Compute(k) => with_compute(sim, k, |c, s| c.vector(s, i)),
             Provider::Fix(k) => with_fix(sim, k, |f, s| f.compute_vector(s, i)),
+        }
+    }
+
+    /// Element (`i`, `j`) (0-based) of the global array.
+    pub fn array(self, sim: &mut Sim, i: usize, j: usize) -> Result<f64> {
+        match self {
+            Provider::Compute(k) => with_compute(sim, k, |c, s| c.array(s, i, j)),
+            Provider::Fix(k) => with_fix(sim, k, |f, s| f.compute_array(s, i, j)),
         }
     }
 

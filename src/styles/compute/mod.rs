@@ -53,6 +53,14 @@ pub trait Compute: Send {
     fn extensive(&self) -> bool {
         false
     }
+    /// Rows and columns of the global array (`c_ID[i][j]`); (0, 0) if none.
+    fn size_array(&self) -> (usize, usize) {
+        (0, 0)
+    }
+    /// Element (`i`, `j`) (0-based) of the global array.
+    fn array(&mut self, sim: &mut Sim, i: usize, j: usize) -> Result<f64> {
+        bail!("Compute does not compute an array")
+    }
     /// Number of per-atom columns (0 none, 1 a per-atom vector, n an array).
     fn peratom_cols(&self) -> usize {
         0

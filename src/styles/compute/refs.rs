@@ -15,12 +15,14 @@ pub enum RefKind {
     Variable,
 }
 
-/// A parsed `c_ID[i]`-style reference; `index` is 1-based, 0 when absent.
+/// A parsed `c_ID[i]`-style reference; `index` is 1-based, 0 when absent; `index2`
+/// is the column of a global-array reference `c_ID[i][j]` (1-based, 0 when absent).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Ref {
     pub kind: RefKind,
     pub id: String,
     pub index: usize,
+    pub index2: usize,
 }
 
 impl Ref {
@@ -36,26 +38,42 @@ impl Ref {
             return Ok(None);
         };
         let (k, rest) = kind;
-        let (id, index) = match rest.find('[') {
-            None => (rest.to_string(), 0),
+        let one = |inner: &str| -> Result<usize> {
+            match inner.parse() {
+                Ok(i) if i > 0 => Ok(i),
+                _ => bail!("Illegal index in reference {word}"),
+            }
+        };
+        let (id, index, index2) = match rest.find('[') {
+            None => (rest.to_string(), 0, 0),
             Some(p) => {
                 let Some(inner) = rest[p + 1..].strip_suffix(']') else {
                     bail!("Illegal reference {word}: missing ']'");
                 };
-                if inner.contains('[') || inner.contains(']') {
-                    bail!("Two-index references such as {word} are not supported by rlmp");
-                }
-                let idx: usize = match inner.parse() {
-                    Ok(i) if i > 0 => i,
-                    _ => bail!("Illegal index in reference {word}"),
+                let (a, b) = match inner.split_once("][") {
+                    Some((a, b)) => (a, Some(b)),
+                    None => (inner, None),
                 };
-                (rest[..p].to_string(), idx)
+                let bad = |t: &str| t.contains('[') || t.contains(']');
+                if bad(a) || b.is_some_and(bad) {
+                    bail!("Illegal reference {word}");
+                }
+                let j = match b {
+                    Some(b) => one(b)?,
+                    None => 0,
+                };
+                (rest[..p].to_string(), one(a)?, j)
             }
         };
         if id.is_empty() {
             bail!("Illegal reference {word}: empty ID");
         }
-        Ok(Some(Ref { kind: k, id, index }))
+        Ok(Some(Ref {
+            kind: k,
+            id,
+            index,
+            index2,
+        }))
     }
 
     /// The compute or fix named (None for a variable); `what` prefixes the "Could not
@@ -79,6 +97,9 @@ impl Ref {
     /// Check that a per-atom reference can be evaluated (the compute/fix/variable exists
     /// and has per-atom data of the right shape). `what` names the user for messages.
     pub fn check_peratom(&self, sim: &Sim, what: &str) -> Result<()> {
+        if self.index2 != 0 {
+            bail!("{what} reference {} cannot have two indices", self.id);
+        }
         if let Some(p) = self.provider(sim, Some(what))? {
             // a provider that is running right now is checked when it is evaluated
             if let Ok(shape) = p.shape(sim) {
@@ -125,7 +146,16 @@ impl Ref {
         } else {
             "Fix"
         };
-        let v = if idx == 0 {
+        let v = if self.index2 != 0 {
+            let (rows, cols) = shape.array;
+            if rows == 0 {
+                bail!("{kind} {} does not compute an array", self.id);
+            }
+            if idx > rows || self.index2 > cols {
+                bail!("{kind} {} array is accessed out-of-range", self.id);
+            }
+            p.array(sim, idx - 1, self.index2 - 1)?
+        } else if idx == 0 {
             if !shape.scalar {
                 bail!("{kind} {} does not compute a scalar", self.id);
             }
@@ -178,6 +208,10 @@ mod tests {
         assert_eq!((r.kind, r.index), (RefKind::Variable, 0));
         assert!(Ref::parse("temp").unwrap().is_none());
         assert!(Ref::parse("c_x[0]").is_err());
+        let r = Ref::parse("f_rb[2][3]").unwrap().unwrap();
+        assert_eq!((r.kind, r.index, r.index2), (RefKind::Fix, 2, 3));
+        assert!(Ref::parse("f_rb[2][0]").is_err());
+        assert!(Ref::parse("f_rb[2][3][4]").is_err());
         assert!(Ref::parse("c_x[1").is_err());
     }
 }

@@ -105,6 +105,14 @@ pub trait Fix: Send {
     fn compute_vector(&mut self, sim: &mut Sim, i: usize) -> Result<f64> {
         bail!("Fix does not compute a vector")
     }
+    /// Rows and columns of the global array (`f_ID[i][j]`); (0, 0) if none.
+    fn size_array(&self) -> (usize, usize) {
+        (0, 0)
+    }
+    /// Element (`i`, `j`) (0-based) of the global array.
+    fn compute_array(&mut self, sim: &mut Sim, i: usize, j: usize) -> Result<f64> {
+        bail!("Fix does not compute an array")
+    }
     /// Whether the global scalar/vector is extensive (divided by N under thermo norm).
     fn extensive(&self) -> bool {
         true
@@ -126,11 +134,32 @@ pub trait Fix: Send {
     fn modify_param(&mut self, args: &[String]) -> Result<usize> {
         Ok(0)
     }
+    // ---- Per-atom state: one protocol for every fix that owns per-atom data ----
+    // (LAMMPS's grow_arrays / copy_arrays / pack_restart / unpack_restart.)
+    // A fix keeps its per-atom arrays indexed like `sim.atoms` and keeps them in step
+    // through these four hooks; nothing else touches them.
+
     /// Atoms were reordered or deleted: new index `k` was old index `order[k]`. Fixes
-    /// with per-atom state permute it here.
+    /// with per-atom state permute it here (deletion is a shorter `order`).
     fn reorder(&mut self, order: &[usize]) {}
-    /// Called when atoms are appended (create_atoms/read_data after the fix exists).
+    /// Called when atoms are appended (create_atoms/read_data after the fix exists):
+    /// extend per-atom arrays to `sim.atoms.len()` with the values a new atom gets.
     fn grow(&mut self, sim: &Sim) {}
+    /// Restart: the fix's global state (RNG state, counters, body data) as numbers;
+    /// empty when it has none. Integers up to 2^53 round-trip exactly through f64.
+    fn pack_global(&self, sim: &Sim) -> Vec<f64> {
+        Vec::new()
+    }
+    /// Restart: restore what [`Fix::pack_global`] wrote. Called right after the fix
+    /// is created with the ID and style it had when the restart file was written.
+    fn unpack_global(&mut self, sim: &mut Sim, data: &[f64]) -> Result<()> {
+        Ok(())
+    }
+    /// Restart: append local atom `i`'s per-atom state to `out` (nothing when none).
+    fn pack_atom(&self, i: usize, out: &mut Vec<f64>) {}
+    /// Restart: restore local atom `i`'s per-atom state from what
+    /// [`Fix::pack_atom`] wrote for the atom with the same ID.
+    fn unpack_atom(&mut self, i: usize, data: &[f64]) {}
     /// Degrees of freedom this fix removes from a group (fix rigid, enforce2d...).
     fn dof(&self, sim: &Sim, groupbit: u32) -> f64 {
         0.0
