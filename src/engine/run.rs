@@ -215,11 +215,15 @@ const EV_FREE_FIXES: &[&str] = &[
     "spring/self",
     "adapt",
     "dt/reset",
+    "rigid",
+    "rigid/nve",
+    "rigid/meso",
 ];
 
 /// LAMMPS's `ev_set`: energy and virial are needed on thermo steps, on dump steps,
 /// on the last step of the run, and whenever a fix that may read them exists.
-fn needs_ev(sim: &Sim) -> bool {
+/// (Fix rigid asks it at initial_integrate, as LAMMPS's `vflag` of that step.)
+pub(crate) fn needs_ev(sim: &Sim) -> bool {
     let step = sim.update.ntimestep;
     if step == sim.update.laststep || sim.output.thermo.next_thermo == step {
         return true;

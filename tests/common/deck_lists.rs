@@ -99,6 +99,8 @@ macro_rules! manifest_deck_tests {
             error_loop_out_of_range => "errors/loop_out_of_range.in",
             error_masses_not_set => "errors/masses_not_set.in",
             error_trailing_amp => "errors/trailing_amp.in",
+            dmp_rigid_single => "dmp/rigid_single.in",
+            dmp_rigid_molecule => "dmp/rigid_molecule.in",
         }
     };
 }

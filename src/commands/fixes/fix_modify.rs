@@ -49,6 +49,10 @@ pub fn fix_modify(sim: &mut Sim, args: &[String]) -> Result<()> {
                 if on && !fix.virial_global() {
                     bail!("{}", unsupported(kw));
                 }
+                if fix.set_thermo_virial(on) {
+                    i += 2;
+                    continue;
+                }
                 if on {
                     bail!("fix_modify virial yes is not supported by rlmp");
                 }

@@ -4,6 +4,7 @@
 //! Computes are evaluated on demand (when thermo, a dump, a variable or another compute
 //! asks), through [`crate::styles::modify::with_compute`].
 
+pub mod com;
 pub mod ke;
 pub mod ke_atom;
 pub mod pe;
@@ -99,6 +100,7 @@ pub type ComputeFactory =
 
 /// Compute styles by LAMMPS name.
 pub const REGISTRY: &[(&str, ComputeFactory)] = &[
+    ("com", com::create),
     ("ke", ke::create),
     ("ke/atom", ke_atom::create),
     ("pe", pe::create),

@@ -14,6 +14,8 @@ pub struct ComputePressure {
     temp_id: Option<String>,
     keflag: bool,
     virialflag: bool,
+    /// Fix virials count (the default and `virial`; not `pair bond`).
+    fixflag: bool,
 }
 
 /// Factory.
@@ -34,7 +36,9 @@ pub fn create(sim: &mut Sim, info: &ComputeInfo, args: &[String]) -> Result<Box<
         Some(id)
     };
     let (mut keflag, mut virialflag) = (true, true);
+    let mut fixflag = true;
     if args.len() > 1 {
+        fixflag = args[1..].iter().any(|a| a == "virial");
         keflag = false;
         virialflag = false;
         let mut pair = false;
@@ -61,6 +65,7 @@ pub fn create(sim: &mut Sim, info: &ComputeInfo, args: &[String]) -> Result<Box<
         temp_id,
         keflag,
         virialflag,
+        fixflag,
     }))
 }
 
@@ -78,11 +83,21 @@ fn check_temp(sim: &Sim, id: &str) -> Result<usize> {
 
 impl ComputePressure {
     fn virial(&self, sim: &Sim) -> [f64; 6] {
-        if self.virialflag {
-            sim.force.virial
-        } else {
-            [0.0; 6]
+        if !self.virialflag {
+            return [0.0; 6];
         }
+        let mut v = sim.force.virial;
+        if self.fixflag {
+            // fixes with thermo_virial on (fix rigid's constraint forces)
+            for s in &sim.modify.fixes {
+                if let Some(fv) = s.fix.as_ref().and_then(|f| f.virial()) {
+                    for k in 0..6 {
+                        v[k] += fv[k];
+                    }
+                }
+            }
+        }
+        v
     }
     fn inv_volume(sim: &Sim) -> f64 {
         let p = sim.domain.prd();

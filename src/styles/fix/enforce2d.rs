@@ -31,6 +31,17 @@ impl Fix for FixEnforce2d {
         if sim.domain.dimension == 3 {
             bail!("Cannot use fix enforce2d with 3d simulation");
         }
+        // fixes with an enforce2d method (fix rigid) must come first
+        let mut seen_self = false;
+        for s in &sim.modify.fixes {
+            match s.fix.as_ref() {
+                None => seen_self = true,
+                Some(f) if f.has_enforce2d() && seen_self => {
+                    bail!("Fix enforce2d must be defined after fix {}", s.info.style)
+                }
+                _ => {}
+            }
+        }
         Ok(())
     }
 
@@ -44,6 +55,13 @@ impl Fix for FixEnforce2d {
             if a.mask[i] & self.groupbit != 0 {
                 a.v[i][2] = 0.0;
                 a.f[i][2] = 0.0;
+            }
+        }
+        for s in sim.modify.fixes.iter_mut() {
+            if let Some(f) = s.fix.as_mut() {
+                if f.has_enforce2d() {
+                    f.enforce2d();
+                }
             }
         }
         Ok(())

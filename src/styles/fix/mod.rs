@@ -13,6 +13,10 @@ pub mod enforce2d;
 pub mod gravity;
 pub mod move_;
 pub mod nve;
+pub mod rigid;
+pub mod rigid_math;
+pub mod rigid_meso;
+pub mod rigid_nve;
 pub mod setforce;
 pub mod sph;
 pub mod sph_stationary;
@@ -184,6 +188,23 @@ pub trait Fix: Send {
     fn virial_global(&self) -> bool {
         false
     }
+    /// `fix_modify virial yes|no` for a fix whose virial counts by default (LAMMPS
+    /// `thermo_virial`); returns false when the fix has no such switch.
+    fn set_thermo_virial(&mut self, on: bool) -> bool {
+        false
+    }
+    /// The fix's global virial (xx yy zz xy xz yz, energy units) when it is added to
+    /// the pressure (`thermo_virial`), else None.
+    fn virial(&self) -> Option<[f64; 6]> {
+        None
+    }
+    /// True for fixes that fix enforce2d must call after its own post_force (LAMMPS
+    /// `enforce2d_flag`: the rigid-body fixes).
+    fn has_enforce2d(&self) -> bool {
+        false
+    }
+    /// Zero the fix's own out-of-plane state (called by fix enforce2d).
+    fn enforce2d(&mut self) {}
     /// True when `fix_modify respa N` is allowed (LAMMPS `respa_level_support`).
     fn respa_support(&self) -> bool {
         false
@@ -202,6 +223,9 @@ pub const REGISTRY: &[(&str, FixFactory)] = &[
     ("gravity", gravity::create),
     ("move", move_::create),
     ("nve", nve::create),
+    ("rigid", rigid::create),
+    ("rigid/meso", rigid_meso::create),
+    ("rigid/nve", rigid_nve::create),
     ("setforce", setforce::create),
     ("spring/self", spring_self::create),
     ("sph", sph::create),
