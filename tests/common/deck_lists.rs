@@ -135,6 +135,7 @@ macro_rules! sph_deck_tests {
             example_cavity_flow => "sph/examples/in.cavity_flow",
             example_water_collapse => "sph/examples/in.water_collapse",
             water_collapse_dtreset => "sph/water_collapse_dtreset.in",
+            rigid_meso_tablet => "sph/rigid_meso_tablet.in",
         }
     };
 }

@@ -615,12 +615,13 @@ impl FixRigid {
         }
     }
 
-    /// LAMMPS's `set_v`: atom velocities from the body state (rigid/meso also
-    /// advances esph and rho half a step).
-    fn set_v(&mut self, sim: &mut Sim) {
+    /// LAMMPS's `set_v`: atom velocities from the body state. With `meso`
+    /// (rigid/meso's own `set_v`, called from its final_integrate) it also advances
+    /// esph and rho half a step; `FixRigid::setup` calls the base class's set_v
+    /// (not virtual in LAMMPS), so rigid/meso's setup leaves them alone.
+    fn set_v(&mut self, sim: &mut Sim, meso: bool) {
         self.atom.sync(&sim.atoms, |_| BodyAtom::NONE);
         let prd = sim.domain.prd();
-        let meso = self.kind == Kind::Meso;
         let dtf = self.dtf;
         for i in 0..sim.atoms.len() {
             let ba = self.atom.vals[i];
@@ -762,7 +763,7 @@ impl Fix for FixRigid {
         for ib in 0..self.nbody {
             self.omega[ib] = self.omega_of(ib);
         }
-        self.set_v(sim);
+        self.set_v(sim, false);
         for v in self.virial.iter_mut() {
             *v *= 2.0;
         }
@@ -854,7 +855,7 @@ impl Fix for FixRigid {
                 }
             }
         }
-        self.set_v(sim);
+        self.set_v(sim, self.kind == Kind::Meso);
         Ok(())
     }
 

@@ -1,8 +1,9 @@
 //! `fix ID group rigid/meso bodystyle [keywords]` (DPD-SMOOTH `FixRigidMeso`): rigid
 //! bodies of SPH particles. The rigid/nve integrator of [`super::rigid`], which also
 //! sets each body atom's `vest = 2 v − v_old` when it moves the atoms and advances
-//! `rho` and `esph` by `dtf·drho`, `dtf·desph` in both half steps (and once more at
-//! run setup, as LAMMPS's `setup` calls its `set_v`). Global array: 28 columns per
+//! `rho` and `esph` by `dtf·drho`, `dtf·desph` in both half steps (not at run
+//! setup: LAMMPS's `FixRigid::setup` calls the base class's non-virtual `set_v`).
+//! Global array: 28 columns per
 //! body (xcm, vcm, fcm, quat, omega, torque, inertia, angmom, image); no scalar.
 
 use super::rigid::{FixRigid, Kind};
