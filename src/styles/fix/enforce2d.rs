@@ -31,17 +31,6 @@ impl Fix for FixEnforce2d {
         if sim.domain.dimension == 3 {
             bail!("Cannot use fix enforce2d with 3d simulation");
         }
-        // fixes with an enforce2d method (fix rigid) must come first
-        let mut seen_self = false;
-        for s in &sim.modify.fixes {
-            match s.fix.as_ref() {
-                None => seen_self = true,
-                Some(f) if f.has_enforce2d() && seen_self => {
-                    bail!("Fix enforce2d must be defined after fix {}", s.info.style)
-                }
-                _ => {}
-            }
-        }
         Ok(())
     }
 
@@ -57,6 +46,9 @@ impl Fix for FixEnforce2d {
                 a.f[i][2] = 0.0;
             }
         }
+        // then the fixes with an enforce2d method (fix rigid: its body values), in
+        // definition order wherever they stand (LAMMPS 2025 no longer requires
+        // them before fix enforce2d)
         for s in sim.modify.fixes.iter_mut() {
             if let Some(f) = s.fix.as_mut() {
                 if f.has_enforce2d() {

@@ -898,14 +898,15 @@ impl Fix for FixRigid {
     }
 
     fn has_scalar(&self) -> bool {
-        self.kind == Kind::Rigid
+        self.kind != Kind::Meso
     }
 
     /// Temperature of the bodies' translational and rotational motion (LAMMPS
-    /// `FixRigid::compute_scalar`).
+    /// `FixRigid::compute_scalar`; rigid/nve's `FixRigidNH::compute_scalar` is the
+    /// same without thermostat or barostat). rigid/meso has no scalar.
     fn compute_scalar(&mut self, _sim: &mut Sim) -> Result<f64> {
-        if self.kind != Kind::Rigid {
-            bail!("Fix {} global scalar is not supported by rlmp", self.style);
+        if self.kind == Kind::Meso {
+            bail!("Fix {} does not compute a scalar", self.style);
         }
         let mut t = 0.0;
         for i in 0..self.nbody {
@@ -1027,7 +1028,10 @@ impl Fix for FixRigid {
     }
 
     fn unpack_atom(&mut self, i: usize, data: &[f64]) {
-        if data.len() >= 7 && i < self.atom.vals.len() {
+        // a body index the fix does not have (a restart written by a differently
+        // defined fix of the same ID) leaves the atom as the constructor set it
+        let valid = data.first().is_some_and(|&b| b >= -1.0 && b < self.nbody as f64);
+        if valid && data.len() >= 7 && i < self.atom.vals.len() {
             self.atom.vals[i] = BodyAtom {
                 body: data[0] as i32,
                 xcmimage: [data[1] as i32, data[2] as i32, data[3] as i32],
