@@ -240,7 +240,11 @@ impl FixRigid {
                     if dim2 && kw == "torque" && (x == 1.0 || y == 1.0) {
                         bail!("Fix {style} xy torque cannot be on for 2d simulation");
                     }
-                    let target = if kw == "force" { &mut fflag } else { &mut tflag };
+                    let target = if kw == "force" {
+                        &mut fflag
+                    } else {
+                        &mut tflag
+                    };
                     for m in mlo..=mhi {
                         target[m as usize - 1] = [x, y, z];
                     }
@@ -1030,7 +1034,9 @@ impl Fix for FixRigid {
     fn unpack_atom(&mut self, i: usize, data: &[f64]) {
         // a body index the fix does not have (a restart written by a differently
         // defined fix of the same ID) leaves the atom as the constructor set it
-        let valid = data.first().is_some_and(|&b| b >= -1.0 && b < self.nbody as f64);
+        let valid = data
+            .first()
+            .is_some_and(|&b| b >= -1.0 && b < self.nbody as f64);
         if valid && data.len() >= 7 && i < self.atom.vals.len() {
             self.atom.vals[i] = BodyAtom {
                 body: data[0] as i32,
@@ -1039,7 +1045,6 @@ impl Fix for FixRigid {
             };
         }
     }
-
 }
 
 #[cfg(test)]
