@@ -165,6 +165,9 @@ pub struct Neighbor {
     pub list: NeighList,
     /// The active bonds, rebuilt at every build.
     pub bondlist: Vec<BondEntry>,
+    /// A fix asked for a rebuild on this step (LAMMPS's `next_reneighbor` of a fix
+    /// with `force_reneighbor`, e.g. fix bond/break after a break); -1: none.
+    pub force_rebuild_at: i64,
     /// Number of LAMMPS's ghost atoms at the last build (`None`: not counted yet,
     /// see [`Neighbor::ghost_count`]).
     pub nghost: Option<usize>,
@@ -232,6 +235,7 @@ impl Default for Neighbor {
             boxcheck: false,
             list: NeighList::default(),
             bondlist: Vec::new(),
+            force_rebuild_at: -1,
             nghost: None,
             comm: Default::default(),
             vest_ghost: None,

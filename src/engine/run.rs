@@ -215,6 +215,7 @@ const EV_FREE_FIXES: &[&str] = &[
     "spring/self",
     "adapt",
     "dt/reset",
+    "bond/break",
 ];
 
 /// LAMMPS's `ev_set`: energy and virial are needed on thermo steps, on dump steps,
@@ -246,7 +247,9 @@ pub fn steps(sim: &mut Sim, n: i64) -> Result<f64> {
         call_fixes(sim, mask::POST_INTEGRATE, |f, s| f.post_integrate(s))?;
         sim.timer.stamp_to(Modify);
         let (lo, hi) = (sim.domain.boxlo, sim.domain.boxhi);
-        if sim.neighbor.decide(&sim.atoms.x, &lo, &hi) {
+        // LAMMPS's Neighbor::decide: a fix's next_reneighbor comes first
+        let forced = sim.neighbor.force_rebuild_at == sim.update.ntimestep;
+        if forced || sim.neighbor.decide(&sim.atoms.x, &lo, &hi) {
             rebuild(sim)?;
         } else {
             sim.timer.stamp_to(Comm);

@@ -690,7 +690,11 @@ pub fn value(sim: &mut Sim, word: &str, norm: bool, fresh: bool) -> Result<Val> 
         "time" => return f(u.time()),
         "part" => return Ok(Val::Int(0)),
         "atoms" => return Ok(Val::Int(sim.atoms.len() as i64)),
-        "bonds" => return Ok(Val::Int(sim.atoms.nbonds() as i64)),
+        "bonds" => {
+            // LAMMPS's atom->nbonds: with newton_bond off each bond is stored twice
+            let n = sim.atoms.nbonds() as i64;
+            return Ok(Val::Int(if sim.force.newton_bond { n } else { n / 2 }));
+        }
         "angles" | "dihedrals" | "impropers" => return Ok(Val::Int(0)),
         "vol" => return f(d.volume()),
         "density" => {

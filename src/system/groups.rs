@@ -8,13 +8,18 @@ use crate::error::Result;
 pub struct Groups {
     /// `names[k]` is group k's name (`None` for a deleted slot).
     pub names: Vec<Option<String>>,
+    /// `dynamic[k]`: group k is dynamic (`group ID dynamic`, kept by fix GROUP_ID).
+    pub dynamic: Vec<bool>,
 }
 
 impl Default for Groups {
     fn default() -> Self {
         let mut names = vec![None; 32];
         names[0] = Some("all".to_string());
-        Groups { names }
+        Groups {
+            names,
+            dynamic: vec![false; 32],
+        }
     }
 }
 
@@ -30,6 +35,11 @@ impl Groups {
             Some(g) => Ok(g),
             None => bail!("Could not find {what} group ID {name}"),
         }
+    }
+
+    /// True when group `g` is dynamic.
+    pub fn is_dynamic(&self, g: usize) -> bool {
+        self.dynamic.get(g).copied().unwrap_or(false)
     }
 
     /// The bit of group `g`.

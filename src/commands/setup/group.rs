@@ -1,6 +1,7 @@
 //! `group ID style ...`: static groups (type, id, molecule, region, variable, subtract,
-//! union, intersect, include molecule, empty, clear, delete). Prints
-//! `N atoms in group ID` as LAMMPS does.
+//! union, intersect, include molecule, empty, clear, delete), dynamic groups
+//! (`dynamic parent [region R] [var V] [every N]`, kept by the fix `GROUP_ID`) and
+//! `static`. Prints `N atoms in group ID` (`dynamic group ID defined`) as LAMMPS does.
 
 use crate::bail;
 use crate::error::Result;
@@ -134,7 +135,49 @@ fn report(sim: &mut Sim, g: usize) {
     let bit = Groups::bit(g);
     let n = sim.atoms.mask.iter().filter(|&&m| m & bit != 0).count();
     let name = sim.groups.names[g].clone().unwrap_or_default();
-    sim.message(&format!("{n} atoms in group {name}"));
+    if sim.groups.is_dynamic(g) {
+        sim.message(&format!("dynamic group {name} defined"));
+    } else {
+        sim.message(&format!("{n} atoms in group {name}"));
+    }
+}
+
+/// Delete the fix `GROUP_<id>` that keeps a dynamic group.
+fn remove_group_fix(sim: &mut Sim, id: &str) {
+    if let Some(k) = sim.modify.find_fix(&format!("GROUP_{id}")) {
+        sim.modify.fixes.remove(k);
+    }
+}
+
+/// `group ID dynamic parent [region R] [var V] [every N]`: define the fix
+/// `GROUP_ID parent GROUP ...` (replacing an earlier one), as LAMMPS does.
+fn dynamic(sim: &mut Sim, id: &str, args: &[String]) -> Result<()> {
+    if args.len() < 2 {
+        bail!("Illegal group dynamic command: missing argument(s)");
+    }
+    if id == args[0] {
+        bail!("Group dynamic cannot reference itself");
+    }
+    if sim.groups.find(&args[0]).is_none() {
+        bail!("Group dynamic parent group {} does not exist", args[0]);
+    }
+    if id == "all" {
+        bail!("Group all cannot be made dynamic");
+    }
+    let g = sim.groups.find_or_create(id)?;
+    if sim.groups.is_dynamic(g) {
+        remove_group_fix(sim, id);
+    }
+    sim.groups.dynamic[g] = true;
+    let mut fixargs = vec![format!("GROUP_{id}"), args[0].clone(), "GROUP".to_string()];
+    fixargs.extend(args[1..].iter().cloned());
+    let fix = crate::commands::lookup("fix").expect("the fix command is registered");
+    if let Err(e) = fix(sim, &fixargs) {
+        sim.groups.dynamic[g] = false;
+        return Err(e);
+    }
+    report(sim, g);
+    Ok(())
 }
 
 /// The `group` command.
@@ -156,19 +199,23 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
         }
         for slot in &sim.modify.fixes {
             if slot.info.group == g {
-                bail!("Cannot delete group {id} currently used by a fix");
+                bail!("Cannot delete group {id} currently used by fix ID {}", slot.info.id);
             }
         }
         for slot in &sim.modify.computes {
             if slot.info.group == g {
-                bail!("Cannot delete group {id} currently used by a compute");
+                bail!("Cannot delete group {id} currently used by compute ID {}", slot.info.id);
             }
         }
         let bit = Groups::bit(g);
         for m in sim.atoms.mask.iter_mut() {
             *m &= !bit;
         }
+        if sim.groups.is_dynamic(g) {
+            remove_group_fix(sim, id);
+        }
         sim.groups.names[g] = None;
+        sim.groups.dynamic[g] = false;
         return Ok(());
     }
     if style == "clear" {
@@ -185,8 +232,20 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
     if !id.chars().all(|c| c.is_alphanumeric() || c == '_') {
         bail!("Group ID {id} must be alphanumeric or underscore characters");
     }
-    if matches!(style, "dynamic" | "static") {
-        bail!("Group style {style} is not supported by rlmp");
+    if style == "dynamic" {
+        return dynamic(sim, id, &args[2..]);
+    }
+    if style == "static" {
+        if args.len() != 2 {
+            bail!("Illegal group static command: extra argument(s)");
+        }
+        let g = sim.groups.find_or_create(id)?;
+        if sim.groups.is_dynamic(g) {
+            remove_group_fix(sim, id);
+        }
+        sim.groups.dynamic[g] = false;
+        report(sim, g);
+        return Ok(());
     }
     let n = sim.atoms.len();
     let rest = &args[2..];
@@ -200,10 +259,33 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
                 .iter()
                 .map(|g| group_bit(sim, g))
                 .collect::<Result<Vec<_>>>()?;
+            if bits
+                .iter()
+                .any(|b| sim.groups.is_dynamic(b.trailing_zeros() as usize))
+            {
+                bail!("Cannot {style} groups using a dynamic group");
+            }
+            if style == "subtract" {
+                // LAMMPS: add the atoms of the first group, then take every atom of
+                // the other groups out of the target (so `group A subtract A B`
+                // removes B's atoms from A)
+                let g = sim.groups.find_or_create(id)?;
+                let bit = Groups::bit(g);
+                for m in sim.atoms.mask.iter_mut() {
+                    if *m & bits[0] != 0 {
+                        *m |= bit;
+                    }
+                    if bits[1..].iter().any(|&b| *m & b != 0) {
+                        *m &= !bit;
+                    }
+                }
+                report(sim, g);
+                return Ok(());
+            }
+            // union and intersect only add atoms to the target, as in LAMMPS
             let m = &sim.atoms.mask;
             (0..n)
                 .map(|i| match style {
-                    "subtract" => m[i] & bits[0] != 0 && bits[1..].iter().all(|&b| m[i] & b == 0),
                     "union" => bits.iter().any(|&b| m[i] & b != 0),
                     _ => bits.iter().all(|&b| m[i] & b != 0),
                 })

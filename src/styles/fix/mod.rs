@@ -7,10 +7,12 @@ use crate::sim::Sim;
 
 pub mod adapt;
 pub mod addforce;
+pub mod bond_break;
 pub mod common;
 pub mod dt_reset;
 pub mod enforce2d;
 pub mod gravity;
+pub mod group;
 pub mod move_;
 pub mod nve;
 pub mod setforce;
@@ -197,9 +199,11 @@ pub type FixFactory = fn(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Resu
 pub const REGISTRY: &[(&str, FixFactory)] = &[
     ("adapt", adapt::create),
     ("addforce", addforce::create),
+    ("bond/break", bond_break::create),
     ("dt/reset", dt_reset::create),
     ("enforce2d", enforce2d::create),
     ("gravity", gravity::create),
+    ("GROUP", group::create),
     ("move", move_::create),
     ("nve", nve::create),
     ("setforce", setforce::create),
