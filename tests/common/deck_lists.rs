@@ -98,6 +98,9 @@ macro_rules! manifest_deck_tests {
             error_run_out_of_range => "errors/run_out_of_range.in",
             error_loop_out_of_range => "errors/loop_out_of_range.in",
             error_masses_not_set => "errors/masses_not_set.in",
+            dmp_group_ops => "dmp/group_ops.in",
+            dmp_delete_overlap => "dmp/delete_overlap.in",
+            dmp_bond_break => "dmp/bond_break.in",
             error_trailing_amp => "errors/trailing_amp.in",
         }
     };
@@ -133,6 +136,8 @@ macro_rules! sph_deck_tests {
             example_cavity_flow => "sph/examples/in.cavity_flow",
             example_water_collapse => "sph/examples/in.water_collapse",
             water_collapse_dtreset => "sph/water_collapse_dtreset.in",
+            dissolve_tablet => "sph/dissolve_tablet.in",
+            erode_tablet => "sph/erode_tablet.in",
         }
     };
 }
