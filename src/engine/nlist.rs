@@ -246,10 +246,13 @@ pub fn build_half(
     };
     // Shifts whose image of an atom is listed under the atom itself.
     let pos_shift: Vec<bool> = ghosts.offsets.iter().map(positive).collect();
-    let fast = uniform.filter(|_| !any_special);
     // The neighbours of one atom: owned atoms of the upper half stencil, then ghosts
     // of the whole stencil, row by row (a row's bins are contiguous).
     let neighbours_of = |i: usize, out: &mut Vec<NeighEntry>| {
+        // the plain scan also serves an atom without special neighbours when others
+        // have some (a fluid around a bonded solid): the special lists are
+        // symmetric, so none of its pairs is special
+        let fast = uniform.filter(|_| !any_special || atoms.special[i].is_empty());
         let xi = atoms.x[i];
         let c = grid.coord(&xi);
         let z0 = (c[2] as i64 - sten[2]).max(0) as usize;

@@ -95,6 +95,38 @@ fn image_check(sim: &mut Sim, pairs: &[(usize, usize)], missing: bool) {
     warn_missing(sim, missing, "image check");
 }
 
+/// [`bond_pairs`] reduced to the longest bond (minimum image, squared) and whether a
+/// partner was missing, without building the pair list.
+fn longest_bond_sq(sim: &Sim, what: &str) -> Result<Option<(f64, bool)>> {
+    if !sim.atoms.style.molecular || !any_periodic(sim) {
+        return Ok(None);
+    }
+    let a = &sim.atoms;
+    let mut maxsq: f64 = 0.0;
+    let mut missing = false;
+    for i in 0..a.len() {
+        for &(bt, partner) in &a.bonds[i] {
+            if bt <= 0 {
+                continue;
+            }
+            match a.index_of(partner) {
+                Some(j) => {
+                    let mut del = a.x[i] - a.x[j];
+                    sim.domain.minimum_image(&mut del);
+                    maxsq = maxsq.max(del.norm_squared());
+                }
+                None => {
+                    if sim.neighbor.lostbond_policy == super::neighbor::LostPolicy::Error {
+                        crate::bail!("{}", missing_message(what));
+                    }
+                    missing = true;
+                }
+            }
+        }
+    }
+    Ok(Some((maxsq, missing)))
+}
+
 /// LAMMPS's `BONDSTRETCH`: the margin the box-size check allows a bond to stretch.
 const BONDSTRETCH: f64 = 1.1;
 
@@ -102,7 +134,6 @@ const BONDSTRETCH: f64 = 1.1;
 /// `BONDSTRETCH`, exceeds half a periodic box length, since the bond list's closest
 /// image could then pick the wrong image. The run goes on.
 fn box_too_small_check(sim: &mut Sim, pairs: &[(usize, usize)], missing: bool) {
-    warn_missing(sim, missing, "box size check");
     let a = &sim.atoms;
     let mut maxsq: f64 = 0.0;
     for &(i, j) in pairs {
@@ -110,6 +141,12 @@ fn box_too_small_check(sim: &mut Sim, pairs: &[(usize, usize)], missing: bool) {
         sim.domain.minimum_image(&mut del);
         maxsq = maxsq.max(del.norm_squared());
     }
+    box_too_small_warn(sim, maxsq, missing);
+}
+
+/// The warnings of [`box_too_small_check`] for the longest bond `maxsq` (squared).
+fn box_too_small_warn(sim: &mut Sim, maxsq: f64, missing: bool) {
+    warn_missing(sim, missing, "box size check");
     let maxdelta = maxsq.sqrt() * BONDSTRETCH;
     let prd = sim.domain.prd();
     let dims = if sim.domain.dimension == 3 { 3 } else { 2 };
@@ -281,8 +318,10 @@ pub fn steps(sim: &mut Sim, n: i64) -> Result<f64> {
 /// `Verlet::cleanup()`: post_run fixes, bring the time bookkeeping up to date.
 pub fn cleanup(sim: &mut Sim) -> Result<()> {
     call_fixes(sim, mask::POST_RUN, |f, s| f.post_run(s))?;
-    if let Some((pairs, missing)) = bond_pairs(sim, "box size check")? {
-        box_too_small_check(sim, &pairs, missing);
+    // the box-size check of the end of a run, in one pass without a pair list (a
+    // loop of short runs does this after every run)
+    if let Some((maxsq, missing)) = longest_bond_sq(sim, "box size check")? {
+        box_too_small_warn(sim, maxsq, missing);
     }
     let u = &mut sim.update;
     u.atime += (u.ntimestep - u.atimestep) as f64 * u.dt;
