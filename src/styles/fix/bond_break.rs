@@ -208,7 +208,7 @@ impl FixBondBreak {
             // list down one place and shortens the three counts)
             let ns = a.nspecial[i];
             if ns[2] > 0 && ns[0] > 0 {
-                let n1 = ns[0];
+                let n1 = ns[0].min(a.special[i].len());
                 let m = a.special[i][..n1]
                     .iter()
                     .position(|&t| t == partner[i])
