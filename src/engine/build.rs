@@ -28,6 +28,7 @@ pub fn init_with(sim: &mut Sim, extra: &[&str]) -> Result<()> {
 
 /// [`init_with`] (kept for `run`'s call).
 pub fn init_full(sim: &mut Sim, extra: &[&str]) -> Result<()> {
+    crate::output::restart::check_pair_restart(sim)?;
     let ntypes = sim.atoms.ntypes;
     let skin = sim.neighbor.skin.unwrap_or(sim.units.skin);
     sim.neighbor.skin_used = skin;
@@ -60,6 +61,8 @@ pub fn init_full(sim: &mut Sim, extra: &[&str]) -> Result<()> {
     if let Some(b) = sim.force.bond.as_mut() {
         b.init(sim.atoms.nbondtypes)?;
     }
+    // Modify::init's report on the fix state of a restart file
+    crate::output::restart::report_fix_info(sim);
     sim.neighbor.cutneighsq = cutneighsq;
     sim.neighbor.cutneighmax = cutneighmax;
     let cutghost = comm_cutoff_value(sim).0;

@@ -45,6 +45,14 @@ pub struct Force {
     pub evflag: bool,
     /// Force evaluations so far (numbers the evaluation in progress).
     pub neval: u64,
+    /// The `pair_style`/`pair_coeff` commands (words) that made the current pair
+    /// style, in order: what a restart file stores for styles with restart info.
+    pub pair_cmds: Vec<Vec<String>>,
+    /// The `bond_style`/`bond_coeff` commands of the current bond style.
+    pub bond_cmds: Vec<Vec<String>>,
+    /// Pair style read from a restart file that stored no coefficients (LAMMPS's
+    /// `pair_restart`): the deck must define a pair style before the run.
+    pub pair_restart: Option<String>,
 }
 
 impl Default for Force {
@@ -68,6 +76,9 @@ impl Default for Force {
             special_extra_used: false,
             evflag: true,
             neval: 0,
+            pair_cmds: Vec::new(),
+            bond_cmds: Vec::new(),
+            pair_restart: None,
         }
     }
 }

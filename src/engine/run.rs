@@ -246,7 +246,8 @@ pub fn steps(sim: &mut Sim, n: i64) -> Result<f64> {
         call_fixes(sim, mask::POST_INTEGRATE, |f, s| f.post_integrate(s))?;
         sim.timer.stamp_to(Modify);
         let (lo, hi) = (sim.domain.boxlo, sim.domain.boxhi);
-        if sim.neighbor.decide(&sim.atoms.x, &lo, &hi) {
+        // LAMMPS's Neighbor::decide: a restart file is written after a rebuild
+        if crate::output::restart::due(sim) || sim.neighbor.decide(&sim.atoms.x, &lo, &hi) {
             rebuild(sim)?;
         } else {
             sim.timer.stamp_to(Comm);

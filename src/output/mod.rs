@@ -6,6 +6,7 @@ pub mod console;
 pub mod dump;
 pub mod format;
 pub mod peratom;
+pub mod restart;
 pub mod thermo;
 pub mod write_data;
 
@@ -29,6 +30,8 @@ pub struct Output {
     /// Print the full statistics in the next [`finish_run`] (the run loop sets it false
     /// for `run ... post no`); reset to true by [`finish_run`].
     pub post: bool,
+    /// `restart N file [file2]` (None: `restart 0`, the default).
+    pub restart: Option<restart::Periodic>,
 }
 
 impl Output {
@@ -40,6 +43,7 @@ impl Output {
             run_start: None,
             memflag: true,
             post: true,
+            restart: None,
         }
     }
 
@@ -114,6 +118,7 @@ pub fn setup(sim: &mut Sim) -> Result<()> {
             Ok(())
         })?;
     }
+    restart::setup(sim);
     if sim.output.memflag {
         let mb = 2.3 + sim.atoms.len() as f64 * 400.0 / 1048576.0;
         let m = format::format_g(mb, 4, false);
@@ -150,6 +155,7 @@ pub fn write_step(sim: &mut Sim) -> Result<()> {
             Ok(())
         })?;
     }
+    restart::write_step(sim)?;
     if sim.output.thermo.next_thermo == step {
         if sim.output.thermo.last_thermo != Some(step) {
             thermo::compute_line(sim, true)?;

@@ -26,6 +26,9 @@ pub struct ComputeSlot {
 pub struct Modify {
     pub fixes: Vec<FixSlot>,
     pub computes: Vec<ComputeSlot>,
+    /// Fix state read by `read_restart`, until the first init (see
+    /// [`crate::output::restart::RestartFix`]).
+    pub restart_fixes: Vec<crate::output::restart::RestartFix>,
 }
 
 impl Modify {

@@ -53,6 +53,8 @@ macro_rules! manifest_deck_tests {
             error_malformed_args => "errors/malformed_args.in",
             error_malformed_number => "errors/malformed_number.in",
             error_missing_data_file => "errors/missing_data_file.in",
+            error_missing_restart => "errors/missing_restart.in",
+            restart_bonds_full => "restart/bonds_full.in",
             error_missing_include => "errors/missing_include.in",
             error_truncated_data => "errors/truncated_data.in",
             error_undefined_variable => "errors/undefined_variable.in",

@@ -7,6 +7,20 @@ use crate::styles::bond;
 
 /// `bond_style NAME args...`.
 pub fn bond_style(sim: &mut Sim, args: &[String]) -> Result<()> {
+    let same = sim.force.bond.as_ref().map(|b| b.style().to_string());
+    set_bond_style(sim, args)?;
+    // the commands that made the style, replayed by read_restart
+    let mut cmd = vec!["bond_style".to_string()];
+    cmd.extend(args.iter().cloned());
+    if same.as_deref() == args.first().map(String::as_str) {
+        sim.force.bond_cmds.push(cmd);
+    } else {
+        sim.force.bond_cmds = vec![cmd];
+    }
+    Ok(())
+}
+
+fn set_bond_style(sim: &mut Sim, args: &[String]) -> Result<()> {
     if args.is_empty() {
         bail!("Illegal bond_style command");
     }
@@ -49,5 +63,9 @@ pub fn bond_coeff(sim: &mut Sim, args: &[String]) -> Result<()> {
     if args.is_empty() {
         bail!("Incorrect args for bond coefficients");
     }
-    b.coeff(n, args)
+    b.coeff(n, args)?;
+    let mut cmd = vec!["bond_coeff".to_string()];
+    cmd.extend(args.iter().cloned());
+    sim.force.bond_cmds.push(cmd);
+    Ok(())
 }

@@ -8,6 +8,21 @@ use crate::styles::pair;
 /// `pair_style NAME args...`: a new style replaces the old one (and its
 /// coefficients); re-issuing the same style only re-reads its settings.
 pub fn pair_style(sim: &mut Sim, args: &[String]) -> Result<()> {
+    let same = sim.force.pair.as_ref().map(|p| p.style().to_string());
+    set_pair_style(sim, args)?;
+    // the commands that made the style, replayed by read_restart
+    let mut cmd = vec!["pair_style".to_string()];
+    cmd.extend(args.iter().cloned());
+    if same.as_deref() == args.first().map(String::as_str) {
+        sim.force.pair_cmds.push(cmd);
+    } else {
+        sim.force.pair_cmds = vec![cmd];
+    }
+    sim.force.pair_restart = None;
+    Ok(())
+}
+
+fn set_pair_style(sim: &mut Sim, args: &[String]) -> Result<()> {
     if args.is_empty() {
         bail!("Illegal pair_style command");
     }
@@ -49,5 +64,9 @@ pub fn pair_coeff(sim: &mut Sim, args: &[String]) -> Result<()> {
     }
     let r = p.coeff(sim, args);
     sim.force.pair = Some(p);
-    r
+    r?;
+    let mut cmd = vec!["pair_coeff".to_string()];
+    cmd.extend(args.iter().cloned());
+    sim.force.pair_cmds.push(cmd);
+    Ok(())
 }

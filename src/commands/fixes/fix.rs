@@ -49,9 +49,16 @@ pub fn fix(sim: &mut Sim, args: &[String]) -> Result<()> {
         energy: false,
         fix: Some(fix),
     };
-    match existing {
-        Some(k) => sim.modify.fixes[k] = slot,
-        None => sim.modify.fixes.push(slot),
-    }
-    Ok(())
+    let k = match existing {
+        Some(k) => {
+            sim.modify.fixes[k] = slot;
+            k
+        }
+        None => {
+            sim.modify.fixes.push(slot);
+            sim.modify.fixes.len() - 1
+        }
+    };
+    // state stored in a restart file under this ID and style
+    crate::output::restart::restore_fix(sim, k)
 }

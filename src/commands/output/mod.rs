@@ -17,12 +17,15 @@ pub const COMMANDS: &[(&str, CommandFn)] = &[
     ("compute_modify", compute_modify),
     ("dump", dump),
     ("dump_modify", dump_modify),
+    ("read_restart", crate::output::restart::read_restart),
+    ("restart", crate::output::restart::restart_cmd),
     ("thermo", thermo_cmd),
     ("thermo_modify", thermo_modify),
     ("thermo_style", thermo_style),
     ("uncompute", uncompute),
     ("undump", undump),
     ("write_dump", write_dump),
+    ("write_restart", crate::output::restart::write_restart),
 ];
 
 /// Expand `c_ID[*]` / `f_ID[*]` wildcards (LAMMPS's `utils::expand_args`): `peratom`

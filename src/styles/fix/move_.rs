@@ -497,6 +497,32 @@ impl Fix for FixMove {
         p.sync(&sim.atoms, |i| self.origin_of(sim, i));
         self.xoriginal = p;
     }
+
+    /// Restart (LAMMPS's `restart_global`): the step of the time origin.
+    fn pack_global(&self, _sim: &Sim) -> Vec<f64> {
+        vec![self.time_origin as f64]
+    }
+
+    fn unpack_global(&mut self, _sim: &mut Sim, data: &[f64]) -> Result<()> {
+        match data {
+            [t] if t.fract() == 0.0 && t.abs() < 9.0e15 => self.time_origin = *t as i64,
+            _ => crate::bail!("Invalid fix move state in restart file"),
+        }
+        Ok(())
+    }
+
+    /// Restart (LAMMPS's `restart_peratom`): each atom's `xoriginal`.
+    fn pack_atom(&self, i: usize, out: &mut Vec<f64>) {
+        if let Some(x) = self.xoriginal.vals.get(i) {
+            out.extend_from_slice(&[x.x, x.y, x.z]);
+        }
+    }
+
+    fn unpack_atom(&mut self, i: usize, data: &[f64]) {
+        if let (Some(x), [a, b, c]) = (self.xoriginal.vals.get_mut(i), data) {
+            *x = Vec3::new(*a, *b, *c);
+        }
+    }
 }
 
 #[cfg(test)]

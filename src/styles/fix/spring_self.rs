@@ -171,6 +171,19 @@ impl Fix for FixSpringSelf {
     fn grow(&mut self, sim: &Sim) {
         self.xoriginal.sync(&sim.atoms, |_| Vec3::zeros());
     }
+
+    /// Restart (LAMMPS's `restart_peratom`): the anchor `xoriginal` of each atom.
+    fn pack_atom(&self, i: usize, out: &mut Vec<f64>) {
+        if let Some(x) = self.xoriginal.vals.get(i) {
+            out.extend_from_slice(&[x.x, x.y, x.z]);
+        }
+    }
+
+    fn unpack_atom(&mut self, i: usize, data: &[f64]) {
+        if let (Some(x), [a, b, c]) = (self.xoriginal.vals.get_mut(i), data) {
+            *x = Vec3::new(*a, *b, *c);
+        }
+    }
 }
 
 #[cfg(test)]
