@@ -97,6 +97,26 @@ impl RanPark {
     pub fn state(&self) -> i32 {
         self.seed
     }
+
+    /// The whole state as numbers, for a fix's `pack_global` (restart files): the
+    /// generator continues exactly after [`RanPark::unpack`].
+    pub fn pack(&self) -> Vec<f64> {
+        match self.spare {
+            Some(g) => vec![self.seed as f64, 1.0, g],
+            None => vec![self.seed as f64, 0.0, 0.0],
+        }
+    }
+
+    /// A generator from what [`RanPark::pack`] wrote (an error for anything else).
+    pub fn unpack(data: &[f64]) -> Result<RanPark> {
+        match data {
+            [s, f, g] if *s >= 1.0 && *s <= i32::MAX as f64 && s.fract() == 0.0 => Ok(RanPark {
+                seed: *s as i32,
+                spare: (*f == 1.0).then_some(*g),
+            }),
+            _ => bail!("Invalid Park random # generator state in restart file"),
+        }
+    }
 }
 
 /// Marsaglia random number generator (LAMMPS's `RanMars`).
@@ -113,6 +133,37 @@ pub struct RanMars {
 }
 
 impl RanMars {
+    /// The whole state as numbers (101 or 104 values), for a fix's `pack_global`
+    /// (restart files): the generator continues exactly after [`RanMars::unpack`].
+    pub fn pack(&self) -> Vec<f64> {
+        let mut v = self.u.to_vec();
+        v.extend([self.i97 as f64, self.j97 as f64, self.c, self.cd, self.cm]);
+        match self.spare {
+            Some(g) => v.extend([1.0, g]),
+            None => v.extend([0.0, 0.0]),
+        }
+        v
+    }
+
+    /// A generator from what [`RanMars::pack`] wrote (an error for anything else).
+    pub fn unpack(data: &[f64]) -> Result<RanMars> {
+        let ok_index = |x: f64| x.fract() == 0.0 && (1.0..=97.0).contains(&x);
+        if data.len() != 105 || !ok_index(data[98]) || !ok_index(data[99]) {
+            bail!("Invalid Marsaglia random # generator state in restart file");
+        }
+        let mut u = [0.0; 98];
+        u.copy_from_slice(&data[..98]);
+        Ok(RanMars {
+            u,
+            i97: data[98] as usize,
+            j97: data[99] as usize,
+            c: data[100],
+            cd: data[101],
+            cm: data[102],
+            spare: (data[103] == 1.0).then_some(data[104]),
+        })
+    }
+
     /// Seed must lie in 1..=900000000.
     pub fn new(seed: i64) -> Result<RanMars> {
         if seed <= 0 || seed > 900000000 {
@@ -244,6 +295,26 @@ mod tests {
             r.uniform();
         }
         assert_eq!(r.state(), 1043618065);
+    }
+
+    #[test]
+    fn pack_unpack_continues_exactly() {
+        let mut m = RanMars::new(4711).unwrap();
+        m.uniform();
+        m.gaussian();
+        let mut m2 = RanMars::unpack(&m.pack()).unwrap();
+        for _ in 0..200 {
+            assert_eq!(m.gaussian().to_bits(), m2.gaussian().to_bits());
+            assert_eq!(m.uniform().to_bits(), m2.uniform().to_bits());
+        }
+        let mut p = RanPark::new(99).unwrap();
+        p.gaussian();
+        let mut p2 = RanPark::unpack(&p.pack()).unwrap();
+        for _ in 0..50 {
+            assert_eq!(p.gaussian().to_bits(), p2.gaussian().to_bits());
+        }
+        assert!(RanMars::unpack(&[1.0; 10]).is_err());
+        assert!(RanPark::unpack(&[0.0, 0.0, 0.0]).is_err());
     }
 
     #[test]
