@@ -35,6 +35,8 @@ const DECKS: &[&str] = &[
     "errors/malformed_args.in",
     "errors/malformed_number.in",
     "errors/missing_data_file.in",
+    "errors/missing_restart.in",
+    "restart/bonds_full.in",
     "errors/missing_include.in",
     "errors/undefined_variable.in",
     "errors/undefined_variable_formula.in",

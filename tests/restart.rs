@@ -255,7 +255,10 @@ fn periodic_restart_files() {
     .unwrap();
     run_ok(&exe, &s.path, "wild.in");
     let log = fs::read_to_string(s.path.join("wild.in.log")).unwrap();
-    assert!(log.contains("\n       100 "), "wild.in did not start at step 100:\n{log}");
+    assert!(
+        log.contains("\n       100 "),
+        "wild.in did not start at step 100:\n{log}"
+    );
     // LAMMPS writes the same files (its own binary format)
     if let Some(lmp) = common::lammps_exe() {
         let l = scratch("restart-periodic-lmp");
@@ -286,16 +289,23 @@ fn continuation_agrees_with_lammps_continuation() {
         run_ok(&exe, &r.path, d);
         run_ok(&lmp, &l.path, d);
     }
-    let read = |p: PathBuf| fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-    let dev = sph::dump_deviation(&read(l.path.join("part.dump")), &read(r.path.join("part.dump")))
-        .unwrap_or_else(|e| panic!("part.dump: {e}"));
+    let read =
+        |p: PathBuf| fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    let dev = sph::dump_deviation(
+        &read(l.path.join("part.dump")),
+        &read(r.path.join("part.dump")),
+    )
+    .unwrap_or_else(|e| panic!("part.dump: {e}"));
     for (col, d) in &dev {
         let tol = if col.starts_with('f') {
             sph::TOL_TRAJ_FORCE
         } else {
             sph::TOL_TRAJ
         };
-        assert!(*d <= tol, "sph part.dump column {col}: deviation {d:e} > {tol:e}");
+        assert!(
+            *d <= tol,
+            "sph part.dump column {col}: deviation {d:e} > {tol:e}"
+        );
     }
     // bonded deck, periodic in z (LAMMPS's continuation of a shrink-wrapped box
     // takes a new margin, see README, Restarts): the tolerances of
@@ -350,7 +360,10 @@ fn pair_style_must_be_given_again() {
         "twice.in",
         "region b block 0 1 0 1 0 1\ncreate_box 1 b\nread_restart sph.100.restart\n",
     );
-    assert!(e.contains("Cannot read_restart after simulation box is defined"), "{e}");
+    assert!(
+        e.contains("Cannot read_restart after simulation box is defined"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -373,7 +386,12 @@ fn foreign_truncated_and_corrupt_files_are_errors() {
         "{e}"
     );
     // another kind of file
-    let e = run_error(&exe, dir, "foreign.in", "read_restart restart/bonds_setup.in\n");
+    let e = run_error(
+        &exe,
+        dir,
+        "foreign.in",
+        "read_restart restart/bonds_setup.in\n",
+    );
     assert!(e.contains("not an rlmp restart file"), "{e}");
     // truncated rlmp files: cut at many places, inside lines and between them
     run_ok(&exe, dir, "bonds_part1.in");
@@ -383,7 +401,12 @@ fn foreign_truncated_and_corrupt_files_are_errors() {
     cuts.extend([27, 28, n - 4, n - 1]);
     for (k, cut) in cuts.into_iter().enumerate() {
         fs::write(dir.join("cut.restart"), &good[..cut]).unwrap();
-        let e = run_error(&exe, dir, &format!("cut{k}.in"), "read_restart cut.restart\n");
+        let e = run_error(
+            &exe,
+            dir,
+            &format!("cut{k}.in"),
+            "read_restart cut.restart\n",
+        );
         assert!(
             e.contains("Incomplete or corrupted rlmp restart file cut.restart")
                 || e.contains("not an rlmp restart file"),
@@ -405,10 +428,65 @@ fn foreign_truncated_and_corrupt_files_are_errors() {
     for (k, (from, to)) in corrupt.iter().enumerate() {
         assert!(text.contains(from), "restart file lacks {from:?}");
         fs::write(dir.join("bad.restart"), text.replacen(from, to, 1)).unwrap();
-        let e = run_error(&exe, dir, &format!("bad{k}.in"), "read_restart bad.restart\n");
+        let e = run_error(
+            &exe,
+            dir,
+            &format!("bad{k}.in"),
+            "read_restart bad.restart\n",
+        );
         assert!(
             e.contains("bad.restart"),
             "corruption {to:?}: ERROR does not name the file: {e}"
         );
+    }
+}
+
+#[test]
+fn unwritable_restart_files_are_errors() {
+    let s = scratch("restart-write");
+    let exe = common::rlmp_exe();
+    let head = "units lj\natom_style atomic\nregion b block 0 5 0 5 0 5\ncreate_box 1 b\ncreate_atoms 1 single 1 1 1\nmass 1 1.0\n";
+    let e = run_error(
+        &exe,
+        &s.path,
+        "full.in",
+        &format!("{head}write_restart /dev/full\n"),
+    );
+    assert!(e.contains("Error writing restart file /dev/full"), "{e}");
+    let e = run_error(
+        &exe,
+        &s.path,
+        "nodir.in",
+        &format!("{head}write_restart no/such/dir/x.restart\n"),
+    );
+    assert!(
+        e.contains("Cannot open restart file no/such/dir/x.restart: No such file or directory"),
+        "{e}"
+    );
+    let e = run_error(
+        &exe,
+        &s.path,
+        "during.in",
+        &format!("{head}fix 1 all nve\nrestart 2 /dev/full\nrun 5\n"),
+    );
+    assert!(e.contains("Error writing restart file /dev/full"), "{e}");
+    let e = run_error(&exe, &s.path, "before.in", "write_restart x.restart\n");
+    assert!(
+        e.contains("Write_restart command before simulation box is defined"),
+        "{e}"
+    );
+    for (name, cmd, msg) in [
+        (
+            "kw.in",
+            "write_restart x fileper 2\n",
+            "fileper is not supported",
+        ),
+        ("pct.in", "write_restart x.%\n", "are not supported"),
+        ("rvar.in", "restart v_n x\n", "variable is not supported"),
+        ("rtoggle.in", "restart 10 a.* b\n", "cannot contain"),
+        ("rneg.in", "restart -1 a\n", "Illegal restart command"),
+    ] {
+        let e = run_error(&exe, &s.path, name, &format!("{head}{cmd}"));
+        assert!(e.contains(msg), "{name}: {e}");
     }
 }

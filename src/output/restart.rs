@@ -19,7 +19,9 @@
 //! dimension 3
 //! boundary p p p p p p                      (xlo xhi ylo yhi zlo zhi)
 //! box LO.x HI.x LO.y HI.y LO.z HI.z
-//! minbox MINLO.x MINHI.x ... (6)  small S.x S.y S.z  box0 none | 6 values
+//! minbox MINLO.x MINHI.x ... (6)
+//! small S.x S.y S.z                         (shrink-wrap margin)
+//! box0 none | 6 values
 //! ntimestep N
 //! dt DT
 //! atime ATIME ATIMESTEP
@@ -36,8 +38,8 @@
 //! atoms N, then N lines:
 //!   TAG TYPE MASK IX IY IZ X Y Z VX VY VZ [MOL NB (BTYPE PARTNER)*NB]
 //!   [RHO DRHO ESPH DESPH CV VESTX VESTY VESTZ]
-//! fixes N, then per fix: fix ID STYLE NGLOBAL G... and peratom NATOMS, then NATOMS
-//!   lines TAG NVALUES V...
+//! fixes N, then per fix with state: `fix ID STYLE none` or `fix ID STYLE global N
+//!   G1..GN`, then `peratom NATOMS` and NATOMS lines TAG NVALUES V...
 //! end
 //! ```
 //!
@@ -246,7 +248,10 @@ pub fn restart_text(sim: &Sim) -> Result<String> {
     let _ = writeln!(
         s,
         "map {}",
-        a.map_style.as_deref().map(enc_word).unwrap_or("none".into())
+        a.map_style
+            .as_deref()
+            .map(enc_word)
+            .unwrap_or("none".into())
     );
     let _ = writeln!(
         s,
@@ -780,7 +785,10 @@ fn read_body(sim: &mut Sim, r: &mut Reader, start: std::time::Instant) -> Result
     }
     let style = crate::system::AtomStyle::from_args(&style_args)
         .map_err(|e| r.corrupt(&format!("atom style: {}", e.msg)))?;
-    sim.message(&format!("  restoring atom style {} from restart", style.name));
+    sim.message(&format!(
+        "  restoring atom style {} from restart",
+        style.name
+    ));
     sim.atoms = crate::system::Atoms::new();
     sim.atoms.style = style;
     let w = r.expect_n("dimension", 1)?;
@@ -854,10 +862,10 @@ fn read_body(sim: &mut Sim, r: &mut Reader, start: std::time::Instant) -> Result
     sim.force.maxspecial = r.u(w[0])?;
     sim.force.special_extra_used = r.b(w[1])?;
     let w = r.expect_n("types", 2)?;
-    let ntypes = crate::system::atoms::check_types(r.u(w[0])?, "atom")
-        .map_err(|e| r.corrupt(&e.msg))?;
-    let nbondtypes = crate::system::atoms::check_types(r.u(w[1])?, "bond")
-        .map_err(|e| r.corrupt(&e.msg))?;
+    let ntypes =
+        crate::system::atoms::check_types(r.u(w[0])?, "atom").map_err(|e| r.corrupt(&e.msg))?;
+    let nbondtypes =
+        crate::system::atoms::check_types(r.u(w[1])?, "bond").map_err(|e| r.corrupt(&e.msg))?;
     let w = r.expect_n("extra", 2)?;
     let (eb, es) = (r.u(w[0])?, r.u(w[1])?);
     let w = r.expect_n("sort", 2)?;
@@ -970,9 +978,8 @@ fn read_body(sim: &mut Sim, r: &mut Reader, start: std::time::Instant) -> Result
             return Err(r.corrupt("bad atom type"));
         }
         let mask: u32 = w[2].parse().map_err(|_| r.corrupt("bad group mask"))?;
-        let img = |s: &str| -> Result<i32> {
-            s.parse::<i32>().map_err(|_| r.corrupt("bad image flag"))
-        };
+        let img =
+            |s: &str| -> Result<i32> { s.parse::<i32>().map_err(|_| r.corrupt("bad image flag")) };
         let image = [img(w[3])?, img(w[4])?, img(w[5])?];
         let x = r.v3(&w[6..9])?;
         let v = r.v3(&w[9..12])?;
@@ -1178,7 +1185,13 @@ pub fn report_fix_info(sim: &mut Sim) {
         }
         let unused: Vec<&&RestartFix> = have
             .iter()
-            .filter(|f| if global { !f.used_global } else { !f.used_peratom })
+            .filter(|f| {
+                if global {
+                    !f.used_global
+                } else {
+                    !f.used_peratom
+                }
+            })
             .collect();
         if unused.is_empty() {
             let _ = writeln!(text, "All restart file {what} fix info was re-assigned");
@@ -1213,7 +1226,10 @@ mod tests {
     fn hex_round_trip() {
         for v in [0.1, -0.0, 1e-300, f64::MAX, 5e-324, 1.0 / 3.0] {
             let h = hex(v);
-            assert_eq!(f64::from_bits(u64::from_str_radix(&h, 16).unwrap()).to_bits(), v.to_bits());
+            assert_eq!(
+                f64::from_bits(u64::from_str_radix(&h, 16).unwrap()).to_bits(),
+                v.to_bits()
+            );
         }
     }
 }
