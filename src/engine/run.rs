@@ -288,8 +288,10 @@ pub fn steps(sim: &mut Sim, n: i64) -> Result<f64> {
         call_fixes(sim, mask::POST_INTEGRATE, |f, s| f.post_integrate(s))?;
         sim.timer.stamp_to(Modify);
         let (lo, hi) = (sim.domain.boxlo, sim.domain.boxhi);
-        // LAMMPS's Neighbor::decide: a fix's next_reneighbor comes first
-        let forced = sim.neighbor.force_rebuild_at == sim.update.ntimestep;
+        // LAMMPS's Neighbor::decide: a fix's next_reneighbor comes first, and a restart
+        // file is written after a rebuild
+        let forced = sim.neighbor.force_rebuild_at == sim.update.ntimestep
+            || crate::output::restart::due(sim);
         if forced || sim.neighbor.decide(&sim.atoms.x, &lo, &hi) {
             rebuild(sim)?;
         } else {
