@@ -684,6 +684,7 @@ pub fn build_lists(sim: &mut Sim, count: bool) -> Result<()> {
             &sim.atoms,
             &sim.domain,
             &sim.force,
+            &sim.neighbor.exclude,
             &sim.neighbor.cutneighsq,
             sim.neighbor.cutneighmax,
             &ghosts,

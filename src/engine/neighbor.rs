@@ -112,6 +112,52 @@ pub struct BondEntry {
     pub btype: usize,
 }
 
+/// `neigh_modify exclude ...`: pairs left out of the pair neighbour list when it is
+/// built (LAMMPS's `Neighbor::exclusion`). Ghosts carry their owner's type, mask and
+/// molecule, so an image pair is tested like the owned pair.
+#[derive(Debug, Clone, Default)]
+pub struct Exclusions {
+    /// `exclude type I J` (checked against the atom types at run init).
+    pub types: Vec<(i64, i64)>,
+    /// `exclude group G1 G2`: group bits.
+    pub groups: Vec<(u32, u32)>,
+    /// `exclude molecule/intra G` (true) or `molecule/inter G` (false): group bit.
+    pub molecules: Vec<(u32, bool)>,
+}
+
+impl Exclusions {
+    /// True when any exclusion is set.
+    pub fn any(&self) -> bool {
+        !(self.types.is_empty() && self.groups.is_empty() && self.molecules.is_empty())
+    }
+
+    /// Is the pair of local atoms `i`, `j` (or their images) excluded?
+    #[inline]
+    pub fn excluded(&self, atoms: &crate::system::Atoms, i: usize, j: usize) -> bool {
+        let (ti, tj) = (atoms.typ[i] as i64, atoms.typ[j] as i64);
+        if self
+            .types
+            .iter()
+            .any(|&(a, b)| (a == ti && b == tj) || (a == tj && b == ti))
+        {
+            return true;
+        }
+        let (mi, mj) = (atoms.mask[i], atoms.mask[j]);
+        if self
+            .groups
+            .iter()
+            .any(|&(g1, g2)| (mi & g1 != 0 && mj & g2 != 0) || (mi & g2 != 0 && mj & g1 != 0))
+        {
+            return true;
+        }
+        self.molecules.iter().any(|&(g, intra)| {
+            mi & g != 0
+                && mj & g != 0
+                && ((atoms.molecule[i] == atoms.molecule[j]) == intra)
+        })
+    }
+}
+
 /// Neighbour settings (`neighbor`, `neigh_modify`, `comm_modify`) and the state of the
 /// lists.
 #[derive(Debug, Clone)]
@@ -134,6 +180,8 @@ pub struct Neighbor {
     /// `neigh_modify binsize` (0 = half the neighbour cutoff); rlmp's lists pick their
     /// own bins, this only feeds LAMMPS's bin checks ([`check_bins`]).
     pub binsize_user: f64,
+    /// `neigh_modify exclude` settings.
+    pub exclude: Exclusions,
 
     /// Largest neighbour cutoff (largest pair cutoff + skin; 0 without a pair style).
     pub cutneighmax: f64,
@@ -217,6 +265,7 @@ impl Default for Neighbor {
             comm_cutoff: 0.0,
             comm_vel: false,
             binsize_user: 0.0,
+            exclude: Exclusions::default(),
             cutneighmax: 0.0,
             cutneighmin: 0.0,
             cutghost: 0.0,

@@ -148,6 +148,7 @@ pub fn build_half(
     atoms: &Atoms,
     domain: &Domain,
     force: &Force,
+    exclude: &super::neighbor::Exclusions,
     cutneighsq: &[Vec<f64>],
     cutneighmax: f64,
     ghosts: &Ghosts,
@@ -184,6 +185,7 @@ pub fn build_half(
         force.special_flag(3),
     ];
     let any_special = atoms.special.iter().any(|s| !s.is_empty());
+    let excluding = exclude.any();
     // the one list cutoff when every type pair has the same
     let ntypes = cutneighsq.len().saturating_sub(1);
     let uniform = (ntypes >= 1)
@@ -228,6 +230,9 @@ pub fn build_half(
             let rsq = dx * dx + dy * dy + dz * dz;
             let cut = cut_row.get(bins.t[at] as usize).copied().unwrap_or(0.0);
             if rsq <= cut {
+                if excluding && exclude.excluded(atoms, i, j as usize) {
+                    continue;
+                }
                 let lvl = if any_special && j as usize != i {
                     special_level(atoms, i, atoms.tag[j as usize])
                 } else {
@@ -246,7 +251,7 @@ pub fn build_half(
     };
     // Shifts whose image of an atom is listed under the atom itself.
     let pos_shift: Vec<bool> = ghosts.offsets.iter().map(positive).collect();
-    let fast = uniform.filter(|_| !any_special);
+    let fast = uniform.filter(|_| !any_special && !excluding);
     // The neighbours of one atom: owned atoms of the upper half stencil, then ghosts
     // of the whole stencil, row by row (a row's bins are contiguous).
     let neighbours_of = |i: usize, out: &mut Vec<NeighEntry>| {
@@ -686,7 +691,7 @@ mod tests {
             let (atoms, d) = lattice(n, 1.0);
             let g = make_ghosts(&atoms, &d, rc);
             let cut = vec![vec![rc * rc; 2]; 2];
-            let l = build_half(&atoms, &d, &force, &cut, rc, &g, NeighList::default());
+            let l = build_half(&atoms, &d, &force, &Default::default(), &cut, rc, &g, NeighList::default());
             assert_eq!(l.total(), brute(&atoms, &d, rc), "n={n} rc={rc}");
         }
     }

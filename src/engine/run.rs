@@ -18,6 +18,8 @@ pub fn init(sim: &mut Sim) -> Result<()> {
     build::init_full(sim, &[])?;
     // atom->init(): every per-type mass must be set
     crate::commands::setup::velocity::check_mass(sim)?;
+    crate::styles::region::init_all(sim)?;
+    crate::commands::engine::neigh::check_exclusions(sim)?;
     call_fixes(sim, 0, |f, s| f.init(s))?;
     Ok(())
 }

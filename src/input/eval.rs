@@ -1002,15 +1002,19 @@ impl<'a> Ctx<'a> {
         }
     }
 
-    fn region(&self, r: &str) -> Result<std::sync::Arc<dyn crate::styles::region::Region>> {
-        self.sim
+    /// The region, its motion variables evaluated for this step (`Region::prematch`).
+    fn region(&mut self, r: &str) -> Result<std::sync::Arc<dyn crate::styles::region::Region>> {
+        let reg = self
+            .sim
             .regions
             .find(r)
-            .ok_or_else(|| ferr(format!("Region {r} in variable formula does not exist")))
+            .ok_or_else(|| ferr(format!("Region {r} in variable formula does not exist")))?;
+        crate::styles::region::prematch(self.sim, &reg)?;
+        Ok(reg)
     }
 
     /// Local atom indices in the group (and region, if given).
-    fn members(&self, bit: u32, region: Option<&str>) -> Result<Vec<usize>> {
+    fn members(&mut self, bit: u32, region: Option<&str>) -> Result<Vec<usize>> {
         let reg = match region {
             Some(r) => Some(self.region(r)?),
             None => None,

@@ -72,16 +72,79 @@ pub fn neigh_modify(sim: &mut Sim, args: &[String]) -> Result<()> {
                     bail!("neigh_modify cluster yes is not supported by rlmp");
                 }
             }
-            "exclude" | "include" | "collection/type" | "collection/interval" => {
-                if kw == "exclude" && args.get(i + 1).map(|s| s.as_str()) == Some("none") {
-                    i += 2;
-                    continue;
-                }
+            "exclude" => {
+                i += exclude(sim, &args[i + 1..])?;
+                continue;
+            }
+            "include" | "collection/type" | "collection/interval" => {
                 bail!("neigh_modify {kw} is not supported by rlmp");
             }
             other => bail!("Unknown neigh_modify keyword: {other}"),
         }
         i += 2;
+    }
+    Ok(())
+}
+
+/// One `exclude` keyword of neigh_modify (`args` are the words after it); returns the
+/// number of words used including `exclude` itself (LAMMPS's `Neighbor::modify_params`).
+fn exclude(sim: &mut Sim, args: &[String]) -> Result<usize> {
+    let Some(what) = args.first() else {
+        bail!("Illegal neigh_modify exclude command: missing argument(s)");
+    };
+    let group_bit = |sim: &Sim, name: &str, msg: &str| -> Result<u32> {
+        match sim.groups.find(name) {
+            Some(g) => Ok(crate::system::Groups::bit(g)),
+            None => bail!("{msg}group {name} not found"),
+        }
+    };
+    let ex = &sim.neighbor.exclude;
+    let mut ex = ex.clone();
+    let used = match what.as_str() {
+        "type" => {
+            if args.len() < 3 {
+                bail!("Illegal neigh_modify exclude type command: missing argument(s)");
+            }
+            ex.types.push((inumeric(&args[1])?, inumeric(&args[2])?));
+            4
+        }
+        "group" => {
+            if args.len() < 3 {
+                bail!("Illegal neigh_modify exclude group command: missing argument(s)");
+            }
+            let g1 = group_bit(sim, &args[1], "Invalid exclude group keyword: ")?;
+            let g2 = group_bit(sim, &args[2], "Invalid exclude group keyword: ")?;
+            ex.groups.push((g1, g2));
+            4
+        }
+        "molecule/intra" | "molecule/inter" => {
+            if args.len() < 2 {
+                bail!("Illegal neigh_modify exclude molecule command: missing argument(s)");
+            }
+            if !sim.atoms.style.molecular {
+                bail!("Neigh_modify exclude molecule requires atom attribute molecule");
+            }
+            let g = group_bit(sim, &args[1], "Invalid exclude keyword:")?;
+            ex.molecules.push((g, what == "molecule/intra"));
+            3
+        }
+        "none" => {
+            ex = Default::default();
+            2
+        }
+        o => bail!("Unknown neigh_modify exclude keyword: {o}"),
+    };
+    sim.neighbor.exclude = ex;
+    Ok(used)
+}
+
+/// The `neigh_modify exclude type` pairs name existing atom types (checked at run init,
+/// as LAMMPS's `Neighbor::init`).
+pub fn check_exclusions(sim: &Sim) -> Result<()> {
+    let n = sim.atoms.ntypes as i64;
+    let bad = |t: i64| t <= 0 || t > n;
+    if sim.neighbor.exclude.types.iter().any(|&(a, b)| bad(a) || bad(b)) {
+        bail!("Invalid atom type in neighbor exclusion list");
     }
     Ok(())
 }

@@ -58,6 +58,7 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
             let Some(r) = sim.regions.find(&args[2]) else {
                 bail!("Create_atoms region {} does not exist", args[2]);
             };
+            crate::styles::region::prematch(sim, &r)?;
             iarg = 3;
             Style::Region(r)
         }
@@ -85,7 +86,10 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
                 None
             } else {
                 match sim.regions.find(&args[4]) {
-                    Some(r) => Some(r),
+                    Some(r) => {
+                        crate::styles::region::prematch(sim, &r)?;
+                        Some(r)
+                    }
                     None => bail!("Create_atoms region {} does not exist", args[4]),
                 }
             };

@@ -55,6 +55,7 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
             let Some(r) = sim.regions.find(&args[1]) else {
                 bail!("Could not find delete_atoms region ID {}", args[1]);
             };
+            crate::styles::region::prematch(sim, &r)?;
             sim.atoms.x.iter().map(|x| r.matches(x)).collect()
         }
         o => bail!("Delete_atoms style {o} is not supported by rlmp"),

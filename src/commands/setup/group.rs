@@ -104,6 +104,7 @@ fn select(sim: &mut Sim, style: &str, args: &[String]) -> Result<Vec<bool>> {
             let Some(r) = sim.regions.find(&args[0]) else {
                 bail!("Group region {} does not exist", args[0]);
             };
+            crate::styles::region::prematch(sim, &r)?;
             Ok(sim.atoms.x.iter().map(|x| r.matches(x)).collect())
         }
         "variable" => {

@@ -1,4 +1,5 @@
-//! `region ID style args [side in|out] [units box|lattice]` and `region ID delete`.
+//! `region ID style args [side in|out] [units box|lattice] [move ...] [rotate ...]
+//! [open N]` and `region ID delete`.
 
 use crate::bail;
 use crate::error::Result;
@@ -25,5 +26,8 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
         bail!("Unrecognized region style '{style}'");
     };
     let r = f(sim, &args[2..])?;
+    if let Some(m) = r.options().and_then(|o| o.motion.as_ref()) {
+        let _ = m.label.set(format!("{style} {id}"));
+    }
     sim.regions.add(id, r)
 }

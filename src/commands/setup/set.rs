@@ -96,6 +96,11 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
     if args.len() < 4 {
         bail!("Illegal set command: missing argument(s)");
     }
+    if args[0] == "region" {
+        if let Some(r) = sim.regions.find(&args[1]) {
+            crate::styles::region::prematch(sim, &r)?;
+        }
+    }
     let sel = selection(sim, &args[0], &args[1])?;
     // Parse every keyword first (LAMMPS reports bad keywords before setting anything).
     let mut actions = Vec::new();

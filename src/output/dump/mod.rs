@@ -423,6 +423,9 @@ impl Dump {
                 (v, f, h)
             }
         };
+        if let Some(r) = self.region.as_ref().and_then(|r| sim.regions.find(r)) {
+            crate::styles::region::prematch(sim, &r)?;
+        }
         let idx = self.select(sim, Some(&values))?;
         let mut out = String::new();
         if self.units && self.unit_count == 0 {

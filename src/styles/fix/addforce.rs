@@ -142,7 +142,11 @@ impl Fix for FixAddForce {
             return Ok(());
         }
         let region = match &self.region {
-            Some(r) => Some(find_region(sim, r, "addforce")?),
+            Some(r) => {
+                let r = find_region(sim, r, "addforce")?;
+                crate::styles::region::prematch(sim, &r)?;
+                Some(r)
+            }
             None => None,
         };
         self.foriginal = [0.0; 4];

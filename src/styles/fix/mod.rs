@@ -18,6 +18,7 @@ pub mod sph;
 pub mod sph_stationary;
 pub mod spring_self;
 pub mod viscous;
+pub mod wall_reflect;
 
 /// Hook bits (LAMMPS's FixConst masks).
 pub mod mask {
@@ -200,6 +201,7 @@ pub const REGISTRY: &[(&str, FixFactory)] = &[
     ("dt/reset", dt_reset::create),
     ("enforce2d", enforce2d::create),
     ("gravity", gravity::create),
+    ("meso/move", move_::create_meso),
     ("move", move_::create),
     ("nve", nve::create),
     ("setforce", setforce::create),
@@ -209,6 +211,7 @@ pub const REGISTRY: &[(&str, FixFactory)] = &[
     ("meso", sph::create_meso),
     ("meso/stationary", sph_stationary::create_meso),
     ("viscous", viscous::create),
+    ("wall/reflect", wall_reflect::create),
 ];
 
 /// Look up a fix style.

@@ -1,9 +1,18 @@
 //! `fix ID group move linear|wiggle|rotate|transrot|variable args [units box|lattice]`
 //! (LAMMPS `FixMove`): prescribed motion. Positions follow from the unwrapped position
 //! at fix creation (`xoriginal`) and the time since then; components given as `NULL`
-//! are integrated like fix nve.
+//! are integrated like fix nve. Plain `fix move` leaves the SPH fields alone (vest
+//! keeps its value, 0 after create_atoms, so SPH pair styles see a wall at rest).
+//!
+//! `fix ID group meso/move linear|wiggle|rotate|variable args [units box|lattice]`
+//! (LAMMPS DPD-SMOOTH `FixMesoMove`) is the same motion for SPH particles: it also
+//! sets `vest` (to the velocity of the next step: `v` for linear, the wiggle/rotate
+//! velocity at `t + dt`, `2 v_new - v_old` for velocity variables, and fix sph's
+//! `v + dt f/m` for `NULL` components), sets `vest = v` at run setup, and gives `rho`
+//! and `esph` fix sph's two half-kicks per step, except that the variable style skips
+//! the first one (as LAMMPS). It caches `dt` at init (no `reset_dt` error).
 
-use super::common::{dtf, evaluate, remap_near, resolve_var, Arg, PerAtom, Value, VarErrors};
+use super::common::{evaluate, remap_near, resolve_var, Arg, PerAtom, Value, VarErrors};
 use super::{mask, Fix, FixInfo};
 use crate::bail;
 use crate::error::Result;
@@ -41,6 +50,26 @@ pub struct FixMove {
     mode: Mode,
     time_origin: i64,
     xoriginal: PerAtom<Vec3>,
+    /// `fix meso/move`: also vest, rho and esph; `dt` cached at init.
+    meso: bool,
+    /// meso/move's `dt` as of the last init.
+    dt: f64,
+}
+
+const MESO_VAR_ERRORS: VarErrors = VarErrors {
+    missing: "Variable name for fix meso/move does not exist",
+    invalid: "Variable for fix meso/move is invalid style",
+};
+
+/// Factory for `fix ID group meso/move MODE args [units box|lattice]` (SPH atoms).
+pub fn create_meso(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn Fix>> {
+    if !sim.atoms.style.sph {
+        bail!("fix meso/move command requires atom_style with both energy and density");
+    }
+    if args.is_empty() || args[0] == "transrot" {
+        bail!("Illegal fix meso/move command");
+    }
+    create_style(sim, info, args, true)
 }
 
 fn opt_num(s: &str) -> Result<Option<f64>> {
@@ -89,6 +118,31 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
     if args.is_empty() {
         bail!("Illegal fix move command: missing argument(s)");
     }
+    create_style(sim, info, args, false)
+}
+
+/// Parse `MODE args [units box|lattice]` for fix move (`meso` false) or fix meso/move,
+/// whose argument errors are all LAMMPS's plain "Illegal fix meso/move command".
+fn create_style(
+    sim: &mut Sim,
+    info: &FixInfo,
+    args: &[String],
+    meso: bool,
+) -> Result<Box<dyn Fix>> {
+    let r = parse(sim, info, args, meso);
+    if meso {
+        if let Err(e) = &r {
+            let keep = e.msg.starts_with("Fix meso/move") || e.msg.starts_with("Zero length");
+            if !keep {
+                bail!("Illegal fix meso/move command");
+            }
+        }
+    }
+    r
+}
+
+fn parse(sim: &mut Sim, info: &FixInfo, args: &[String], meso: bool) -> Result<Box<dyn Fix>> {
+    let name = if meso { "meso/move" } else { "move" };
     let two_pi = 2.0 * std::f64::consts::PI;
     let (mut mode, mut i) = match args[0].as_str() {
         "linear" => {
@@ -164,26 +218,29 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
                 };
                 i += 2;
             }
-            "update" => bail!("Fix move keyword update is not supported by rlmp"),
+            "update" if !meso => bail!("Fix move keyword update is not supported by rlmp"),
             kw => bail!("Unknown fix move keyword {kw}"),
         }
     }
     if sim.domain.dimension == 2 {
         match &mode {
             Mode::Linear { vel } if vel[2].is_some_and(|v| v != 0.0) => {
-                bail!("Fix move cannot set linear z motion for 2d problem")
+                bail!("Fix {name} cannot set linear z motion for 2d problem")
             }
             Mode::Rotate { vel: Some(v), .. } if v.z != 0.0 => {
-                bail!("Fix move cannot set linear z motion for 2d problem")
+                bail!("Fix {name} cannot set linear z motion for 2d problem")
             }
             Mode::Wiggle { amp, .. } if amp[2].is_some_and(|a| a != 0.0) => {
-                bail!("Fix move cannot set wiggle z motion for 2d problem")
+                bail!("Fix {name} cannot set wiggle z motion for 2d problem")
             }
             Mode::Rotate { runit, .. } if runit.x != 0.0 || runit.y != 0.0 => {
-                bail!("Fix move cannot rotate around non z-axis for 2d problem")
+                bail!(
+                    "Fix {name} cannot {} non z-axis for 2d problem",
+                    if meso { "rotate aroung" } else { "rotate around" }
+                )
             }
             Mode::Variable { disp, vel } if !disp[2].is_null() || !vel[2].is_null() => {
-                bail!("Fix move cannot define z or vz variable for 2d problem")
+                bail!("Fix {name} cannot define z or vz variable for 2d problem")
             }
             _ => {}
         }
@@ -221,7 +278,7 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
     if let Mode::Rotate { runit, .. } = &mut mode {
         let len = (runit.x * runit.x + runit.y * runit.y + runit.z * runit.z).sqrt();
         if len == 0.0 {
-            bail!("Zero length rotation vector with fix move");
+            bail!("Zero length rotation vector with fix {name}");
         }
         *runit = Vec3::new(runit.x / len, runit.y / len, runit.z / len);
     }
@@ -239,6 +296,8 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
         mode,
         time_origin: sim.update.ntimestep,
         xoriginal,
+        meso,
+        dt: sim.update.dt,
     }))
 }
 
@@ -293,6 +352,22 @@ impl FixMove {
                     }
                 }
             }
+            // meso/move backs a rotated atom up from its stored (wrapped) x
+            Mode::Rotate {
+                point, runit, omega, ..
+            } if self.meso && delta != 0.0 => {
+                let arg = -omega * delta;
+                let (c, disp) = crate::util::rotate_about_axis(
+                    [a.x[i][0], a.x[i][1], a.x[i][2]],
+                    [point[0], point[1], point[2]],
+                    [runit[0], runit[1], runit[2]],
+                    arg.cos(),
+                    arg.sin(),
+                );
+                for d in 0..3 {
+                    x0[d] = point[d] + c[d] + disp[d];
+                }
+            }
             _ => {}
         }
         x0
@@ -301,7 +376,12 @@ impl FixMove {
 
 impl Fix for FixMove {
     fn mask(&self) -> u32 {
-        mask::INITIAL_INTEGRATE | mask::FINAL_INTEGRATE
+        let m = mask::INITIAL_INTEGRATE | mask::FINAL_INTEGRATE;
+        if self.meso {
+            m | mask::PRE_FORCE
+        } else {
+            m
+        }
     }
 
     fn time_integrate(&self) -> bool {
@@ -309,10 +389,12 @@ impl Fix for FixMove {
     }
 
     fn init(&mut self, sim: &mut Sim) -> Result<()> {
+        self.dt = sim.update.dt;
+        let errors = if self.meso { &MESO_VAR_ERRORS } else { &VAR_ERRORS };
         if let Mode::Variable { disp, vel } = &self.mode {
             for a in disp.iter().chain(vel.iter()) {
                 if let Arg::Var(name) = a {
-                    resolve_var(sim, name, true, &VAR_ERRORS)?;
+                    resolve_var(sim, name, true, errors)?;
                 }
             }
         }
@@ -320,10 +402,12 @@ impl Fix for FixMove {
     }
 
     fn initial_integrate(&mut self, sim: &mut Sim) -> Result<()> {
-        let dt = sim.update.dt;
+        let meso = self.meso;
+        let dt = if meso { self.dt } else { sim.update.dt };
         let dtv = dt;
-        let dtf = dtf(sim);
+        let dtf = 0.5 * dt * sim.units.ftm2v;
         let delta = (sim.update.ntimestep - self.time_origin) as f64 * dt;
+        let delta_next = (sim.update.ntimestep - self.time_origin + 1) as f64 * dt;
         let groupbit = self.groupbit;
         {
             let atoms = &sim.atoms;
@@ -337,42 +421,56 @@ impl Fix for FixMove {
             });
         }
         // variable mode: evaluate the six variables once for this step
+        let errors = if meso { &MESO_VAR_ERRORS } else { &VAR_ERRORS };
         let varvals: Option<[Value; 6]> = match &self.mode {
             Mode::Variable { disp, vel } => {
                 let mut v: Vec<Value> = Vec::with_capacity(6);
                 for a in disp.iter().chain(vel.iter()) {
-                    v.push(evaluate(sim, a, true, groupbit, &VAR_ERRORS)?);
+                    v.push(evaluate(sim, a, true, groupbit, errors)?);
                 }
                 let mut it = v.into_iter();
                 Some([(); 6].map(|_| it.next().unwrap_or(Value::Null)))
             }
             _ => None,
         };
+        // meso/move's first half-kick of rho and esph (not in the variable style)
+        let kick_sph = meso && !matches!(self.mode, Mode::Variable { .. });
         let xorig = &self.xoriginal.vals;
         let domain = &sim.domain;
         let a = &mut sim.atoms;
+        let sph = meso && a.vest.len() == a.len() && a.rho.len() == a.len();
         for i in 0..a.len() {
             if a.mask[i] & groupbit == 0 {
                 continue;
             }
             let xold = a.x[i];
+            let vold = a.v[i];
             let dtfm = dtf / a.mass[a.typ[i] as usize];
+            if kick_sph && sph {
+                a.esph[i] += dtf * a.desph[i];
+                a.rho[i] += dtf * a.drho[i];
+            }
             let x0 = xorig[i];
             let mut comps = [Comp::Nve; 3];
+            // meso/move: vest per component (None: left as it is)
+            let mut vnext: [Option<f64>; 3] = [None; 3];
             match &self.mode {
                 Mode::Linear { vel } => {
                     for d in 0..3 {
                         if let Some(v) = vel[d] {
                             comps[d] = Comp::Both(v * delta, v);
+                            vnext[d] = Some(v);
                         }
                     }
                 }
                 Mode::Wiggle { amp, omega } => {
                     let arg = omega * delta;
                     let (sine, cosine) = (arg.sin(), arg.cos());
+                    let cosine_next = (omega * delta_next).cos();
                     for d in 0..3 {
                         if let Some(am) = amp[d] {
                             comps[d] = Comp::Both(am * sine, am * omega * cosine);
+                            vnext[d] = Some(am * omega * cosine_next);
                         }
                     }
                 }
@@ -398,6 +496,19 @@ impl Fix for FixMove {
                     a.v[i][0] = omega * (r[1] * disp[2] - r[2] * disp[1]);
                     a.v[i][1] = omega * (r[2] * disp[0] - r[0] * disp[2]);
                     a.v[i][2] = omega * (r[0] * disp[1] - r[1] * disp[0]);
+                    if sph {
+                        let arg = omega * delta_next;
+                        let (_, dn) = crate::util::rotate_about_axis(
+                            [x0[0], x0[1], x0[2]],
+                            [point[0], point[1], point[2]],
+                            [r[0], r[1], r[2]],
+                            arg.cos(),
+                            arg.sin(),
+                        );
+                        a.vest[i][0] = omega * (r[1] * dn[2] - r[2] * dn[1]);
+                        a.vest[i][1] = omega * (r[2] * dn[0] - r[0] * dn[2]);
+                        a.vest[i][2] = omega * (r[0] * dn[1] - r[1] * dn[0]);
+                    }
                     if let Some(vt) = vel {
                         for k in 0..3 {
                             a.v[i][k] += vt[k];
@@ -424,12 +535,16 @@ impl Fix for FixMove {
                             (false, true) => Comp::Vel(vx),
                             (false, false) => Comp::Nve,
                         };
+                        if has_v {
+                            vnext[d] = Some(2.0 * vx - vold[d]);
+                        }
                     }
                 }
             }
             for d in 0..3 {
                 match comps[d] {
                     Comp::Nve => {
+                        vnext[d] = Some(a.v[i][d] + 2.0 * dtfm * a.f[i][d]);
                         a.v[i][d] += dtfm * a.f[i][d];
                         a.x[i][d] += dtv * a.v[i][d];
                     }
@@ -444,6 +559,13 @@ impl Fix for FixMove {
                     }
                 }
             }
+            if sph {
+                for d in 0..3 {
+                    if let Some(ve) = vnext[d] {
+                        a.vest[i][d] = ve;
+                    }
+                }
+            }
             let mut xnew = a.x[i];
             remap_near(domain, &mut xnew, &xold);
             a.x[i] = xnew;
@@ -453,13 +575,19 @@ impl Fix for FixMove {
 
     fn final_integrate(&mut self, sim: &mut Sim) -> Result<()> {
         let flags = self.nve_flags();
-        if !flags.iter().any(|&f| f) {
+        if !flags.iter().any(|&f| f) && !self.meso {
             return Ok(());
         }
-        let dtf = dtf(sim);
+        let dt = if self.meso { self.dt } else { sim.update.dt };
+        let dtf = 0.5 * dt * sim.units.ftm2v;
         let a = &mut sim.atoms;
+        let sph = self.meso && a.rho.len() == a.len();
         for i in 0..a.len() {
             if a.mask[i] & self.groupbit != 0 {
+                if sph {
+                    a.esph[i] += dtf * a.desph[i];
+                    a.rho[i] += dtf * a.drho[i];
+                }
                 let dtfm = dtf / a.mass[a.typ[i] as usize];
                 for d in 0..3 {
                     if flags[d] {
@@ -471,8 +599,32 @@ impl Fix for FixMove {
         Ok(())
     }
 
+    /// fix move refuses a new timestep; fix meso/move keeps the `dt` of its last
+    /// init (LAMMPS's FixMesoMove has no `reset_dt`).
     fn reset_dt(&mut self, _sim: &mut Sim) -> Result<()> {
+        if self.meso {
+            return Ok(());
+        }
         bail!("Resetting timestep size is not allowed with fix move")
+    }
+
+    /// meso/move: `vest = v` for the atoms of the group (LAMMPS's setup_pre_force).
+    fn setup_pre_force(&mut self, sim: &mut Sim) -> Result<()> {
+        let a = &mut sim.atoms;
+        if self.meso && a.vest.len() == a.len() {
+            for i in 0..a.len() {
+                if a.mask[i] & self.groupbit != 0 {
+                    a.vest[i] = a.v[i];
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn stability(&self, _sim: &Sim, _info: &FixInfo, out: &mut crate::engine::stability::Info) {
+        if self.meso {
+            out.integrated |= self.groupbit;
+        }
     }
 
     fn peratom_cols(&self) -> usize {

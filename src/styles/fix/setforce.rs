@@ -83,7 +83,11 @@ impl Fix for FixSetForce {
 
     fn post_force(&mut self, sim: &mut Sim) -> Result<()> {
         let region = match &self.region {
-            Some(r) => Some(find_region(sim, r, "setforce")?),
+            Some(r) => {
+                let r = find_region(sim, r, "setforce")?;
+                crate::styles::region::prematch(sim, &r)?;
+                Some(r)
+            }
             None => None,
         };
         let mut vals = Vec::with_capacity(3);

@@ -32,6 +32,10 @@ pub fn create(sim: &Sim, args: &[String]) -> Result<Arc<dyn Region>> {
 
 impl Region for Block {
     fn matches(&self, x: &Vec3) -> bool {
+        let Some(x) = self.opts.local(x) else {
+            return true;
+        };
+        let x = &x;
         let inside = x.x >= self.lo.x
             && x.x <= self.hi.x
             && x.y >= self.lo.y
@@ -45,5 +49,8 @@ impl Region for Block {
     }
     fn style(&self) -> &str {
         "block"
+    }
+    fn options(&self) -> Option<&Options> {
+        Some(&self.opts)
     }
 }

@@ -25,6 +25,7 @@ pub struct Cone {
 pub fn create(sim: &Sim, args: &[String]) -> Result<Arc<dyn Region>> {
     need(args, 7, "cone")?;
     let opts = Options::parse(sim, &args[7..])?;
+    opts.check_open(3, "cone")?;
     let ax = axis(&args[0], "cone")?;
     let (d1, d2) = others(ax);
     let s = opts.scale;
@@ -55,6 +56,10 @@ pub fn create(sim: &Sim, args: &[String]) -> Result<Arc<dyn Region>> {
 
 impl Region for Cone {
     fn matches(&self, x: &Vec3) -> bool {
+        let Some(x) = self.opts.local(x) else {
+            return true;
+        };
+        let x = &x;
         let (d1, d2) = others(self.axis);
         let del1 = x[d1] - self.c1;
         let del2 = x[d2] - self.c2;
@@ -83,5 +88,8 @@ impl Region for Cone {
     }
     fn style(&self) -> &str {
         "cone"
+    }
+    fn options(&self) -> Option<&Options> {
+        Some(&self.opts)
     }
 }

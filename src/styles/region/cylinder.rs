@@ -33,6 +33,7 @@ pub fn others(axis: usize) -> (usize, usize) {
 pub fn create(sim: &Sim, args: &[String]) -> Result<Arc<dyn Region>> {
     need(args, 6, "cylinder")?;
     let opts = Options::parse(sim, &args[6..])?;
+    opts.check_open(3, "cylinder")?;
     if args[..6].iter().any(|a| a.starts_with("v_")) {
         bail!("Variable parameters in region cylinder are not supported by rlmp");
     }
@@ -64,6 +65,10 @@ pub fn create(sim: &Sim, args: &[String]) -> Result<Arc<dyn Region>> {
 
 impl Region for Cylinder {
     fn matches(&self, x: &Vec3) -> bool {
+        let Some(x) = self.opts.local(x) else {
+            return true;
+        };
+        let x = &x;
         let (d1, d2) = others(self.axis);
         let del1 = x[d1] - self.c1;
         let del2 = x[d2] - self.c2;
@@ -89,5 +94,8 @@ impl Region for Cylinder {
     }
     fn style(&self) -> &str {
         "cylinder"
+    }
+    fn options(&self) -> Option<&Options> {
+        Some(&self.opts)
     }
 }

@@ -21,6 +21,10 @@ pub fn create(sim: &Sim, args: &[String]) -> Result<Arc<dyn Region>> {
 
 impl Region for Intersect {
     fn matches(&self, x: &Vec3) -> bool {
+        let Some(x) = self.opts.local(x) else {
+            return true;
+        };
+        let x = &x;
         self.opts.side(self.subs.iter().all(|r| r.matches(x)))
     }
     fn bbox(&self) -> Option<(Vec3, Vec3)> {
@@ -41,5 +45,11 @@ impl Region for Intersect {
     }
     fn style(&self) -> &str {
         "intersect"
+    }
+    fn options(&self) -> Option<&Options> {
+        Some(&self.opts)
+    }
+    fn subregions(&self) -> &[Arc<dyn Region>] {
+        &self.subs
     }
 }

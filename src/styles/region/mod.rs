@@ -2,8 +2,8 @@
 //! OWNER: setup helper. Shared API: [`Regions::find`] and [`Region::matches`].
 //!
 //! Every style parses its own geometry; [`Options`] handles the keywords LAMMPS's
-//! `Region` base class accepts after it (`side`, `units`; `move`, `rotate` and `open`
-//! are rejected as unsupported).
+//! `Region` base class accepts after it (`side`, `units`, `open`, and `move`/`rotate`
+//! which make the region dynamic: see [`Motion`] and [`prematch`]).
 
 pub mod block;
 pub mod cone;
@@ -32,6 +32,14 @@ pub trait Region: Send + Sync {
     /// The style name (`block`, `sphere`, ...).
     fn style(&self) -> &str {
         ""
+    }
+    /// The common keywords (`side`, `units`, `open`, `move`, `rotate`) of the region.
+    fn options(&self) -> Option<&Options> {
+        None
+    }
+    /// Sub-regions of a union or intersection.
+    fn subregions(&self) -> &[Arc<dyn Region>] {
+        &[]
     }
 }
 
@@ -71,13 +79,71 @@ impl Regions {
     }
 }
 
+/// `move v_x v_y v_z` and `rotate v_theta Px Py Pz Rx Ry Rz` of a region (LAMMPS's
+/// dynamic regions): the region is displaced by the equal-style variables' values
+/// (box units) and rotated by `theta` (radians) about the axis R through P (P in the
+/// region's units). [`prematch`] evaluates the variables once before a loop over
+/// atoms, as LAMMPS's `Region::prematch`; [`Options::local`] then maps a point back
+/// into the region's own frame (unmove, then unrotate).
+#[derive(Debug)]
+pub struct Motion {
+    /// `move` variable names per dimension (`NULL`: none).
+    pub disp: [Option<String>; 3],
+    /// `rotate`: angle variable, point and unit axis.
+    pub rotate: Option<(String, Vec3, Vec3)>,
+    /// `style id` of the owning region, for error messages (set by the region command).
+    pub label: std::sync::OnceLock<String>,
+    /// dx, dy, dz, theta of the last [`prematch`] (f64 bits).
+    state: [std::sync::atomic::AtomicU64; 4],
+}
+
+impl Motion {
+    fn get(&self, k: usize) -> f64 {
+        f64::from_bits(self.state[k].load(std::sync::atomic::Ordering::Relaxed))
+    }
+
+    fn set(&self, k: usize, v: f64) {
+        self.state[k].store(v.to_bits(), std::sync::atomic::Ordering::Relaxed)
+    }
+
+    /// The variables this region reads, moves first.
+    fn vars(&self) -> impl Iterator<Item = &String> {
+        self.disp
+            .iter()
+            .flatten()
+            .chain(self.rotate.iter().map(|r| &r.0))
+    }
+}
+
+/// LAMMPS's `Region::rotate`: `x` rotated by `angle` (right-hand rule) about the axis
+/// `runit` through `point`.
+fn rotate(x: &Vec3, point: &Vec3, runit: &Vec3, angle: f64) -> Vec3 {
+    let (c, disp) = crate::util::rotate_about_axis(
+        [x[0], x[1], x[2]],
+        [point[0], point[1], point[2]],
+        [runit[0], runit[1], runit[2]],
+        angle.cos(),
+        angle.sin(),
+    );
+    Vec3::new(
+        point[0] + c[0] + disp[0],
+        point[1] + c[1] + disp[1],
+        point[2] + c[2] + disp[2],
+    )
+}
+
 /// Keywords common to all region styles.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct Options {
     /// `side in` (true) or `side out`.
     pub interior: bool,
     /// Lattice scale factors (1 with `units box`).
     pub scale: Vec3,
+    /// Faces given with `open N` (1-based N stored at N-1). LAMMPS's `match()` is true
+    /// everywhere for a region with an open face (open faces only matter to walls).
+    pub open_faces: [bool; 6],
+    /// `move` / `rotate`, if given.
+    pub motion: Option<Arc<Motion>>,
 }
 
 impl Options {
@@ -85,41 +151,103 @@ impl Options {
     pub fn parse(sim: &Sim, args: &[String]) -> Result<Options> {
         let mut interior = true;
         let mut lattice_units = true;
+        let mut open_faces = [false; 6];
+        let mut disp: [Option<String>; 3] = [None, None, None];
+        let mut moved = false;
+        let mut rot: Option<(String, [f64; 6])> = None;
         let mut i = 0;
         while i < args.len() {
             let kw = args[i].as_str();
+            let need = match kw {
+                "move" => 4,
+                "rotate" => 8,
+                _ => 2,
+            };
+            if i + need > args.len() && matches!(kw, "side" | "units" | "open" | "move" | "rotate") {
+                bail!("Illegal region {kw} command: missing argument(s)")
+            }
             match kw {
-                "side" | "units" | "open" | "move" | "rotate" if i + 1 >= args.len() => {
-                    bail!("Illegal region command: missing argument(s)")
-                }
                 "side" => {
                     interior = match args[i + 1].as_str() {
                         "in" => true,
                         "out" => false,
-                        o => bail!("Unknown region side keyword: {o}"),
+                        o => bail!("Unknown region side: {o}"),
                     };
-                    i += 2;
                 }
                 "units" => {
                     lattice_units = match args[i + 1].as_str() {
                         "box" => false,
                         "lattice" => true,
-                        o => bail!("Unknown region units keyword: {o}"),
+                        o => bail!("Unknown region units: {o}"),
                     };
-                    i += 2;
                 }
-                "move" | "rotate" | "open" => {
-                    bail!("Region keyword {kw} is not supported by rlmp")
+                "open" => {
+                    let face = crate::util::inumeric32(&args[i + 1])?;
+                    if !(1..=6).contains(&face) {
+                        bail!("Illegal region open face index: {face}");
+                    }
+                    open_faces[face as usize - 1] = true;
                 }
-                _ => bail!("Illegal region command: unknown keyword {kw}"),
+                "move" => {
+                    for d in 0..3 {
+                        let a = &args[i + 1 + d];
+                        if a == "NULL" {
+                            continue;
+                        }
+                        match a.strip_prefix("v_") {
+                            Some(n) => disp[d] = Some(n.to_string()),
+                            None => bail!(
+                                "Illegal region move {} displacement variable: {a}",
+                                ["x", "y", "z"][d]
+                            ),
+                        }
+                    }
+                    moved = true;
+                }
+                "rotate" => {
+                    let Some(name) = args[i + 1].strip_prefix("v_") else {
+                        bail!("Illegal region command");
+                    };
+                    let mut v = [0.0; 6];
+                    for (k, slot) in v.iter_mut().enumerate() {
+                        *slot = crate::util::numeric(&args[i + 2 + k])?;
+                    }
+                    rot = Some((name.to_string(), v));
+                }
+                _ => bail!("Unknown region command argument: {kw}"),
             }
+            i += need;
         }
         let scale = if lattice_units {
             sim.lattice.spacing()
         } else {
             Vec3::new(1.0, 1.0, 1.0)
         };
-        Ok(Options { interior, scale })
+        let rotate = match rot {
+            Some((name, v)) => {
+                let point = Vec3::new(v[0] * scale.x, v[1] * scale.y, v[2] * scale.z);
+                let len = (v[3] * v[3] + v[4] * v[4] + v[5] * v[5]).sqrt();
+                if len == 0.0 {
+                    bail!("Region cannot have 0 length rotation vector");
+                }
+                Some((name, point, Vec3::new(v[3] / len, v[4] / len, v[5] / len)))
+            }
+            None => None,
+        };
+        let motion = (moved || rotate.is_some()).then(|| {
+            Arc::new(Motion {
+                disp,
+                rotate,
+                label: std::sync::OnceLock::new(),
+                state: Default::default(),
+            })
+        });
+        Ok(Options {
+            interior,
+            scale,
+            open_faces,
+            motion,
+        })
     }
 
     /// Apply `side`: LAMMPS's `!(inside ^ interior)`.
@@ -127,6 +255,89 @@ impl Options {
     pub fn side(&self, inside: bool) -> bool {
         inside == self.interior
     }
+
+    /// The point to test in the region's own frame (a dynamic region's motion undone:
+    /// unmove, then unrotate), or `None` when the region matches every point (it has
+    /// an open face, as LAMMPS's `Region::match`).
+    #[inline]
+    pub fn local(&self, x: &Vec3) -> Option<Vec3> {
+        if self.open_faces.iter().any(|&f| f) {
+            return None;
+        }
+        match &self.motion {
+            None => Some(*x),
+            Some(m) => {
+                let mut p = *x;
+                for d in 0..3 {
+                    if m.disp[d].is_some() {
+                        p[d] -= m.get(d);
+                    }
+                }
+                if let Some((_, point, runit)) = &m.rotate {
+                    p = rotate(&p, point, runit, -m.get(3));
+                }
+                Some(p)
+            }
+        }
+    }
+
+    /// Refuse `open` faces beyond `n` (LAMMPS's per-style check).
+    pub fn check_open(&self, n: usize, style: &str) -> Result<()> {
+        if let Some(k) = (n..6).find(|&k| self.open_faces[k]) {
+            bail!("Illegal region {style} open face: {}", k + 1);
+        }
+        Ok(())
+    }
+}
+
+/// The variables of a dynamic region exist and are equal-style (LAMMPS's
+/// `Region::init`, at every run and before each use).
+fn check_vars(sim: &Sim, m: &Motion) -> Result<()> {
+    use crate::input::variable::{kind, VarKind};
+    let label = m.label.get().map(|s| s.as_str()).unwrap_or("");
+    for v in m.vars() {
+        match kind(sim, v) {
+            None => bail!("Variable {v} for region {label} does not exist"),
+            Some(VarKind::Equal) => {}
+            Some(_) => bail!("Variable {v} for region {label} is invalid style"),
+        }
+    }
+    Ok(())
+}
+
+/// LAMMPS's `Region::init()` + `prematch()` before a loop over atoms: check and
+/// evaluate the motion variables of `r` and of its sub-regions at the current step.
+/// Static regions cost nothing.
+pub fn prematch(sim: &mut Sim, r: &Arc<dyn Region>) -> Result<()> {
+    for s in r.subregions() {
+        prematch(sim, s)?;
+    }
+    let Some(m) = r.options().and_then(|o| o.motion.clone()) else {
+        return Ok(());
+    };
+    check_vars(sim, &m)?;
+    for d in 0..3 {
+        if let Some(v) = &m.disp[d] {
+            let val = crate::input::variable::evaluate_equal(sim, v)?;
+            m.set(d, val);
+        }
+    }
+    if let Some((v, _, _)) = &m.rotate {
+        let val = crate::input::variable::evaluate_equal(sim, v)?;
+        m.set(3, val);
+    }
+    Ok(())
+}
+
+/// `Domain::init()`'s region part at every run: the variables of every dynamic
+/// region must exist and be equal-style.
+pub fn init_all(sim: &Sim) -> Result<()> {
+    for (_, r) in &sim.regions.list {
+        if let Some(m) = r.options().and_then(|o| o.motion.as_ref()) {
+            check_vars(sim, m)?;
+        }
+    }
+    Ok(())
 }
 
 /// Parse one bound that may be `INF` or `EDGE` (dimension `d`, upper face when `upper`).

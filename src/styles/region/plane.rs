@@ -43,6 +43,10 @@ pub fn create(sim: &Sim, args: &[String]) -> Result<Arc<dyn Region>> {
 
 impl Region for Plane {
     fn matches(&self, x: &Vec3) -> bool {
+        let Some(x) = self.opts.local(x) else {
+            return true;
+        };
+        let x = &x;
         let dot =
             (x.x - self.p.x) * self.n.x + (x.y - self.p.y) * self.n.y + (x.z - self.p.z) * self.n.z;
         self.opts.side(dot >= 0.0)
@@ -52,5 +56,8 @@ impl Region for Plane {
     }
     fn style(&self) -> &str {
         "plane"
+    }
+    fn options(&self) -> Option<&Options> {
+        Some(&self.opts)
     }
 }

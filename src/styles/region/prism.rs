@@ -59,6 +59,10 @@ pub fn create(sim: &Sim, args: &[String]) -> Result<Arc<dyn Region>> {
 
 impl Region for Prism {
     fn matches(&self, x: &Vec3) -> bool {
+        let Some(x) = self.opts.local(x) else {
+            return true;
+        };
+        let x = &x;
         let h = &self.hinv;
         let (dx, dy, dz) = (x.x - self.lo.x, x.y - self.lo.y, x.z - self.lo.z);
         let a = h[0][0] * dx + h[0][1] * dy + h[0][2] * dz;
@@ -86,5 +90,8 @@ impl Region for Prism {
     }
     fn style(&self) -> &str {
         "prism"
+    }
+    fn options(&self) -> Option<&Options> {
+        Some(&self.opts)
     }
 }

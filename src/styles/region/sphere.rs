@@ -37,6 +37,10 @@ pub fn create(sim: &Sim, args: &[String]) -> Result<Arc<dyn Region>> {
 
 impl Region for Sphere {
     fn matches(&self, x: &Vec3) -> bool {
+        let Some(x) = self.opts.local(x) else {
+            return true;
+        };
+        let x = &x;
         let dx = x.x - self.c.x;
         let dy = x.y - self.c.y;
         let dz = x.z - self.c.z;
@@ -49,5 +53,8 @@ impl Region for Sphere {
     }
     fn style(&self) -> &str {
         "sphere"
+    }
+    fn options(&self) -> Option<&Options> {
+        Some(&self.opts)
     }
 }

@@ -38,6 +38,9 @@ pub fn subregions(
         }
     }
     let opts = Options::parse(sim, &args[n + 1..])?;
+    if opts.motion.is_some() {
+        bail!("Region union or intersect cannot be dynamic");
+    }
     Ok((subs, opts))
 }
 
@@ -49,6 +52,10 @@ pub fn create(sim: &Sim, args: &[String]) -> Result<Arc<dyn Region>> {
 
 impl Region for Union {
     fn matches(&self, x: &Vec3) -> bool {
+        let Some(x) = self.opts.local(x) else {
+            return true;
+        };
+        let x = &x;
         self.opts.side(self.subs.iter().any(|r| r.matches(x)))
     }
     fn bbox(&self) -> Option<(Vec3, Vec3)> {
@@ -66,5 +73,11 @@ impl Region for Union {
     }
     fn style(&self) -> &str {
         "union"
+    }
+    fn options(&self) -> Option<&Options> {
+        Some(&self.opts)
+    }
+    fn subregions(&self) -> &[Arc<dyn Region>] {
+        &self.subs
     }
 }
