@@ -50,6 +50,10 @@ const DECKS: &[&str] = &[
     "errors/data_inf.in",
     "errors/displace_rotate_2d.in",
     "errors/dt_reset_fix_move.in",
+    "dmp/wall_reflect.in",
+    "dmp/region_dynamic.in",
+    "dmp/neigh_exclude.in",
+    "errors/neigh_exclude_type.in",
 ];
 
 /// Debian's `lmp`, when it is the 29 Sep 2021 build.

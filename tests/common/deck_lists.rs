@@ -99,6 +99,12 @@ macro_rules! manifest_deck_tests {
             error_loop_out_of_range => "errors/loop_out_of_range.in",
             error_masses_not_set => "errors/masses_not_set.in",
             error_trailing_amp => "errors/trailing_amp.in",
+            dmp_wall_reflect => "dmp/wall_reflect.in",
+            dmp_region_dynamic => "dmp/region_dynamic.in",
+            dmp_neigh_exclude => "dmp/neigh_exclude.in",
+            error_region_move_variable => "errors/region_move_variable.in",
+            error_wall_reflect_periodic => "errors/wall_reflect_periodic.in",
+            error_neigh_exclude_type => "errors/neigh_exclude_type.in",
         }
     };
 }
@@ -133,6 +139,9 @@ macro_rules! sph_deck_tests {
             example_cavity_flow => "sph/examples/in.cavity_flow",
             example_water_collapse => "sph/examples/in.water_collapse",
             water_collapse_dtreset => "sph/water_collapse_dtreset.in",
+            membrane_tube => "sph/membrane_tube.in",
+            paddle => "sph/paddle.in",
+            meso_move_styles => "sph/meso_move_styles.in",
         }
     };
 }

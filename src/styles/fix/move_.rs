@@ -714,6 +714,36 @@ mod tests {
     }
 
     #[test]
+    fn meso_move_sets_vest_and_rho() {
+        let mut sim = sim_with(&[(1, [6.0, 5.0, 5.0])]);
+        let e = create_meso(&mut sim, &info(), &words("linear 1 0 0")).err().unwrap();
+        assert_eq!(
+            e.msg,
+            "fix meso/move command requires atom_style with both energy and density"
+        );
+        sim.atoms.style = crate::system::atoms::AtomStyle::from_args(&words("sph")).unwrap();
+        sim.atoms.rho = vec![1.0];
+        sim.atoms.drho = vec![2.0];
+        sim.atoms.esph = vec![0.0];
+        sim.atoms.desph = vec![0.0];
+        sim.atoms.cv = vec![1.0];
+        sim.atoms.vest = vec![Vec3::zeros()];
+        sim.update.dt = 1.0;
+        let msg = |s: &str, sim: &mut Sim| create_meso(sim, &info(), &words(s)).err().unwrap().msg;
+        assert_eq!(msg("transrot 0 0 0 0 0 0 0 0 1 1", &mut sim), "Illegal fix meso/move command");
+        assert_eq!(msg("linear 1 1", &mut sim), "Illegal fix meso/move command");
+        let mut f = create_meso(&mut sim, &info(), &words("rotate 5 5 5 0 0 1 4 units box")).unwrap();
+        f.init(&mut sim).unwrap();
+        step(&mut sim, &mut f);
+        // x at a quarter turn, vest at half a turn (the next step's velocity)
+        assert!((sim.atoms.x[0] - Vec3::new(5.0, 6.0, 5.0)).norm() < 1e-12);
+        let w = 2.0 * std::f64::consts::PI / 4.0;
+        assert!((sim.atoms.vest[0] - Vec3::new(0.0, -w, 0.0)).norm() < 1e-12);
+        // two half-kicks of rho: 1 + 2 * 0.5 * 2
+        assert!((sim.atoms.rho[0] - 3.0).abs() < 1e-12);
+    }
+
+    #[test]
     fn bad_arguments() {
         let mut sim = sim_with(&[]);
         let msg = |s: &str, sim: &mut Sim| create(sim, &info(), &words(s)).err().unwrap().msg;

@@ -417,6 +417,61 @@ mod tests {
     }
 
     #[test]
+    fn move_rotate_open_follow_the_step() {
+        let mut sim = Sim::new(Output::new(Console::silent()));
+        for l in [
+            "region box block 0 10 0 10 0 10 units box",
+            "create_box 1 box",
+            "variable dx equal 2.0*step",
+            "variable th equal PI/2",
+        ] {
+            crate::input::execute(&mut sim, l).unwrap();
+        }
+        region(&mut sim, "m block 0 1 0 1 0 1 move v_dx NULL NULL units box");
+        region(&mut sim, "r block 2 3 -0.5 0.5 -1 1 rotate v_th 0 0 0 0 0 1 units box");
+        region(&mut sim, "o sphere 0 0 0 1 open 1 side out");
+        let m = sim.regions.find("m").unwrap();
+        sim.update.ntimestep = 1;
+        super::prematch(&mut sim, &m).unwrap();
+        assert!(m.matches(&Vec3::new(2.5, 0.5, 0.5)));
+        assert!(!m.matches(&Vec3::new(0.5, 0.5, 0.5)));
+        // the value of the last prematch stays until the next one
+        sim.update.ntimestep = 2;
+        assert!(m.matches(&Vec3::new(2.5, 0.5, 0.5)));
+        super::prematch(&mut sim, &m).unwrap();
+        assert!(m.matches(&Vec3::new(4.5, 0.5, 0.5)));
+        // a quarter turn about z carries x in [2,3] to y in [2,3]
+        let r = sim.regions.find("r").unwrap();
+        super::prematch(&mut sim, &r).unwrap();
+        assert!(r.matches(&Vec3::new(0.0, 2.5, 0.0)));
+        assert!(!r.matches(&Vec3::new(2.5, 0.0, 0.0)));
+        // an open face makes match() true everywhere, side out or not
+        assert!(sim.regions.find("o").unwrap().matches(&Vec3::new(0.0, 0.0, 0.0)));
+        let bad = |sim: &mut Sim, l: &str| {
+            let w: Vec<String> = l.split_whitespace().map(String::from).collect();
+            crate::commands::setup::region::command(sim, &w).err().unwrap().msg
+        };
+        assert_eq!(
+            bad(&mut sim, "u union 2 m r move v_dx NULL NULL"),
+            "Region union or intersect cannot be dynamic"
+        );
+        assert_eq!(
+            bad(&mut sim, "c cylinder z 0 0 1 0 1 open 4"),
+            "Illegal region cylinder open face: 4"
+        );
+        assert_eq!(
+            bad(&mut sim, "q block 0 1 0 1 0 1 move 1 NULL NULL"),
+            "Illegal region move x displacement variable: 1"
+        );
+        region(&mut sim, "z block 0 1 0 1 0 1 move v_nope NULL NULL");
+        let z = sim.regions.find("z").unwrap();
+        assert_eq!(
+            super::prematch(&mut sim, &z).err().unwrap().msg,
+            "Variable nope for region block z does not exist"
+        );
+    }
+
+    #[test]
     fn side_union_intersect_and_lattice_units() {
         let mut sim = Sim::new(Output::new(Console::silent()));
         sim.lattice =
