@@ -57,6 +57,10 @@ const DECKS: &[&str] = &[
     // a bonded system (1 instead of 18 here) and crashes on `overlap 0.8 one three`
     "dmp/group_ops.in",
     "dmp/bond_break.in",
+    "dmp/wall_reflect.in",
+    "dmp/region_dynamic.in",
+    "dmp/neigh_exclude.in",
+    "errors/neigh_exclude_type.in",
 ];
 
 /// Debian's `lmp`, when it is the 29 Sep 2021 build.

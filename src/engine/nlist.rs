@@ -148,6 +148,7 @@ pub fn build_half(
     atoms: &Atoms,
     domain: &Domain,
     force: &Force,
+    exclude: &super::neighbor::Exclusions,
     cutneighsq: &[Vec<f64>],
     cutneighmax: f64,
     ghosts: &Ghosts,
@@ -184,6 +185,7 @@ pub fn build_half(
         force.special_flag(3),
     ];
     let any_special = atoms.special.iter().any(|s| !s.is_empty());
+    let excluding = exclude.any();
     // the one list cutoff when every type pair has the same
     let ntypes = cutneighsq.len().saturating_sub(1);
     let uniform = (ntypes >= 1)
@@ -228,6 +230,9 @@ pub fn build_half(
             let rsq = dx * dx + dy * dy + dz * dz;
             let cut = cut_row.get(bins.t[at] as usize).copied().unwrap_or(0.0);
             if rsq <= cut {
+                if excluding && exclude.excluded(atoms, i, j as usize) {
+                    continue;
+                }
                 let lvl = if any_special && j as usize != i {
                     special_level(atoms, i, atoms.tag[j as usize])
                 } else {
@@ -252,7 +257,7 @@ pub fn build_half(
         // the plain scan also serves an atom without special neighbours when others
         // have some (a fluid around a bonded solid): the special lists are
         // symmetric, so none of its pairs is special
-        let fast = uniform.filter(|_| !any_special || atoms.special[i].is_empty());
+        let fast = uniform.filter(|_| !excluding && (!any_special || atoms.special[i].is_empty()));
         let xi = atoms.x[i];
         let c = grid.coord(&xi);
         let z0 = (c[2] as i64 - sten[2]).max(0) as usize;
@@ -689,7 +694,16 @@ mod tests {
             let (atoms, d) = lattice(n, 1.0);
             let g = make_ghosts(&atoms, &d, rc);
             let cut = vec![vec![rc * rc; 2]; 2];
-            let l = build_half(&atoms, &d, &force, &cut, rc, &g, NeighList::default());
+            let l = build_half(
+                &atoms,
+                &d,
+                &force,
+                &Default::default(),
+                &cut,
+                rc,
+                &g,
+                NeighList::default(),
+            );
             assert_eq!(l.total(), brute(&atoms, &d, rc), "n={n} rc={rc}");
         }
     }

@@ -106,6 +106,12 @@ macro_rules! manifest_deck_tests {
             error_trailing_amp => "errors/trailing_amp.in",
             dmp_rigid_single => "dmp/rigid_single.in",
             dmp_rigid_molecule => "dmp/rigid_molecule.in",
+            dmp_wall_reflect => "dmp/wall_reflect.in",
+            dmp_region_dynamic => "dmp/region_dynamic.in",
+            dmp_neigh_exclude => "dmp/neigh_exclude.in",
+            error_region_move_variable => "errors/region_move_variable.in",
+            error_wall_reflect_periodic => "errors/wall_reflect_periodic.in",
+            error_neigh_exclude_type => "errors/neigh_exclude_type.in",
         }
     };
 }
@@ -143,6 +149,9 @@ macro_rules! sph_deck_tests {
             rigid_meso_tablet => "sph/rigid_meso_tablet.in",
             dissolve_tablet => "sph/dissolve_tablet.in",
             erode_tablet => "sph/erode_tablet.in",
+            membrane_tube => "sph/membrane_tube.in",
+            paddle => "sph/paddle.in",
+            meso_move_styles => "sph/meso_move_styles.in",
         }
     };
 }

@@ -68,7 +68,10 @@ fn overlap(sim: &mut Sim, args: &[String]) -> Result<Vec<bool>> {
     let (Some(g1), Some(g2)) = (sim.groups.find(&args[2]), sim.groups.find(&args[3])) else {
         bail!("Could not find delete_atoms group ID");
     };
-    let (b1, b2) = (crate::system::Groups::bit(g1), crate::system::Groups::bit(g2));
+    let (b1, b2) = (
+        crate::system::Groups::bit(g1),
+        crate::system::Groups::bit(g2),
+    );
     sim.message("System init for delete_atoms ...");
     // each delete_atoms overlap requests a new occasional list: LAMMPS prints the
     // block again
@@ -84,17 +87,19 @@ fn overlap(sim: &mut Sim, args: &[String]) -> Result<Vec<bool>> {
     crate::engine::build::reset_box(sim)?;
     crate::engine::build::comm_setup(sim, false);
     crate::engine::build::remove_lost(sim);
-    let comm = crate::engine::comm::Comm::borders(
-        &sim.atoms,
-        &sim.domain,
-        sim.neighbor.cutghost,
-        false,
-    );
+    let comm =
+        crate::engine::comm::Comm::borders(&sim.atoms, &sim.domain, sim.neighbor.cutghost, false);
     let a = &sim.atoms;
     let nlocal = a.len();
     let nall = nlocal + comm.nghost();
     let pos = |k: usize| comm.pos(a, k);
-    let owner = |k: usize| if k < nlocal { k } else { comm.owner[k - nlocal] };
+    let owner = |k: usize| {
+        if k < nlocal {
+            k
+        } else {
+            comm.owner[k - nlocal]
+        }
+    };
     // bins of side `cut` over every atom and ghost
     let width = cut.max(1e-300);
     let mut lo = crate::system::Vec3::repeat(f64::INFINITY);
@@ -108,7 +113,11 @@ fn overlap(sim: &mut Sim, args: &[String]) -> Result<Vec<bool>> {
         let mut c = [0i64; 3];
         for d in 0..3 {
             let v = ((p[d] - lo[d]) / width).floor();
-            c[d] = if v.is_finite() { v.clamp(-1e15, 1e15) as i64 } else { 0 };
+            c[d] = if v.is_finite() {
+                v.clamp(-1e15, 1e15) as i64
+            } else {
+                0
+            };
         }
         c
     };
@@ -123,7 +132,13 @@ fn overlap(sim: &mut Sim, args: &[String]) -> Result<Vec<bool>> {
         let sl = a.special.get(i).map(|v| v.as_slice()).unwrap_or(&[]);
         match sl.iter().take(ns[2]).position(|&t| t == tj) {
             Some(m) => {
-                let level = if m < ns[0] { 1 } else if m < ns[1] { 2 } else { 3 };
+                let level = if m < ns[0] {
+                    1
+                } else if m < ns[1] {
+                    2
+                } else {
+                    3
+                };
                 lj[level] == 0.0 && coul[level] == 0.0
             }
             None => false,
@@ -152,7 +167,11 @@ fn overlap(sim: &mut Sim, args: &[String]) -> Result<Vec<bool>> {
                         let oj = owner(j);
                         let rsq = (xi - pos(j)).norm_squared();
                         let tj = a.typ[oj] as usize;
-                        let cn = cutneighsq.get(ti).and_then(|r| r.get(tj)).copied().unwrap_or(0.0);
+                        let cn = cutneighsq
+                            .get(ti)
+                            .and_then(|r| r.get(tj))
+                            .copied()
+                            .unwrap_or(0.0);
                         if rsq > cn || rsq >= cutsq {
                             continue;
                         }
@@ -163,7 +182,10 @@ fn overlap(sim: &mut Sim, args: &[String]) -> Result<Vec<bool>> {
                             if dlist[j] {
                                 continue;
                             }
-                        } else if a.mask[i] & b2 != 0 && a.mask[oj] & b1 != 0 && a.tag[i] > a.tag[oj] {
+                        } else if a.mask[i] & b2 != 0
+                            && a.mask[oj] & b1 != 0
+                            && a.tag[i] > a.tag[oj]
+                        {
                             continue;
                         }
                         hit = true;
@@ -200,6 +222,7 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
             let Some(r) = sim.regions.find(&args[1]) else {
                 bail!("Could not find delete_atoms region ID {}", args[1]);
             };
+            crate::styles::region::prematch(sim, &r)?;
             sim.atoms.x.iter().map(|x| r.matches(x)).collect()
         }
         "overlap" => {

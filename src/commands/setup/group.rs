@@ -105,6 +105,7 @@ fn select(sim: &mut Sim, style: &str, args: &[String]) -> Result<Vec<bool>> {
             let Some(r) = sim.regions.find(&args[0]) else {
                 bail!("Group region {} does not exist", args[0]);
             };
+            crate::styles::region::prematch(sim, &r)?;
             Ok(sim.atoms.x.iter().map(|x| r.matches(x)).collect())
         }
         "variable" => {
@@ -199,12 +200,18 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
         }
         for slot in &sim.modify.fixes {
             if slot.info.group == g {
-                bail!("Cannot delete group {id} currently used by fix ID {}", slot.info.id);
+                bail!(
+                    "Cannot delete group {id} currently used by fix ID {}",
+                    slot.info.id
+                );
             }
         }
         for slot in &sim.modify.computes {
             if slot.info.group == g {
-                bail!("Cannot delete group {id} currently used by compute ID {}", slot.info.id);
+                bail!(
+                    "Cannot delete group {id} currently used by compute ID {}",
+                    slot.info.id
+                );
             }
         }
         let bit = Groups::bit(g);

@@ -115,10 +115,27 @@ impl FixBondBreak {
         sim.neighbor.comm = comm;
         let comm = &sim.neighbor.comm;
         let a = &sim.atoms;
-        let nall = nlocal + if comm.nlocal == nlocal { comm.x.len() } else { 0 };
+        let nall = nlocal
+            + if comm.nlocal == nlocal {
+                comm.x.len()
+            } else {
+                0
+            };
         // owner of an atom index (local or ghost)
-        let owner = |k: usize| if k < nlocal { k } else { comm.owner[k - nlocal] };
-        let pos = |k: usize| if k < nlocal { a.x[k] } else { comm.x[k - nlocal] };
+        let owner = |k: usize| {
+            if k < nlocal {
+                k
+            } else {
+                comm.owner[k - nlocal]
+            }
+        };
+        let pos = |k: usize| {
+            if k < nlocal {
+                a.x[k]
+            } else {
+                comm.x[k - nlocal]
+            }
+        };
         let newton = sim.force.newton_bond;
         let mut partner = vec![0i64; nall];
         let mut distsq = vec![0.0f64; nall];
@@ -195,7 +212,11 @@ impl FixBondBreak {
                 continue;
             }
             if self.fraction < 1.0 {
-                let p = if ti < sim.atoms.tag[j] { prob[i] } else { prob[j] };
+                let p = if ti < sim.atoms.tag[j] {
+                    prob[i]
+                } else {
+                    prob[j]
+                };
                 if p >= self.fraction {
                     continue;
                 }

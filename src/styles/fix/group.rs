@@ -31,7 +31,9 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
         .strip_prefix("GROUP_")
         .and_then(|name| sim.groups.find(name))
     else {
-        bail!("Fix GROUP needs the ID GROUP_ followed by an existing group name (use group dynamic)");
+        bail!(
+            "Fix GROUP needs the ID GROUP_ followed by an existing group name (use group dynamic)"
+        );
     };
     let mut f = FixGroup {
         parentbit: info.groupbit,
@@ -77,7 +79,11 @@ impl FixGroup {
     /// LAMMPS's `set_group()`.
     fn set_group(&self, sim: &mut Sim) -> Result<()> {
         let var = match &self.var {
-            Some(v) => Some(crate::input::variable::evaluate_atom(sim, v, self.parentbit)?),
+            Some(v) => Some(crate::input::variable::evaluate_atom(
+                sim,
+                v,
+                self.parentbit,
+            )?),
             None => None,
         };
         let region = match &self.region {

@@ -24,6 +24,7 @@ pub mod sph;
 pub mod sph_stationary;
 pub mod spring_self;
 pub mod viscous;
+pub mod wall_reflect;
 
 /// Hook bits (LAMMPS's FixConst masks).
 pub mod mask {
@@ -225,6 +226,7 @@ pub const REGISTRY: &[(&str, FixFactory)] = &[
     ("enforce2d", enforce2d::create),
     ("gravity", gravity::create),
     ("GROUP", group::create),
+    ("meso/move", move_::create_meso),
     ("move", move_::create),
     ("nve", nve::create),
     ("rigid", rigid::create),
@@ -237,6 +239,7 @@ pub const REGISTRY: &[(&str, FixFactory)] = &[
     ("meso", sph::create_meso),
     ("meso/stationary", sph_stationary::create_meso),
     ("viscous", viscous::create),
+    ("wall/reflect", wall_reflect::create),
 ];
 
 /// Look up a fix style.
