@@ -45,6 +45,18 @@ pub struct Force {
     pub evflag: bool,
     /// Force evaluations so far (numbers the evaluation in progress).
     pub neval: u64,
+    /// Tally per-atom virials in this force evaluation (LAMMPS's `vflag_atom`): set by
+    /// the run loop only on steps where a `compute stress/atom` was asked for
+    /// ([`crate::styles::modify::Modify::vflag_atom`]); the pair and bond styles then
+    /// fill [`Force::vatom_pair`] and [`Force::vatom_bond`] on a separate pass.
+    pub vflag_atom: bool,
+    /// Step of the last force evaluation that tallied per-atom virials (LAMMPS's
+    /// `update->vflag_atom`).
+    pub vatom_step: Option<i64>,
+    /// Per-atom pair virial (xx yy zz xy xz yz) of owned atoms, images folded in.
+    pub vatom_pair: Vec<[f64; 6]>,
+    /// Per-atom bond virial (same layout).
+    pub vatom_bond: Vec<[f64; 6]>,
 }
 
 impl Default for Force {
@@ -68,6 +80,10 @@ impl Default for Force {
             special_extra_used: false,
             evflag: true,
             neval: 0,
+            vflag_atom: false,
+            vatom_step: None,
+            vatom_pair: Vec::new(),
+            vatom_bond: Vec::new(),
         }
     }
 }
@@ -79,6 +95,19 @@ impl Force {
         self.eng_coul = 0.0;
         self.eng_bond = 0.0;
         self.virial = [0.0; 6];
+    }
+
+    /// Start a force evaluation's per-atom virials: zeroed arrays for `n` atoms when
+    /// [`Force::vflag_atom`] is set (nothing otherwise).
+    pub fn clear_vatom(&mut self, n: usize, step: i64) {
+        if !self.vflag_atom {
+            return;
+        }
+        for v in [&mut self.vatom_pair, &mut self.vatom_bond] {
+            v.clear();
+            v.resize(n, [0.0; 6]);
+        }
+        self.vatom_step = Some(step);
     }
 
     /// Add `del ⊗ del * fpair` to the virial (LAMMPS's `ev_tally` convention, where the

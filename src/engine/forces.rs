@@ -10,6 +10,8 @@ use crate::system::Vec3;
 pub fn compute(sim: &mut Sim) -> Result<()> {
     sim.force.clear_tallies();
     sim.force.neval += 1;
+    sim.force
+        .clear_vatom(sim.atoms.len(), sim.update.ntimestep);
     // as in LAMMPS's Verlet: a section is stamped only when it ran; otherwise its
     // time goes to the next stamp
     sim.timer.stamp();
@@ -42,6 +44,7 @@ fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()>
     let mut v = [0.0f64; 6];
     let list = std::mem::take(&mut sim.neighbor.bondlist);
     let nlocal = sim.atoms.len();
+    let vflag_atom = sim.force.vflag_atom;
     let uses_ghosts = list.iter().any(|b| b.j >= nlocal);
     if uses_ghosts {
         // forward_comm(): ghost positions follow their sources
@@ -88,6 +91,31 @@ fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()>
             fg[b.j - nlocal] -= f;
         }
         ebond += e;
+        if vflag_atom {
+            // LAMMPS's Bond::ev_tally: half to each atom, a ghost's half to its owner
+            let jo = if b.j < nlocal {
+                b.j
+            } else {
+                sim.neighbor.comm.owner.get(b.j - nlocal).copied().unwrap_or(usize::MAX)
+            };
+            let va = [
+                del.x * del.x * fbond,
+                del.y * del.y * fbond,
+                del.z * del.z * fbond,
+                del.x * del.y * fbond,
+                del.x * del.z * fbond,
+                del.y * del.z * fbond,
+            ];
+            let vatom = &mut sim.force.vatom_bond;
+            for c in 0..6 {
+                if let Some(a) = vatom.get_mut(b.i) {
+                    a[c] += 0.5 * va[c];
+                }
+                if let Some(a) = vatom.get_mut(jo) {
+                    a[c] += 0.5 * va[c];
+                }
+            }
+        }
         v[0] += del.x * del.x * fbond;
         v[1] += del.y * del.y * fbond;
         v[2] += del.z * del.z * fbond;

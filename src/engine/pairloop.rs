@@ -242,6 +242,48 @@ pub fn half_loop<K: PairKernel>(
     t
 }
 
+/// LAMMPS's per-atom `ev_tally` (`vflag_atom`, newton on) over the half list: for
+/// every pair the kernel accepts, half of `del ⊗ del · fpair` goes to each atom (an
+/// image to its owner, as LAMMPS's reverse communication of the ghosts' virials).
+/// Only `fpair`, the central part, is tallied: the Morris viscous force is not, as in
+/// LAMMPS. A separate serial pass, run only on steps whose output needs per-atom
+/// virials, so the force loops stay as they are.
+pub fn vatom_loop<K: PairKernel>(x: &[Vec3], list: &NeighList, k: &K, vatom: &mut [[f64; 6]]) {
+    let n = list.inum().min(x.len()).min(vatom.len());
+    for i in 0..n {
+        let xi = x[i];
+        for e in list.pairs(None, i) {
+            let j = e.j as usize;
+            if j >= vatom.len() {
+                continue;
+            }
+            let image = e.shift != 0;
+            let xj = if image {
+                x[j] + list.shifts[e.shift as usize]
+            } else {
+                x[j]
+            };
+            let del = xi - xj;
+            let rsq = del.x * del.x + del.y * del.y + del.z * del.z;
+            if let Some(o) = k.pair(i, j, image, e.special, &del, rsq) {
+                let fp = o.fpair;
+                let v = [
+                    del.x * del.x * fp,
+                    del.y * del.y * fp,
+                    del.z * del.z * fp,
+                    del.x * del.y * fp,
+                    del.x * del.z * fp,
+                    del.y * del.z * fp,
+                ];
+                for c in 0..6 {
+                    vatom[i][c] += 0.5 * v[c];
+                    vatom[j][c] += 0.5 * v[c];
+                }
+            }
+        }
+    }
+}
+
 /// Lucy-kernel constant of LAMMPS's SPH force styles for cutoff `h`:
 /// `(dW/dr)/r = (h - r)^2 * lucy_coeff(h, dim)`.
 pub fn lucy_coeff(h: f64, dim: usize) -> f64 {

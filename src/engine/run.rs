@@ -19,6 +19,9 @@ pub fn init(sim: &mut Sim) -> Result<()> {
     // atom->init(): every per-type mass must be set
     crate::commands::setup::velocity::check_mass(sim)?;
     call_fixes(sim, 0, |f, s| f.init(s))?;
+    // Modify::init: every compute may be invoked by the output of the setup step
+    let step = sim.update.ntimestep;
+    sim.modify.addstep(step, true);
     Ok(())
 }
 
@@ -160,11 +163,14 @@ pub fn setup(sim: &mut Sim) -> Result<()> {
     } else {
         None
     };
+    sim.force.vflag_atom = sim.modify.vflag_atom(sim.update.ntimestep);
     let r = call_fixes(sim, mask::PRE_FORCE, |f, s| f.setup_pre_force(s))
         .and_then(|_| forces::compute(sim));
     sim.neighbor.vest_ghost = None;
     r?;
-    call_fixes(sim, 0, |f, s| f.setup(s))?;
+    let r = call_fixes(sim, 0, |f, s| f.setup(s));
+    sim.force.vflag_atom = false;
+    r?;
     super::stability::report(sim);
     // LAMMPS prints the setup thermo row (and may stop on lost atoms) whatever the
     // values are; rlmp then stops on a non-finite one, naming atom and cause
@@ -215,6 +221,7 @@ const EV_FREE_FIXES: &[&str] = &[
     "spring/self",
     "adapt",
     "dt/reset",
+    "STORE/ATOM",
 ];
 
 /// LAMMPS's `ev_set`: energy and virial are needed on thermo steps, on dump steps,
@@ -256,10 +263,12 @@ pub fn steps(sim: &mut Sim, n: i64) -> Result<f64> {
         call_fixes(sim, mask::PRE_FORCE, |f, s| f.pre_force(s))?;
         sim.timer.stamp_to(Modify);
         sim.force.evflag = needs_ev(sim);
-        let r = forces::compute(sim);
+        sim.force.vflag_atom = sim.modify.vflag_atom(sim.update.ntimestep);
+        let r = forces::compute(sim)
+            .and_then(|_| call_fixes(sim, mask::POST_FORCE, |f, s| f.post_force(s)));
         sim.force.evflag = true;
+        sim.force.vflag_atom = false;
         r?;
-        call_fixes(sim, mask::POST_FORCE, |f, s| f.post_force(s))?;
         call_fixes(sim, mask::FINAL_INTEGRATE, |f, s| f.final_integrate(s))?;
         call_fixes(sim, mask::END_OF_STEP, |f, s| f.end_of_step(s))?;
         sim.timer.stamp_to(Modify);

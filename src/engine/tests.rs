@@ -86,6 +86,7 @@ fn add_nve(sim: &mut Sim) {
             groupbit: 1,
         },
         energy: false,
+        virial: false,
         fix: Some(Box::new(TestNve)),
     });
 }

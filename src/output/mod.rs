@@ -106,11 +106,14 @@ pub fn setup(sim: &mut Sim) -> Result<()> {
             if d.last_dump.is_none() && d.first {
                 write = true;
             }
+            // dumps may invoke computes: wrap with clear/add (LAMMPS's Output::setup)
+            s.modify.clearstep();
             if write {
                 d.write(s)?;
                 d.last_dump = Some(step);
             }
             d.next_dump = (step / d.every) * d.every + d.every;
+            s.modify.addstep(d.next_dump, !write);
             Ok(())
         })?;
     }
@@ -125,9 +128,11 @@ pub fn setup(sim: &mut Sim) -> Result<()> {
     sim.output.thermo.initialized = true;
     let hdr = thermo::header(sim);
     sim.message(&hdr);
+    sim.modify.clearstep();
     thermo::compute_line(sim, false)?;
     let n = next_thermo(sim, step, true)?;
     sim.output.thermo.next_thermo = n;
+    sim.modify.addstep(n, false);
     sim.output.run_start = Some(Instant::now());
     Ok(())
 }
@@ -142,20 +147,25 @@ pub fn write_step(sim: &mut Sim) -> Result<()> {
             continue;
         }
         with_dump(sim, k, |d, s| {
+            s.modify.clearstep();
             if d.last_dump != Some(step) {
                 d.write(s)?;
                 d.last_dump = Some(step);
             }
             d.next_dump += d.every;
+            s.modify.addstep(d.next_dump, false);
             Ok(())
         })?;
     }
     if sim.output.thermo.next_thermo == step {
+        sim.modify.clearstep();
         if sim.output.thermo.last_thermo != Some(step) {
             thermo::compute_line(sim, true)?;
         }
         let n = next_thermo(sim, step, false)?;
         sim.output.thermo.next_thermo = n.min(sim.update.laststep);
+        let n = sim.output.thermo.next_thermo;
+        sim.modify.addstep(n, false);
     }
     Ok(())
 }

@@ -12,6 +12,8 @@ pub struct FixSlot {
     pub info: FixInfo,
     /// `fix_modify energy yes`.
     pub energy: bool,
+    /// `fix_modify virial yes` (LAMMPS's `thermo_virial`).
+    pub virial: bool,
     pub fix: Option<Box<dyn Fix>>,
 }
 
@@ -19,6 +21,11 @@ pub struct FixSlot {
 pub struct ComputeSlot {
     pub info: ComputeInfo,
     pub compute: Option<Box<dyn Compute>>,
+    /// Invoked since the last [`Modify::clearstep`] (LAMMPS's `invoked_flag`).
+    pub invoked: bool,
+    /// Steps on which the compute will be invoked, ascending (LAMMPS's `tlist`; kept
+    /// only for computes that need per-atom virials, [`Compute::peratom_virial`]).
+    pub tlist: Vec<i64>,
 }
 
 /// Fixes and computes in definition order.
@@ -35,6 +42,41 @@ impl Modify {
     pub fn find_compute(&self, id: &str) -> Option<usize> {
         self.computes.iter().position(|s| s.info.id == id)
     }
+    /// LAMMPS's `clearstep_compute`: forget which computes were invoked.
+    pub fn clearstep(&mut self) {
+        for c in self.computes.iter_mut() {
+            c.invoked = false;
+        }
+    }
+
+    /// LAMMPS's `addstep_compute(step)`: computes that need per-atom virials and were
+    /// invoked since the last [`Modify::clearstep`] will be invoked again at `step`;
+    /// with `all`, every such compute (`addstep_compute_all`).
+    pub fn addstep(&mut self, step: i64, all: bool) {
+        for c in self.computes.iter_mut() {
+            let needs = c.compute.as_ref().is_some_and(|x| x.peratom_virial());
+            if needs && (all || c.invoked) {
+                if let Err(p) = c.tlist.binary_search(&step) {
+                    c.tlist.insert(p, step);
+                }
+            }
+        }
+    }
+
+    /// LAMMPS's `Integrate::ev_set` for `vflag_atom`: true when a compute that needs
+    /// per-atom virials is due at `step` (its `matchstep`; earlier steps are dropped).
+    pub fn vflag_atom(&mut self, step: i64) -> bool {
+        let mut any = false;
+        for c in self.computes.iter_mut() {
+            let k = c.tlist.partition_point(|&t| t < step);
+            c.tlist.drain(..k);
+            if c.tlist.first() == Some(&step) {
+                any = true;
+            }
+        }
+        any
+    }
+
     /// Tell every fix that atoms were reordered/deleted (see `Fix::reorder`).
     pub fn reorder(&mut self, order: &[usize]) {
         for s in self.fixes.iter_mut() {
@@ -77,6 +119,7 @@ pub fn with_compute<R>(
     })?;
     let r = hook(c.as_mut(), sim);
     sim.modify.computes[k].compute = Some(c);
+    sim.modify.computes[k].invoked = true;
     r
 }
 

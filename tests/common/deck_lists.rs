@@ -99,6 +99,8 @@ macro_rules! manifest_deck_tests {
             error_loop_out_of_range => "errors/loop_out_of_range.in",
             error_masses_not_set => "errors/masses_not_set.in",
             error_trailing_amp => "errors/trailing_amp.in",
+            dmp_stress_bonded => "dmp/stress_bonded.in",
+            dmp_stress_bonded_2021 => "dmp/stress_bonded_2021.in",
         }
     };
 }
@@ -133,6 +135,7 @@ macro_rules! sph_deck_tests {
             example_cavity_flow => "sph/examples/in.cavity_flow",
             example_water_collapse => "sph/examples/in.water_collapse",
             water_collapse_dtreset => "sph/water_collapse_dtreset.in",
+            wall_shear_2d => "sph/wall_shear_2d.in",
         }
     };
 }

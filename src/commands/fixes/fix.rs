@@ -47,6 +47,7 @@ pub fn fix(sim: &mut Sim, args: &[String]) -> Result<()> {
     let slot = FixSlot {
         info,
         energy: false,
+        virial: false,
         fix: Some(fix),
     };
     match existing {

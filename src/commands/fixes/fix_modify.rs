@@ -49,9 +49,8 @@ pub fn fix_modify(sim: &mut Sim, args: &[String]) -> Result<()> {
                 if on && !fix.virial_global() {
                     bail!("{}", unsupported(kw));
                 }
-                if on {
-                    bail!("fix_modify virial yes is not supported by rlmp");
-                }
+                fix.set_thermo_virial(on);
+                slot.virial = on;
                 i += 2;
             }
             "respa" => {

@@ -159,6 +159,11 @@ fn uncompute(sim: &mut Sim, args: &[String]) -> Result<()> {
     match sim.modify.find_compute(&args[0]) {
         Some(k) => {
             sim.modify.computes.remove(k);
+            // LAMMPS's destructors delete the fix STORE a compute made (displace/atom)
+            let store = format!("{}_COMPUTE_STORE", args[0]);
+            if let Some(f) = sim.modify.find_fix(&store) {
+                sim.modify.fixes.remove(f);
+            }
             Ok(())
         }
         None => bail!("Could not find compute ID {} to delete", args[0]),

@@ -4,8 +4,11 @@
 //! Computes are evaluated on demand (when thermo, a dump, a variable or another compute
 //! asks), through [`crate::styles::modify::with_compute`].
 
+pub mod count_type;
+pub mod displace_atom;
 pub mod ke;
 pub mod ke_atom;
+pub mod nbond_atom;
 pub mod pe;
 pub mod pressure;
 pub mod property_atom;
@@ -14,6 +17,7 @@ pub mod refs;
 pub mod sph_e_atom;
 pub mod sph_rho_atom;
 pub mod sph_t_atom;
+pub mod stress_atom;
 pub mod temp;
 
 use crate::bail;
@@ -81,6 +85,12 @@ pub trait Compute: Send {
     fn is_pressure(&self) -> bool {
         false
     }
+    /// True for computes that read the per-atom virials (LAMMPS's `pressatomflag`, as
+    /// `compute stress/atom`): the run loop tallies them only on the steps the output
+    /// asked for ([`crate::styles::modify::Modify::vflag_atom`]).
+    fn peratom_virial(&self) -> bool {
+        false
+    }
     /// `compute_modify` keywords specific to the style; return the words consumed
     /// (0 = unknown keyword).
     fn modify_param(&mut self, args: &[String]) -> Result<usize> {
@@ -99,12 +109,16 @@ pub type ComputeFactory =
 
 /// Compute styles by LAMMPS name.
 pub const REGISTRY: &[(&str, ComputeFactory)] = &[
+    ("count/type", count_type::create),
+    ("displace/atom", displace_atom::create),
     ("ke", ke::create),
     ("ke/atom", ke_atom::create),
+    ("nbond/atom", nbond_atom::create),
     ("pe", pe::create),
     ("pressure", pressure::create),
     ("property/atom", property_atom::create),
     ("reduce", reduce::create),
+    ("reduce/region", reduce::create_region),
     ("sph/e/atom", sph_e_atom::create),
     ("sph/rho/atom", sph_rho_atom::create),
     ("sph/t/atom", sph_t_atom::create),
@@ -114,6 +128,7 @@ pub const REGISTRY: &[(&str, ComputeFactory)] = &[
     ("meso_e/atom", sph_e_atom::create),
     ("meso_rho/atom", sph_rho_atom::create),
     ("meso_t/atom", sph_t_atom::create),
+    ("stress/atom", stress_atom::create),
     ("temp", temp::create),
 ];
 
@@ -161,6 +176,8 @@ pub fn add_compute(sim: &mut Sim, args: &[String]) -> Result<()> {
     sim.modify.computes.push(ComputeSlot {
         info,
         compute: Some(c),
+        invoked: false,
+        tlist: Vec::new(),
     });
     Ok(())
 }

@@ -14,6 +14,8 @@ pub struct ComputePressure {
     temp_id: Option<String>,
     keflag: bool,
     virialflag: bool,
+    /// Add the virials of fixes with `fix_modify virial yes` (LAMMPS's `fixflag`).
+    fixflag: bool,
 }
 
 /// Factory.
@@ -33,18 +35,23 @@ pub fn create(sim: &mut Sim, info: &ComputeInfo, args: &[String]) -> Result<Box<
         }
         Some(id)
     };
-    let (mut keflag, mut virialflag) = (true, true);
+    let (mut keflag, mut virialflag, mut fixflag) = (true, true, true);
     if args.len() > 1 {
         keflag = false;
         virialflag = false;
+        fixflag = false;
         let mut pair = false;
         let mut bond = false;
         for a in &args[1..] {
             match a.as_str() {
                 "ke" => keflag = true,
-                "virial" => virialflag = true,
+                "virial" => {
+                    virialflag = true;
+                    fixflag = true;
+                }
                 "pair" => pair = true,
                 "bond" => bond = true,
+                "fix" => fixflag = true,
                 _ => bail!("Illegal compute pressure command: unknown keyword {a}"),
             }
         }
@@ -61,6 +68,7 @@ pub fn create(sim: &mut Sim, info: &ComputeInfo, args: &[String]) -> Result<Box<
         temp_id,
         keflag,
         virialflag,
+        fixflag,
     }))
 }
 
@@ -77,12 +85,23 @@ fn check_temp(sim: &Sim, id: &str) -> Result<usize> {
 }
 
 impl ComputePressure {
+    /// Pair + bond virial, then the fixes' (LAMMPS's order of `vptr`).
     fn virial(&self, sim: &Sim) -> [f64; 6] {
-        if self.virialflag {
+        let mut v = if self.virialflag {
             sim.force.virial
         } else {
             [0.0; 6]
+        };
+        if self.fixflag {
+            for slot in sim.modify.fixes.iter().filter(|s| s.virial) {
+                if let Some(fv) = slot.fix.as_ref().and_then(|f| f.virial()) {
+                    for k in 0..6 {
+                        v[k] += fv[k];
+                    }
+                }
+            }
         }
+        v
     }
     fn inv_volume(sim: &Sim) -> f64 {
         let p = sim.domain.prd();

@@ -1,7 +1,9 @@
 //! `compute ID group reduce mode input1 input2 ...`: reduce per-atom values over the
 //! group to a scalar (one input) or a vector (several). Modes sum, min, max, ave, sumsq,
 //! avesq, sumabs, aveabs; inputs x y z vx vy vz fx fy fz, c_ID, c_ID[i], f_ID, f_ID[i],
-//! v_name.
+//! v_name. `compute ID group reduce/region region-ID mode input1 ...` (LAMMPS's
+//! `ComputeReduceRegion`) reduces over the atoms of the group that are in the region
+//! at the time of evaluation (the ave modes divide by their count).
 
 use super::refs::Ref;
 use super::{group_count, Compute, ComputeInfo};
@@ -32,6 +34,8 @@ enum Input {
 /// The `reduce` compute.
 pub struct ComputeReduce {
     groupbit: u32,
+    /// Region ID of `reduce/region`.
+    region: Option<String>,
     mode: Mode,
     inputs: Vec<Input>,
 }
@@ -40,8 +44,37 @@ const BIG: f64 = 1.0e20;
 
 /// Factory.
 pub fn create(sim: &mut Sim, info: &ComputeInfo, args: &[String]) -> Result<Box<dyn Compute>> {
+    create_with(sim, info, args, None)
+}
+
+/// Factory of `reduce/region`: the region ID, then reduce's arguments.
+pub fn create_region(
+    sim: &mut Sim,
+    info: &ComputeInfo,
+    args: &[String],
+) -> Result<Box<dyn Compute>> {
+    let Some(id) = args.first() else {
+        bail!("Illegal compute reduce/region command: missing argument(s)");
+    };
+    find_region(sim, id)?;
+    create_with(sim, info, &args[1..], Some(id.clone()))
+}
+
+fn find_region(sim: &Sim, id: &str) -> Result<std::sync::Arc<dyn crate::styles::region::Region>> {
+    match sim.regions.find(id) {
+        Some(r) => Ok(r),
+        None => bail!("Region {id} for compute reduce/region does not exist"),
+    }
+}
+
+fn create_with(
+    sim: &mut Sim,
+    info: &ComputeInfo,
+    args: &[String],
+    region: Option<String>,
+) -> Result<Box<dyn Compute>> {
     if args.len() < 2 {
-        bail!("Illegal compute reduce command: missing argument(s)");
+        bail!("Illegal compute {} command: missing argument(s)", info.style);
     }
     let mode = match args[0].as_str() {
         "sum" => Mode::Sum,
@@ -82,6 +115,7 @@ pub fn create(sim: &mut Sim, info: &ComputeInfo, args: &[String]) -> Result<Box<
     }
     Ok(Box::new(ComputeReduce {
         groupbit: info.groupbit,
+        region,
         mode,
         inputs,
     }))
@@ -119,9 +153,26 @@ impl ComputeReduce {
             Input::Attr(a) => a.column(sim),
             Input::Ref(r) => r.peratom(sim, self.groupbit)?,
         };
-        let mut v = reduce(self.mode, &values, &sim.atoms.mask, self.groupbit);
+        // reduce/region: atoms outside the region count as outside the group
+        let masked: Option<Vec<u32>> = match &self.region {
+            Some(id) => {
+                let r = find_region(sim, id)?;
+                let a = &sim.atoms;
+                Some(
+                    (0..a.len())
+                        .map(|i| if r.matches(&a.x[i]) { a.mask[i] } else { 0 })
+                        .collect(),
+                )
+            }
+            None => None,
+        };
+        let mask = masked.as_deref().unwrap_or(&sim.atoms.mask);
+        let mut v = reduce(self.mode, &values, mask, self.groupbit);
         if matches!(self.mode, Mode::Ave | Mode::AveSq | Mode::AveAbs) {
-            let count = group_count(sim, self.groupbit);
+            let count = match &masked {
+                Some(m) => m.iter().filter(|&&b| b & self.groupbit != 0).count(),
+                None => group_count(sim, self.groupbit),
+            };
             if count > 0 {
                 v /= count as f64;
             }

@@ -25,6 +25,12 @@ pub struct FixAddForce {
     /// `[0]`: potential energy of the added force; `[1..3]`: total force on the
     /// affected atoms before the force was added.
     foriginal: [f64; 4],
+    /// `fix_modify virial yes`.
+    thermo_virial: bool,
+    /// Global virial of the last tallying step (LAMMPS's `virial`).
+    virial: [f64; 6],
+    /// Per-atom virial of the last step that tallied it (LAMMPS's `vatom`).
+    vatom: Vec<[f64; 6]>,
 }
 
 /// Factory for `fix ID group addforce fx fy fz [keywords]`.
@@ -77,6 +83,9 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
         region,
         estr,
         foriginal: [0.0; 4],
+        thermo_virial: false,
+        virial: [0.0; 6],
+        vatom: Vec::new(),
     }))
 }
 
@@ -146,6 +155,17 @@ impl Fix for FixAddForce {
             None => None,
         };
         self.foriginal = [0.0; 4];
+        // LAMMPS's v_init(vflag): the virials are zeroed and tallied only on steps
+        // that need them, and only with fix_modify virial yes
+        let vglobal = self.thermo_virial && sim.force.evflag;
+        let vperatom = self.thermo_virial && sim.force.vflag_atom;
+        if vglobal {
+            self.virial = [0.0; 6];
+        }
+        if vperatom {
+            self.vatom.clear();
+            self.vatom.resize(sim.atoms.len(), [0.0; 6]);
+        }
         let constant = !self.comps.iter().any(|c| c.is_var());
         let mut vals = Vec::with_capacity(3);
         for c in &self.comps {
@@ -192,6 +212,25 @@ impl Fix for FixAddForce {
             a.f[i][0] += fx;
             a.f[i][1] += fy;
             a.f[i][2] += fz;
+            if vglobal || vperatom {
+                // LAMMPS's v[6] (a NULL component counts 0 there too)
+                let v = [
+                    fx * unwrap[0],
+                    fy * unwrap[1],
+                    fz * unwrap[2],
+                    fx * unwrap[1],
+                    fx * unwrap[2],
+                    fy * unwrap[2],
+                ];
+                for c in 0..6 {
+                    if vglobal {
+                        self.virial[c] += v[c];
+                    }
+                    if vperatom {
+                        self.vatom[i][c] += v[c];
+                    }
+                }
+            }
         }
         Ok(())
     }
@@ -225,6 +264,27 @@ impl Fix for FixAddForce {
 
     fn virial_global(&self) -> bool {
         true
+    }
+
+    fn set_thermo_virial(&mut self, on: bool) {
+        self.thermo_virial = on;
+    }
+
+    fn virial(&self) -> Option<[f64; 6]> {
+        Some(self.virial)
+    }
+
+    fn vatom(&self) -> Option<&[[f64; 6]]> {
+        (!self.vatom.is_empty()).then_some(&self.vatom[..])
+    }
+
+    fn reorder(&mut self, order: &[usize]) {
+        if !self.vatom.is_empty() {
+            self.vatom = order
+                .iter()
+                .map(|&k| self.vatom.get(k).copied().unwrap_or([0.0; 6]))
+                .collect();
+        }
     }
 
     fn respa_support(&self) -> bool {

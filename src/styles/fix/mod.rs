@@ -17,6 +17,7 @@ pub mod setforce;
 pub mod sph;
 pub mod sph_stationary;
 pub mod spring_self;
+pub mod store_atom;
 pub mod viscous;
 
 /// Hook bits (LAMMPS's FixConst masks).
@@ -184,6 +185,19 @@ pub trait Fix: Send {
     fn virial_global(&self) -> bool {
         false
     }
+    /// `fix_modify virial yes|no` was given (LAMMPS's `thermo_virial`): a fix with a
+    /// virial tallies it from then on.
+    fn set_thermo_virial(&mut self, on: bool) {}
+    /// The global virial (xx yy zz xy xz yz) of the last post_force that tallied it,
+    /// added to `compute pressure` under `fix_modify virial yes`.
+    fn virial(&self) -> Option<[f64; 6]> {
+        None
+    }
+    /// The per-atom virial of the last post_force that tallied it (LAMMPS's `vatom`
+    /// of fixes with `virial_peratom_flag`), for `compute stress/atom`.
+    fn vatom(&self) -> Option<&[[f64; 6]]> {
+        None
+    }
     /// True when `fix_modify respa N` is allowed (LAMMPS `respa_level_support`).
     fn respa_support(&self) -> bool {
         false
@@ -208,6 +222,7 @@ pub const REGISTRY: &[(&str, FixFactory)] = &[
     ("sph/stationary", sph_stationary::create),
     ("meso", sph::create_meso),
     ("meso/stationary", sph_stationary::create_meso),
+    ("STORE/ATOM", store_atom::create),
     ("viscous", viscous::create),
 ];
 

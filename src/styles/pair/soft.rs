@@ -199,6 +199,17 @@ impl Pair for PairSoft {
         };
         sim.atoms.f = f;
         super::sph_common::add_tallies(sim, &t);
+        if sim.force.vflag_atom {
+            let mut va = std::mem::take(&mut sim.force.vatom_pair);
+            let k = SoftKernel {
+                n: self.n,
+                tab: &self.tab,
+                typ: &sim.atoms.typ,
+                special_lj: sim.force.special_lj,
+            };
+            crate::engine::pairloop::vatom_loop(&sim.atoms.x, &sim.neighbor.list, &k, &mut va);
+            sim.force.vatom_pair = va;
+        }
         Ok(())
     }
     fn write_data(&self, sim: &Sim) -> Option<Vec<String>> {

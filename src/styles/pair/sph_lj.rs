@@ -88,6 +88,22 @@ impl Pair for PairSphLj {
             super::sph_common::sph_half_loop(sim, co, &k, out, sim.force.evflag)
         });
         add_tallies(sim, &t);
+        if sim.force.vflag_atom {
+            let mut va = std::mem::take(&mut sim.force.vatom_pair);
+            let k = MonaghanKernel {
+                co,
+                typ: &sim.atoms.typ,
+                mass: &mass,
+                rho: &sim.atoms.rho,
+                pr: &pr,
+                c: &c,
+                vest: VestView::new(sim),
+                lrc: Some(lrc),
+                orient: None,
+            };
+            crate::engine::pairloop::vatom_loop(&sim.atoms.x, &sim.neighbor.list, &k, &mut va);
+            sim.force.vatom_pair = va;
+        }
         Ok(())
     }
     fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair> {

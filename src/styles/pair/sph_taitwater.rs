@@ -198,11 +198,26 @@ impl Pair for PairSphTaitwater {
             .with_min_len(4096)
             .map(|&t| co.c0[t as usize])
             .collect();
-        if monaghan_step(sim, co, &pr, &c, &mut self.blocks, &mut self.ps) {
-            return Ok(());
-        }
         let mass = type_masses(sim);
-        let t = with_outputs(sim, |sim, out| {
+        if !monaghan_step(sim, co, &pr, &c, &mut self.blocks, &mut self.ps) {
+            let t = with_outputs(sim, |sim, out| {
+                let k = MonaghanKernel {
+                    co,
+                    typ: &sim.atoms.typ,
+                    mass: &mass,
+                    rho: &sim.atoms.rho,
+                    pr: &pr,
+                    c: &c,
+                    vest: VestView::new(sim),
+                    lrc: None,
+                    orient: None,
+                };
+                super::sph_common::sph_half_loop(sim, co, &k, out, sim.force.evflag)
+            });
+            add_tallies(sim, &t);
+        }
+        if sim.force.vflag_atom {
+            let mut va = std::mem::take(&mut sim.force.vatom_pair);
             let k = MonaghanKernel {
                 co,
                 typ: &sim.atoms.typ,
@@ -212,11 +227,11 @@ impl Pair for PairSphTaitwater {
                 c: &c,
                 vest: VestView::new(sim),
                 lrc: None,
-                orient: None,
+                orient: co.one_sided().then(|| super::sph_common::Orientation::new(sim)),
             };
-            super::sph_common::sph_half_loop(sim, co, &k, out, sim.force.evflag)
-        });
-        add_tallies(sim, &t);
+            crate::engine::pairloop::vatom_loop(&sim.atoms.x, &sim.neighbor.list, &k, &mut va);
+            sim.force.vatom_pair = va;
+        }
         Ok(())
     }
     fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair> {

@@ -78,6 +78,27 @@ impl PairKernel for MorrisKernel<'_> {
     }
 }
 
+impl PairSphTaitwaterMorris {
+    /// The per-atom virial pass (steps with `vflag_atom`): LAMMPS tallies only the
+    /// central `fpair`, not the viscous force.
+    fn tally_atom(&self, sim: &mut Sim, mass: &[f64]) {
+        let co = &self.co;
+        let pr = tait_p_over_rho2(sim, co);
+        let irho: Vec<f64> = sim.atoms.rho.iter().map(|r| 1.0 / r).collect();
+        let mut va = std::mem::take(&mut sim.force.vatom_pair);
+        let k = MorrisKernel {
+            co,
+            typ: &sim.atoms.typ,
+            mass,
+            irho: &irho,
+            pr: &pr,
+            vest: VestView::new(sim),
+        };
+        crate::engine::pairloop::vatom_loop(&sim.atoms.x, &sim.neighbor.list, &k, &mut va);
+        sim.force.vatom_pair = va;
+    }
+}
+
 impl Pair for PairSphTaitwaterMorris {
     sph_pair_lifecycle!(
         "sph/taitwater/morris",
@@ -116,6 +137,9 @@ impl Pair for PairSphTaitwaterMorris {
             for k in 0..6 {
                 sim.force.virial[k] += vir[k];
             }
+            if sim.force.vflag_atom {
+                self.tally_atom(sim, &mass);
+            }
             return Ok(());
         }
         let pr = tait_p_over_rho2(sim, co);
@@ -132,6 +156,9 @@ impl Pair for PairSphTaitwaterMorris {
             super::sph_common::sph_half_loop(sim, co, &k, out, sim.force.evflag)
         });
         add_tallies(sim, &t);
+        if sim.force.vflag_atom {
+            self.tally_atom(sim, &mass);
+        }
         Ok(())
     }
     fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair> {

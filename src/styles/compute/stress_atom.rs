@@ -1,0 +1,164 @@
+//! `compute ID group stress/atom temp-ID [ke] [pair] [bond] [angle] [dihedral]
+//! [improper] [kspace] [fix] [virial]` (LAMMPS's `ComputeStressAtom`): the per-atom
+//! stress tensor times volume, 6 columns xx yy zz xy xz yz,
+//! `-(m v_a v_b + W_ab) · nktv2p`, 0 for atoms outside the group.
+//!
+//! `W` is the sum of the per-atom virials the force evaluation of this step tallied:
+//! pair (half of each pair's `del ⊗ del · fpair`; the SPH styles give only their
+//! central `fpair`, so the Morris viscous force is left out, as in LAMMPS), bond (half
+//! of each bond's) and the fixes with `fix_modify virial yes` that have per-atom
+//! virials (fix addforce). The virials are tallied only on the steps the output asked
+//! for ([`crate::styles::modify::Modify::vflag_atom`]); evaluated on another step the
+//! compute stops with LAMMPS's "Per-atom virial was not tallied on needed timestep".
+//! `temp-ID` is checked to be a temperature compute; rlmp's temperature computes have
+//! no velocity bias, so the kinetic part uses v as it is.
+
+use super::{Compute, ComputeInfo};
+use crate::bail;
+use crate::error::Result;
+use crate::sim::Sim;
+
+/// The `stress/atom` compute.
+pub struct ComputeStressAtom {
+    groupbit: u32,
+    temp_id: Option<String>,
+    keflag: bool,
+    pairflag: bool,
+    bondflag: bool,
+    fixflag: bool,
+}
+
+/// Factory.
+pub fn create(sim: &mut Sim, info: &ComputeInfo, args: &[String]) -> Result<Box<dyn Compute>> {
+    if args.is_empty() {
+        bail!("Illegal compute stress/atom command");
+    }
+    let temp_id = if args[0] == "NULL" {
+        None
+    } else {
+        let id = &args[0];
+        check_temp(sim, id)?;
+        Some(id.clone())
+    };
+    let (mut keflag, mut pairflag, mut bondflag, mut fixflag) = (true, true, true, true);
+    if args.len() > 1 {
+        keflag = false;
+        pairflag = false;
+        bondflag = false;
+        fixflag = false;
+        for a in &args[1..] {
+            match a.as_str() {
+                "ke" => keflag = true,
+                "pair" => pairflag = true,
+                "bond" => bondflag = true,
+                "fix" => fixflag = true,
+                // no angle, dihedral, improper or kspace styles in rlmp: nothing to add
+                "angle" | "dihedral" | "improper" | "kspace" => {}
+                "virial" => {
+                    pairflag = true;
+                    bondflag = true;
+                    fixflag = true;
+                }
+                _ => bail!("Illegal compute stress/atom command"),
+            }
+        }
+    }
+    Ok(Box::new(ComputeStressAtom {
+        groupbit: info.groupbit,
+        temp_id,
+        keflag,
+        pairflag,
+        bondflag,
+        fixflag,
+    }))
+}
+
+fn check_temp(sim: &Sim, id: &str) -> Result<()> {
+    let Some(k) = sim.modify.find_compute(id) else {
+        bail!("Could not find compute stress/atom temperature compute {id}");
+    };
+    if let Some(c) = sim.modify.computes[k].compute.as_ref() {
+        if !c.is_temperature() {
+            bail!("Compute stress/atom compute {id} does not compute temperature");
+        }
+    }
+    Ok(())
+}
+
+impl ComputeStressAtom {
+    /// All six columns for every local atom.
+    fn stress(&self, sim: &Sim) -> Result<Vec<[f64; 6]>> {
+        let n = sim.atoms.len();
+        if sim.force.vatom_step != Some(sim.update.ntimestep) {
+            bail!("Per-atom virial was not tallied on needed timestep");
+        }
+        let mut s = vec![[0.0f64; 6]; n];
+        let mut add = |src: &[[f64; 6]]| {
+            for (a, b) in s.iter_mut().zip(src) {
+                for c in 0..6 {
+                    a[c] += b[c];
+                }
+            }
+        };
+        if self.pairflag && sim.force.pair.is_some() {
+            add(&sim.force.vatom_pair);
+        }
+        if self.bondflag && sim.force.bond.is_some() {
+            add(&sim.force.vatom_bond);
+        }
+        if self.fixflag {
+            for slot in &sim.modify.fixes {
+                if !slot.virial {
+                    continue;
+                }
+                if let Some(v) = slot.fix.as_ref().and_then(|f| f.vatom()) {
+                    add(v);
+                }
+            }
+        }
+        let a = &sim.atoms;
+        let mvv2e = sim.units.mvv2e;
+        let nktv2p = -sim.units.nktv2p;
+        for i in 0..n {
+            if a.mask[i] & self.groupbit == 0 {
+                s[i] = [0.0; 6];
+                continue;
+            }
+            if self.keflag {
+                let onemass = mvv2e * a.mass_of(i);
+                let v = &a.v[i];
+                s[i][0] += onemass * v.x * v.x;
+                s[i][1] += onemass * v.y * v.y;
+                s[i][2] += onemass * v.z * v.z;
+                s[i][3] += onemass * v.x * v.y;
+                s[i][4] += onemass * v.x * v.z;
+                s[i][5] += onemass * v.y * v.z;
+            }
+            for c in 0..6 {
+                s[i][c] *= nktv2p;
+            }
+        }
+        Ok(s)
+    }
+}
+
+impl Compute for ComputeStressAtom {
+    fn init(&mut self, sim: &mut Sim) -> Result<()> {
+        if let Some(id) = &self.temp_id {
+            check_temp(sim, id)?;
+        }
+        Ok(())
+    }
+    fn peratom_cols(&self) -> usize {
+        6
+    }
+    fn peratom(&mut self, sim: &mut Sim, col: usize) -> Result<Vec<f64>> {
+        if col >= 6 {
+            bail!("Compute stress/atom column is out of range");
+        }
+        Ok(self.stress(sim)?.iter().map(|s| s[col]).collect())
+    }
+    fn peratom_virial(&self) -> bool {
+        true
+    }
+}
