@@ -162,3 +162,58 @@ impl Compute for ComputeStressAtom {
         true
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::output::console::Console;
+    use crate::output::Output;
+    use crate::sim::Sim;
+
+    fn sim_with(thermo: &str) -> Sim {
+        let console = Console {
+            screen: None,
+            log: None,
+            flush: false,
+        };
+        let mut sim = Sim::new(Output::new(console));
+        let deck = [
+            "units lj",
+            "lattice sc 1.0",
+            "region box block 0 4 0 4 0 4",
+            "create_box 1 box",
+            "create_atoms 1 box",
+            "mass 1 1.0",
+            "displace_atoms all random 0.1 0.1 0.1 4711",
+            "pair_style soft 1.5",
+            "pair_coeff * * 2.0",
+            "velocity all create 0.2 8172",
+            "fix 1 all nve",
+            "compute st all stress/atom NULL virial",
+            "compute s all reduce sum c_st[1] c_st[4]",
+            thermo,
+            "thermo 5",
+            "run 12",
+        ];
+        for l in deck {
+            crate::input::execute(&mut sim, l).unwrap_or_else(|e| panic!("{l}: {e}"));
+        }
+        sim
+    }
+
+    #[test]
+    fn tallied_on_the_steps_output_asks_for() {
+        // thermo reads the stress every 5 steps and at the last step
+        let mut sim = sim_with("thermo_style custom step pe c_s[1]");
+        assert_eq!(sim.force.vatom_step, Some(12));
+        // the per-atom pair virials of a central pair style sum to the global virial
+        let sum: f64 = sim.force.vatom_pair.iter().map(|v| v[0]).sum();
+        let g = sim.force.virial[0];
+        assert!((sum - g).abs() <= 1e-10 * g.abs().max(1.0), "{sum} vs {g}");
+        crate::input::execute(&mut sim, "print \"$(c_s[1])\"").unwrap();
+        // nothing asks: only the setup step (every compute may be invoked there)
+        let mut sim = sim_with("thermo_style custom step pe");
+        assert_eq!(sim.force.vatom_step, Some(0));
+        let e = crate::input::execute(&mut sim, "print \"$(c_s[1])\"").unwrap_err();
+        assert!(e.msg.contains("Per-atom virial was not tallied on needed timestep"), "{}", e.msg);
+    }
+}
