@@ -1,8 +1,8 @@
 //! `compute ID group count/type atom|bond` (LAMMPS's `ComputeCountType`): a global
 //! vector with the number of atoms of each atom type in the group, or of bonds of
 //! each bond type with both atoms in the group (negative types counted as positive);
-//! in `bond` mode the scalar counts broken bonds (type 0), whatever the group. Both
-//! are extensive. Sized by the type counts at definition. The angle, dihedral and
+//! in `bond` mode the scalar counts broken bonds (type 0), whatever the group. Thermo
+//! does not normalise them. Sized by the type counts at definition. The angle, dihedral and
 //! improper modes are refused (rlmp has no such interactions).
 
 use super::{Compute, ComputeInfo};
@@ -116,7 +116,9 @@ impl Compute for ComputeCountType {
         }
         Ok(self.counts(sim)?[i] as f64)
     }
+    /// Intensive: LAMMPS 22 Jul 2025 does not normalise them under `thermo_modify norm
+    /// yes` (checked: `c_ct[1]` prints 27 for 27 atoms in lj units).
     fn extensive(&self) -> bool {
-        true
+        false
     }
 }

@@ -15,7 +15,10 @@ pub struct ComputeNBondAtom {
 }
 
 /// Factory.
-pub fn create(_sim: &mut Sim, info: &ComputeInfo, args: &[String]) -> Result<Box<dyn Compute>> {
+pub fn create(sim: &mut Sim, info: &ComputeInfo, args: &[String]) -> Result<Box<dyn Compute>> {
+    if !sim.atoms.style.molecular {
+        bail!("Compute nbond/atom used in system without bonds");
+    }
     let mut btype = None;
     let mut i = 0;
     while i < args.len() {
