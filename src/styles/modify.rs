@@ -51,7 +51,11 @@ impl Modify {
 
     /// LAMMPS's `addstep_compute(step)`: computes that need per-atom virials and were
     /// invoked since the last [`Modify::clearstep`] will be invoked again at `step`;
-    /// with `all`, every such compute (`addstep_compute_all`).
+    /// with `all`, every such compute (`addstep_compute_all`). Whatever invokes
+    /// computes on its own schedule (thermo, dumps, fix addforce's variables; a fix
+    /// ave/* or fix print would too) wraps the invocation in `clearstep` and calls this
+    /// with its next step, as in LAMMPS; otherwise a `compute stress/atom` it reads
+    /// finds no per-atom virial on that step and stops with an error.
     pub fn addstep(&mut self, step: i64, all: bool) {
         for c in self.computes.iter_mut() {
             let needs = c.compute.as_ref().is_some_and(|x| x.peratom_virial());

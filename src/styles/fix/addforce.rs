@@ -167,6 +167,11 @@ impl Fix for FixAddForce {
             self.vatom.resize(sim.atoms.len(), [0.0; 6]);
         }
         let constant = !self.comps.iter().any(|c| c.is_var());
+        // variables may invoke computes: wrap with clear/add, as LAMMPS (a compute
+        // that needs per-atom virials is then tallied on the next step too)
+        if !constant {
+            sim.modify.clearstep();
+        }
         let mut vals = Vec::with_capacity(3);
         for c in &self.comps {
             vals.push(evaluate(sim, c, true, self.groupbit, &VAR_ERRORS)?);
@@ -184,6 +189,10 @@ impl Fix for FixAddForce {
             }
             None => None,
         };
+        if !constant {
+            let next = sim.update.ntimestep + 1;
+            sim.modify.addstep(next, false);
+        }
         let domain = &sim.domain;
         let a = &mut sim.atoms;
         for i in 0..a.len() {
