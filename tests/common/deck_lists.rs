@@ -101,6 +101,7 @@ macro_rules! manifest_deck_tests {
             error_trailing_amp => "errors/trailing_amp.in",
             dmp_stress_bonded => "dmp/stress_bonded.in",
             dmp_stress_bonded_2021 => "dmp/stress_bonded_2021.in",
+            error_spring_self_virial => "errors/spring_self_virial.in",
         }
     };
 }
