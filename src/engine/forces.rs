@@ -10,8 +10,7 @@ use crate::system::Vec3;
 pub fn compute(sim: &mut Sim) -> Result<()> {
     sim.force.clear_tallies();
     sim.force.neval += 1;
-    sim.force
-        .clear_vatom(sim.atoms.len(), sim.update.ntimestep);
+    sim.force.clear_vatom(sim.atoms.len(), sim.update.ntimestep);
     // as in LAMMPS's Verlet: a section is stamped only when it ran; otherwise its
     // time goes to the next stamp
     sim.timer.stamp();
@@ -96,7 +95,12 @@ fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()>
             let jo = if b.j < nlocal {
                 b.j
             } else {
-                sim.neighbor.comm.owner.get(b.j - nlocal).copied().unwrap_or(usize::MAX)
+                sim.neighbor
+                    .comm
+                    .owner
+                    .get(b.j - nlocal)
+                    .copied()
+                    .unwrap_or(usize::MAX)
             };
             let va = [
                 del.x * del.x * fbond,

@@ -61,7 +61,10 @@ pub fn create(sim: &mut Sim, info: &ComputeInfo, args: &[String]) -> Result<Box<
 impl ComputeDisplaceAtom {
     fn columns(&self, sim: &mut Sim) -> Result<Vec<[f64; 4]>> {
         let Some(k) = sim.modify.find_fix(&self.id_fix) else {
-            bail!("Could not find compute displace/atom fix with ID {}", self.id_fix);
+            bail!(
+                "Could not find compute displace/atom fix with ID {}",
+                self.id_fix
+            );
         };
         let mut orig = Vec::with_capacity(3);
         for c in 0..3 {
@@ -87,7 +90,10 @@ impl ComputeDisplaceAtom {
 impl Compute for ComputeDisplaceAtom {
     fn init(&mut self, sim: &mut Sim) -> Result<()> {
         if sim.modify.find_fix(&self.id_fix).is_none() {
-            bail!("Could not find compute displace/atom fix with ID {}", self.id_fix);
+            bail!(
+                "Could not find compute displace/atom fix with ID {}",
+                self.id_fix
+            );
         }
         Ok(())
     }

@@ -74,7 +74,10 @@ fn create_with(
     region: Option<String>,
 ) -> Result<Box<dyn Compute>> {
     if args.len() < 2 {
-        bail!("Illegal compute {} command: missing argument(s)", info.style);
+        bail!(
+            "Illegal compute {} command: missing argument(s)",
+            info.style
+        );
     }
     let mode = match args[0].as_str() {
         "sum" => Mode::Sum,

@@ -214,6 +214,11 @@ mod tests {
         let mut sim = sim_with("thermo_style custom step pe");
         assert_eq!(sim.force.vatom_step, Some(0));
         let e = crate::input::execute(&mut sim, "print \"$(c_s[1])\"").unwrap_err();
-        assert!(e.msg.contains("Per-atom virial was not tallied on needed timestep"), "{}", e.msg);
+        assert!(
+            e.msg
+                .contains("Per-atom virial was not tallied on needed timestep"),
+            "{}",
+            e.msg
+        );
     }
 }

@@ -65,7 +65,12 @@ fn fill(n1: usize, from_x: bool, sim: &Sim, i: usize) -> Vec<f64> {
 
 impl FixStoreAtom {
     /// A store with `n1` values per atom given as `vals` (rows of length `n1`).
-    pub fn with_values(n1: usize, restart: bool, vals: PerAtom<Vec<f64>>, new_from_x: bool) -> Self {
+    pub fn with_values(
+        n1: usize,
+        restart: bool,
+        vals: PerAtom<Vec<f64>>,
+        new_from_x: bool,
+    ) -> Self {
         FixStoreAtom {
             n1,
             restart,

@@ -41,8 +41,7 @@ impl Pair for PairSphIdealgas {
         let c: Vec<f64> = (0..a.len())
             .map(|i| (0.4 * a.esph[i] / mass[a.typ[i] as usize]).sqrt())
             .collect();
-        if !super::sph_taitwater::monaghan_step(sim, co, &pr, &c, &mut self.blocks, &mut self.ps)
-        {
+        if !super::sph_taitwater::monaghan_step(sim, co, &pr, &c, &mut self.blocks, &mut self.ps) {
             let t = with_outputs(sim, |sim, out| {
                 let k = MonaghanKernel {
                     co,

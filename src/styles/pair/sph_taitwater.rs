@@ -227,7 +227,9 @@ impl Pair for PairSphTaitwater {
                 c: &c,
                 vest: VestView::new(sim),
                 lrc: None,
-                orient: co.one_sided().then(|| super::sph_common::Orientation::new(sim)),
+                orient: co
+                    .one_sided()
+                    .then(|| super::sph_common::Orientation::new(sim)),
             };
             crate::engine::pairloop::vatom_loop(&sim.atoms.x, &sim.neighbor.list, &k, &mut va);
             sim.force.vatom_pair = va;
