@@ -61,6 +61,7 @@ const DECKS: &[&str] = &[
     "dmp/region_dynamic.in",
     "dmp/neigh_exclude.in",
     "errors/neigh_exclude_type.in",
+    "dmp/stress_bonded_2021.in",
 ];
 
 /// Debian's `lmp`, when it is the 29 Sep 2021 build.

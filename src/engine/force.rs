@@ -53,6 +53,18 @@ pub struct Force {
     /// Pair style read from a restart file that stored no coefficients (LAMMPS's
     /// `pair_restart`): the deck must define a pair style before the run.
     pub pair_restart: Option<String>,
+    /// Tally per-atom virials in this force evaluation (LAMMPS's `vflag_atom`): set by
+    /// the run loop only on steps where a `compute stress/atom` was asked for
+    /// ([`crate::styles::modify::Modify::vflag_atom`]); the pair and bond styles then
+    /// fill [`Force::vatom_pair`] and [`Force::vatom_bond`] on a separate pass.
+    pub vflag_atom: bool,
+    /// Step of the last force evaluation that tallied per-atom virials (LAMMPS's
+    /// `update->vflag_atom`).
+    pub vatom_step: Option<i64>,
+    /// Per-atom pair virial (xx yy zz xy xz yz) of owned atoms, images folded in.
+    pub vatom_pair: Vec<[f64; 6]>,
+    /// Per-atom bond virial (same layout).
+    pub vatom_bond: Vec<[f64; 6]>,
 }
 
 impl Default for Force {
@@ -79,6 +91,10 @@ impl Default for Force {
             pair_cmds: Vec::new(),
             bond_cmds: Vec::new(),
             pair_restart: None,
+            vflag_atom: false,
+            vatom_step: None,
+            vatom_pair: Vec::new(),
+            vatom_bond: Vec::new(),
         }
     }
 }
@@ -90,6 +106,19 @@ impl Force {
         self.eng_coul = 0.0;
         self.eng_bond = 0.0;
         self.virial = [0.0; 6];
+    }
+
+    /// Start a force evaluation's per-atom virials: zeroed arrays for `n` atoms when
+    /// [`Force::vflag_atom`] is set (nothing otherwise).
+    pub fn clear_vatom(&mut self, n: usize, step: i64) {
+        if !self.vflag_atom {
+            return;
+        }
+        for v in [&mut self.vatom_pair, &mut self.vatom_bond] {
+            v.clear();
+            v.resize(n, [0.0; 6]);
+        }
+        self.vatom_step = Some(step);
     }
 
     /// Add `del ⊗ del * fpair` to the virial (LAMMPS's `ev_tally` convention, where the

@@ -112,6 +112,9 @@ macro_rules! manifest_deck_tests {
             error_region_move_variable => "errors/region_move_variable.in",
             error_wall_reflect_periodic => "errors/wall_reflect_periodic.in",
             error_neigh_exclude_type => "errors/neigh_exclude_type.in",
+            dmp_stress_bonded => "dmp/stress_bonded.in",
+            dmp_stress_bonded_2021 => "dmp/stress_bonded_2021.in",
+            error_spring_self_virial => "errors/spring_self_virial.in",
         }
     };
 }
@@ -152,6 +155,7 @@ macro_rules! sph_deck_tests {
             membrane_tube => "sph/membrane_tube.in",
             paddle => "sph/paddle.in",
             meso_move_styles => "sph/meso_move_styles.in",
+            wall_shear_2d => "sph/wall_shear_2d.in",
         }
     };
 }

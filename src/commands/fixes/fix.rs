@@ -47,6 +47,7 @@ pub fn fix(sim: &mut Sim, args: &[String]) -> Result<()> {
     let slot = FixSlot {
         info,
         energy: false,
+        virial: fix.thermo_virial(),
         fix: Some(fix),
     };
     let k = match existing {

@@ -23,6 +23,7 @@ pub mod setforce;
 pub mod sph;
 pub mod sph_stationary;
 pub mod spring_self;
+pub mod store_atom;
 pub mod viscous;
 pub mod wall_reflect;
 
@@ -191,14 +192,22 @@ pub trait Fix: Send {
     fn virial_global(&self) -> bool {
         false
     }
-    /// `fix_modify virial yes|no` for a fix whose virial counts by default (LAMMPS
-    /// `thermo_virial`); returns false when the fix has no such switch.
-    fn set_thermo_virial(&mut self, on: bool) -> bool {
+    /// Whether the fix's virial counts in the pressure before any `fix_modify virial`
+    /// (LAMMPS's `thermo_virial` as the constructor sets it: on for fix rigid).
+    fn thermo_virial(&self) -> bool {
         false
     }
-    /// The fix's global virial (xx yy zz xy xz yz, energy units) when it is added to
-    /// the pressure (`thermo_virial`), else None.
+    /// `fix_modify virial yes|no` was given (LAMMPS's `thermo_virial`): a fix with a
+    /// virial tallies it from then on.
+    fn set_thermo_virial(&mut self, on: bool) {}
+    /// The global virial (xx yy zz xy xz yz) of the last post_force that tallied it,
+    /// added to `compute pressure` under `fix_modify virial yes`.
     fn virial(&self) -> Option<[f64; 6]> {
+        None
+    }
+    /// The per-atom virial of the last post_force that tallied it (LAMMPS's `vatom`
+    /// of fixes with `virial_peratom_flag`), for `compute stress/atom`.
+    fn vatom(&self) -> Option<&[[f64; 6]]> {
         None
     }
     /// True for fixes that fix enforce2d must call after its own post_force (LAMMPS
@@ -238,6 +247,7 @@ pub const REGISTRY: &[(&str, FixFactory)] = &[
     ("sph/stationary", sph_stationary::create),
     ("meso", sph::create_meso),
     ("meso/stationary", sph_stationary::create_meso),
+    ("STORE/ATOM", store_atom::create),
     ("viscous", viscous::create),
     ("wall/reflect", wall_reflect::create),
 ];

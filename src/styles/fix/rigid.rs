@@ -1000,9 +1000,12 @@ impl Fix for FixRigid {
         true
     }
 
-    fn set_thermo_virial(&mut self, on: bool) -> bool {
+    fn thermo_virial(&self) -> bool {
+        self.thermo_virial
+    }
+
+    fn set_thermo_virial(&mut self, on: bool) {
         self.thermo_virial = on;
-        true
     }
 
     fn virial(&self) -> Option<[f64; 6]> {
