@@ -19,6 +19,10 @@ pub fn init(sim: &mut Sim) -> Result<()> {
     // atom->init(): every per-type mass must be set
     crate::commands::setup::velocity::check_mass(sim)?;
     call_fixes(sim, 0, |f, s| f.init(s))?;
+    // LAMMPS's Modify::init (computes after fixes) and Output::init (thermo) come
+    // before setup, so fix setup hooks (fix print, ave/time) can evaluate thermo
+    // keywords and computes
+    crate::output::init_computes(sim)?;
     Ok(())
 }
 

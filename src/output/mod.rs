@@ -85,6 +85,19 @@ fn next_thermo(sim: &mut Sim, step: i64, at_setup: bool) -> Result<i64> {
     })
 }
 
+/// The computes' init and the thermo's (LAMMPS's `Modify::init` of the computes and
+/// `Output::init`), at run init, before fix setup.
+pub fn init_computes(sim: &mut Sim) -> Result<()> {
+    crate::styles::compute::ensure_defaults(sim)?;
+    for k in 0..sim.modify.computes.len() {
+        if sim.modify.computes[k].compute.is_some() {
+            crate::styles::modify::with_compute(sim, k, |c, s| c.init(s))?;
+        }
+    }
+    sim.output.thermo.initialized = true;
+    Ok(())
+}
+
 /// Run setup: dumps due at this step, the memory line, the thermo header and first line
 /// (LAMMPS `Output::setup`). Called by the run loop after the setup force evaluation.
 pub fn setup(sim: &mut Sim) -> Result<()> {

@@ -4,12 +4,14 @@
 //! Computes are evaluated on demand (when thermo, a dump, a variable or another compute
 //! asks), through [`crate::styles::modify::with_compute`].
 
+pub mod chunk_atom;
 pub mod ke;
 pub mod ke_atom;
 pub mod pe;
 pub mod pressure;
 pub mod property_atom;
 pub mod reduce;
+pub mod reduce_chunk;
 pub mod refs;
 pub mod sph_e_atom;
 pub mod sph_rho_atom;
@@ -91,6 +93,10 @@ pub trait Compute: Send {
     fn reset_extra_compute(&mut self, id: &str) -> Result<()> {
         bail!("Compute does not allow an extra compute or fix to be reset")
     }
+    /// The compute as a `chunk/atom` compute (for the per-chunk fixes and computes).
+    fn as_chunk_atom(&mut self) -> Option<&mut chunk_atom::ComputeChunkAtom> {
+        None
+    }
 }
 
 /// Creates a compute from the arguments after `compute ID group style`.
@@ -99,12 +105,14 @@ pub type ComputeFactory =
 
 /// Compute styles by LAMMPS name.
 pub const REGISTRY: &[(&str, ComputeFactory)] = &[
+    ("chunk/atom", chunk_atom::create),
     ("ke", ke::create),
     ("ke/atom", ke_atom::create),
     ("pe", pe::create),
     ("pressure", pressure::create),
     ("property/atom", property_atom::create),
     ("reduce", reduce::create),
+    ("reduce/chunk", reduce_chunk::create),
     ("sph/e/atom", sph_e_atom::create),
     ("sph/rho/atom", sph_rho_atom::create),
     ("sph/t/atom", sph_t_atom::create),

@@ -6,6 +6,8 @@ use crate::error::Result;
 use crate::sim::Sim;
 
 pub mod adapt;
+pub mod ave_chunk;
+pub mod ave_time;
 pub mod addforce;
 pub mod common;
 pub mod dt_reset;
@@ -13,6 +15,7 @@ pub mod enforce2d;
 pub mod gravity;
 pub mod move_;
 pub mod nve;
+pub mod print;
 pub mod setforce;
 pub mod sph;
 pub mod sph_stationary;
@@ -196,12 +199,15 @@ pub type FixFactory = fn(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Resu
 /// Fix styles by LAMMPS name.
 pub const REGISTRY: &[(&str, FixFactory)] = &[
     ("adapt", adapt::create),
+    ("ave/chunk", ave_chunk::create),
+    ("ave/time", ave_time::create),
     ("addforce", addforce::create),
     ("dt/reset", dt_reset::create),
     ("enforce2d", enforce2d::create),
     ("gravity", gravity::create),
     ("move", move_::create),
     ("nve", nve::create),
+    ("print", print::create),
     ("setforce", setforce::create),
     ("spring/self", spring_self::create),
     ("sph", sph::create),
