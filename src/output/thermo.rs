@@ -295,7 +295,7 @@ pub fn check_keywords(sim: &Sim, keywords: &[String]) -> Result<()> {
                         if rows == 0 {
                             bail!("Thermo custom fix {} does not compute an array", r.id);
                         }
-                        if r.index > rows || r.index2 > cols {
+                        if (r.index > rows && !f.array_rows_variable()) || r.index2 > cols {
                             bail!("Thermo custom fix {} array is accessed out-of-range", r.id);
                         }
                         continue;

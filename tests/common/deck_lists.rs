@@ -99,6 +99,11 @@ macro_rules! manifest_deck_tests {
             error_loop_out_of_range => "errors/loop_out_of_range.in",
             error_masses_not_set => "errors/masses_not_set.in",
             error_trailing_amp => "errors/trailing_amp.in",
+            dmp_chunk_ave => "dmp/chunk_ave.in",
+            dmp_ave_time_print => "dmp/ave_time_print.in",
+            error_ave_chunk_nfreq => "errors/ave_chunk_nfreq.in",
+            error_ave_time_lengths => "errors/ave_time_lengths.in",
+            error_chunk_discard_mixed => "errors/chunk_discard_mixed.in",
         }
     };
 }

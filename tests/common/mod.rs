@@ -39,7 +39,9 @@
 //!   their first number; Bonds compared as a sorted list of (type, atom1,
 //!   atom2), since bond IDs only number the lines.
 //! * **Other log files** (`*.log`, from the `log` command): like log.lammps.
-//! * **Other files** (print file ... output): like print lines, line by line.
+//! * **Other files** (print file, fix ave/chunk, ave/time and print output): like
+//!   print lines, line by line; comment lines (starting with `#`, the headers)
+//!   must be identical.
 //! * **Error decks**: exit status 1, a line starting with `ERROR` (`ERROR:` or
 //!   `ERROR on proc N:`) on the screen, and no `panicked` anywhere; the first
 //!   ERROR line must start with LAMMPS's (`error.txt`), both taken without
@@ -655,6 +657,16 @@ pub fn compare_text_file(file: &str, reference: &str, got: &str, rep: &mut Repor
         ));
     }
     for (i, (a, b)) in r.iter().zip(&g).enumerate() {
+        // comment lines (the headers of fix ave/* and print files) must be identical
+        if a.starts_with('#') || b.starts_with('#') {
+            if a != b {
+                rep.push(format!(
+                    "{file}: line {}: header differs\n      got: {b}\n      ref: {a}",
+                    i + 1
+                ));
+            }
+            continue;
+        }
         if let Some(why) = text_line_diff(a, b) {
             rep.push(format!(
                 "{file}: line {}: {why}\n      got: {b}\n      ref: {a}",

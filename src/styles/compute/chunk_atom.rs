@@ -95,7 +95,9 @@ pub struct ComputeChunkAtom {
     /// Per-chunk volumes (bin/cylinder).
     pub volume_vec: Option<Vec<f64>>,
     invoked_setup: Option<i64>,
-    invoked_ichunk: Option<i64>,
+    /// (step, run setup count) of the chunk indices held: a run's setup sorts the
+    /// atoms, so indices from before it are stale even on the same step.
+    invoked_ichunk: Option<(i64, u64)>,
     /// Number of fixes that may lock the chunk count (LAMMPS `lockcount`).
     pub lockcount: usize,
     /// Fix holding the lock, with its start and stop step (-1: forever).
@@ -461,10 +463,11 @@ impl ComputeChunkAtom {
     pub fn compute_ichunk(&mut self, sim: &mut Sim) -> Result<()> {
         let step = sim.update.ntimestep;
         let n = sim.atoms.len();
-        if self.invoked_ichunk == Some(step) && self.ichunk.len() == n {
+        let key = (step, sim.update.setup_count);
+        if self.invoked_ichunk == Some(key) && self.ichunk.len() == n {
             return Ok(());
         }
-        self.invoked_ichunk = Some(step);
+        self.invoked_ichunk = Some(key);
         if self.invoked_setup.is_none_or(|s| step > s) || self.ichunk.len() != n {
             self.assign_chunk_ids(sim)?;
         }

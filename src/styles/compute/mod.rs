@@ -59,6 +59,11 @@ pub trait Compute: Send {
     fn size_array(&self) -> (usize, usize) {
         (0, 0)
     }
+    /// True when the array's row count varies (LAMMPS `size_array_rows_variable`):
+    /// formulas read rows beyond the current count as 0.
+    fn array_rows_variable(&self) -> bool {
+        false
+    }
     /// Element (`i`, `j`) (0-based) of the global array.
     fn array(&mut self, sim: &mut Sim, i: usize, j: usize) -> Result<f64> {
         bail!("Compute does not compute an array")

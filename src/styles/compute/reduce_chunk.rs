@@ -57,7 +57,7 @@ pub fn create(sim: &mut Sim, info: &ComputeInfo, args: &[String]) -> Result<Box<
                 r.check_peratom(sim, "compute reduce/chunk")?;
                 inputs.push(r);
             }
-            _ => bail!("Illegal compute reduce/chunk command: unknown input {a}"),
+            _ => bail!("Illegal compute reduce/chunk argument: {a}"),
         }
     }
     Ok(Box::new(ComputeReduceChunk {
@@ -149,6 +149,9 @@ impl Compute for ComputeReduceChunk {
         } else {
             (0, 0)
         }
+    }
+    fn array_rows_variable(&self) -> bool {
+        true
     }
     fn array(&mut self, sim: &mut Sim, i: usize, j: usize) -> Result<f64> {
         if self.inputs.len() < 2 {

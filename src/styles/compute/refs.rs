@@ -151,7 +151,17 @@ impl Ref {
             if rows == 0 {
                 bail!("{kind} {} does not compute an array", self.id);
             }
-            if idx > rows || self.index2 > cols {
+            let variable = match p {
+                Provider::Compute(k) => sim.modify.computes[k]
+                    .compute
+                    .as_ref()
+                    .is_some_and(|c| c.array_rows_variable()),
+                Provider::Fix(k) => sim.modify.fixes[k]
+                    .fix
+                    .as_ref()
+                    .is_some_and(|f| f.array_rows_variable()),
+            };
+            if (idx > rows && !variable) || self.index2 > cols {
                 bail!("{kind} {} array is accessed out-of-range", self.id);
             }
             p.array(sim, idx - 1, self.index2 - 1)?
@@ -169,7 +179,15 @@ impl Ref {
             }
             p.vector(sim, idx - 1)?
         };
-        Ok((v, shape.extensive))
+        // a fix's vector elements may differ (fix ave/time's extlist)
+        let ext = match p {
+            Provider::Fix(k) if idx != 0 && self.index2 == 0 => sim.modify.fixes[k]
+                .fix
+                .as_ref()
+                .map_or(shape.extensive, |f| f.extensive_vector(idx - 1)),
+            _ => shape.extensive,
+        };
+        Ok((v, ext))
     }
 }
 

@@ -244,7 +244,7 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
         allocated: false,
     };
     let mut titles: [Option<String>; 3] = [None, None, None];
-    let mut file: Option<(String, bool)> = None;
+    let mut file: Option<File> = None;
     while iarg < args.len() {
         let key = args[iarg].as_str();
         let need = |n: usize| -> Result<()> {
@@ -301,7 +301,8 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
             }
             "file" | "append" => {
                 need(1)?;
-                file = Some((args[iarg + 1].clone(), key == "append"));
+                // opened here, as LAMMPS does (a later error leaves it empty)
+                file = Some(open_file(&args[iarg + 1], key == "append", "ave/chunk")?);
                 iarg += 2;
             }
             "overwrite" => {
@@ -357,8 +358,7 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
     f.compress = compress;
     f.ncoord = ncoord;
     f.colextra = compress as usize + ncoord;
-    if let Some((path, append)) = file {
-        let mut fp = open_file(&path, append, "ave/chunk")?;
+    if let Some(mut fp) = file {
         let mut h = String::new();
         match &titles[0] {
             Some(t) => h.push_str(&format!("{t}\n")),
@@ -707,6 +707,9 @@ impl Fix for FixAveChunk {
     }
     fn size_array(&self) -> (usize, usize) {
         (self.nchunk, self.colextra + 1 + self.values.len())
+    }
+    fn array_rows_variable(&self) -> bool {
+        true
     }
     fn compute_array(&mut self, _sim: &mut Sim, i: usize, j: usize) -> Result<f64> {
         if i >= self.nchunk || self.count_total.len() < self.nchunk {

@@ -41,7 +41,11 @@ pub struct FixAveTime {
     filepos: u64,
     overwrite: bool,
     format: Option<Format>,
-    extensive: bool,
+    /// Extensive flag of each value (LAMMPS `extlist`).
+    extlist: Vec<bool>,
+    /// True when every input has a variable length (compute reduce/chunk): LAMMPS
+    /// then keeps `nrows = 1` for its global outputs, so rows past the first read 0.
+    all_variable: bool,
     irepeat: i64,
     nvalid: i64,
     iwindow: usize,
@@ -113,7 +117,8 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
         filepos: 0,
         overwrite: false,
         format: None,
-        extensive: false,
+        extlist: Vec::new(),
+        all_variable: false,
         irepeat: 0,
         nvalid: 0,
         iwindow: 0,
@@ -125,7 +130,7 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
         array_list: Vec::new(),
     };
     let mut titles: [Option<String>; 3] = [None, None, None];
-    let mut file: Option<(String, bool)> = None;
+    let mut file: Option<File> = None;
     while iarg < args.len() {
         let key = args[iarg].as_str();
         let need = |n: usize| -> Result<()> {
@@ -137,7 +142,8 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
         match key {
             "file" | "append" => {
                 need(1)?;
-                file = Some((args[iarg + 1].clone(), key == "append"));
+                // opened here, as LAMMPS does (a later error leaves it empty)
+                file = Some(open_file(&args[iarg + 1], key == "append", "ave/time")?);
                 iarg += 2;
             }
             "ave" => {
@@ -223,17 +229,26 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
     }
     f.check(sim)?;
     f.nrows = f.rows(sim)?;
-    // extensive: that of the single input (LAMMPS extscalar/extvector); variables are
-    // intensive
-    if f.values.len() == 1 {
-        if let Some(p) = provider(sim, &f.values[0])? {
-            if let Ok(s) = p.shape(sim) {
-                f.extensive = s.extensive;
-            }
+    // extensive flags: those of the inputs (variables are intensive)
+    let mut all_variable = f.vector_mode;
+    for r in &f.values {
+        let mut ext = false;
+        let mut varlen = false;
+        if let Some(p) = provider(sim, r)? {
+            varlen = f.variable_length(sim, p);
+            ext = match p {
+                Provider::Fix(k) if r.index != 0 && !f.vector_mode => sim.modify.fixes[k]
+                    .fix
+                    .as_ref()
+                    .is_some_and(|x| x.extensive_vector(r.index - 1)),
+                _ => p.shape(sim).map(|s| s.extensive).unwrap_or(false),
+            };
         }
+        all_variable &= varlen;
+        f.extlist.push(ext);
     }
-    if let Some((path, append)) = file {
-        let mut fp = open_file(&path, append, "ave/time")?;
+    f.all_variable = all_variable;
+    if let Some(mut fp) = file {
         let mut h = String::new();
         match &titles[0] {
             Some(t) => h.push_str(&format!("{t}\n")),
@@ -361,7 +376,7 @@ impl FixAveTime {
             let len = if r.index == 0 { s.nvec } else { s.array.0 };
             match nrows {
                 None => nrows = Some(len),
-                Some(n) if n != len => bail!("Fix ave/time columns are inconsistent lengths"),
+                Some(n) if n != len => bail!("Fix ave/time columns have inconsistent lengths"),
                 _ => {}
             }
         }
@@ -527,7 +542,7 @@ impl FixAveTime {
     }
 
     fn total(&self, i: usize, j: usize) -> f64 {
-        if self.norm == 0 {
+        if self.norm == 0 || (self.all_variable && i > 0) {
             return 0.0;
         }
         self.array_total
@@ -604,7 +619,13 @@ impl Fix for FixAveTime {
         Ok(self.total(i, j))
     }
     fn extensive(&self) -> bool {
-        self.extensive
+        self.extlist.first().copied().unwrap_or(false)
+    }
+    fn extensive_vector(&self, i: usize) -> bool {
+        if self.vector_mode {
+            return self.extensive();
+        }
+        self.extlist.get(i).copied().unwrap_or(false)
     }
     fn pack_global(&self, _sim: &Sim) -> Vec<f64> {
         let mut out = vec![

@@ -112,6 +112,11 @@ pub trait Fix: Send {
     fn size_array(&self) -> (usize, usize) {
         (0, 0)
     }
+    /// True when the array's row count varies (LAMMPS `size_array_rows_variable`):
+    /// rows beyond the current count read as 0 instead of being an error.
+    fn array_rows_variable(&self) -> bool {
+        false
+    }
     /// Element (`i`, `j`) (0-based) of the global array.
     fn compute_array(&mut self, sim: &mut Sim, i: usize, j: usize) -> Result<f64> {
         bail!("Fix does not compute an array")
@@ -119,6 +124,12 @@ pub trait Fix: Send {
     /// Whether the global scalar/vector is extensive (divided by N under thermo norm).
     fn extensive(&self) -> bool {
         true
+    }
+    /// Whether element `i` of the global vector is extensive (LAMMPS's `extlist`,
+    /// for fixes whose elements differ); the fix's [`Fix::extensive`] by default.
+    fn extensive_vector(&self, i: usize) -> bool {
+        let _ = i;
+        self.extensive()
     }
     /// Number of per-atom columns (0: none, 1: a vector).
     fn peratom_cols(&self) -> usize {
