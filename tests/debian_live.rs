@@ -50,6 +50,7 @@ const DECKS: &[&str] = &[
     "errors/data_inf.in",
     "errors/displace_rotate_2d.in",
     "errors/dt_reset_fix_move.in",
+    "errors/chunk_discard_mixed.in",
 ];
 
 /// Debian's `lmp`, when it is the 29 Sep 2021 build.

@@ -231,10 +231,10 @@ fn needs_ev(sim: &Sim) -> bool {
     if sim.output.dumps.iter().any(|d| d.next_dump == step) {
         return true;
     }
-    !sim.modify
-        .fixes
-        .iter()
-        .all(|f| EV_FREE_FIXES.contains(&f.info.style.as_str()))
+    !sim.modify.fixes.iter().all(|f| {
+        EV_FREE_FIXES.contains(&f.info.style.as_str())
+            || f.fix.as_ref().is_some_and(|x| !x.needs_ev(step))
+    })
 }
 
 /// `Verlet::run(n)`: `n` steps. Returns the loop's wall time in seconds; the time

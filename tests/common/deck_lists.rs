@@ -138,6 +138,7 @@ macro_rules! sph_deck_tests {
             example_cavity_flow => "sph/examples/in.cavity_flow",
             example_water_collapse => "sph/examples/in.water_collapse",
             water_collapse_dtreset => "sph/water_collapse_dtreset.in",
+            tube_sections => "sph/tube_sections.in",
         }
     };
 }

@@ -581,6 +581,27 @@ pub fn compare(deck: &Deck, label: &str, ref_dir: &Path, got: &RunOutput) -> Out
                 continue;
             }
         };
+        // fix ave/chunk, ave/time and print files: headers identical, numbers
+        // within the trajectory tolerance (relative, floor 1e-9 x the column's
+        // largest |value|)
+        if !f.contains(".dump") {
+            match text_deviation(&rt, &gt) {
+                Ok(d) => {
+                    let ok = d <= TOL_TRAJ;
+                    out.lines.push(format!(
+                        "  {label} {f:<18} numbers: rlmp {d:8.1e}  tol {TOL_TRAJ:8.1e}  {}",
+                        if ok { "ok" } else { "FAIL" }
+                    ));
+                    if !ok {
+                        out.problems.push(format!(
+                            "{f}: deviation {d:.3e} > tolerance {TOL_TRAJ:.1e}"
+                        ));
+                    }
+                }
+                Err(e) => out.problems.push(format!("{f}: {e}")),
+            }
+            continue;
+        }
         let dev = match dump_deviation(&rt, &gt) {
             Ok(d) => d,
             Err(e) => {
@@ -955,4 +976,53 @@ mod tests {
             );
         }
     }
+}
+
+/// Largest deviation between two text outputs (fix ave/chunk, ave/time, print
+/// files), line by line: comment lines (`#`) and non-number words must be
+/// identical; numbers differ by `|a - b| / max(|a|, |b|, 1e-9 x the largest
+/// |value| of their column (word position) in the reference)`.
+pub fn text_deviation(reference: &str, got: &str) -> Result<f64, String> {
+    let r: Vec<&str> = reference.lines().collect();
+    let g: Vec<&str> = got.lines().collect();
+    if r.len() != g.len() {
+        return Err(format!("{} lines, reference has {}", g.len(), r.len()));
+    }
+    let mut colmax: BTreeMap<usize, f64> = BTreeMap::new();
+    for l in &r {
+        for (k, w) in l.split_whitespace().enumerate() {
+            if let Ok(v) = w.parse::<f64>() {
+                let e = colmax.entry(k).or_insert(0.0);
+                *e = e.max(v.abs());
+            }
+        }
+    }
+    let mut dev: f64 = 0.0;
+    for (i, (a, b)) in r.iter().zip(&g).enumerate() {
+        if a.starts_with('#') || b.starts_with('#') {
+            if a != b {
+                return Err(format!("line {}: header `{b}`, reference `{a}`", i + 1));
+            }
+            continue;
+        }
+        let wa: Vec<&str> = a.split_whitespace().collect();
+        let wb: Vec<&str> = b.split_whitespace().collect();
+        if wa.len() != wb.len() {
+            return Err(format!("line {}: `{b}`, reference `{a}`", i + 1));
+        }
+        for (k, (x, y)) in wa.iter().zip(&wb).enumerate() {
+            match (x.parse::<f64>(), y.parse::<f64>()) {
+                (Ok(p), Ok(q)) => {
+                    let floor = 1e-9 * colmax.get(&k).copied().unwrap_or(0.0);
+                    let scale = p.abs().max(q.abs()).max(floor);
+                    if scale > 0.0 {
+                        dev = dev.max((p - q).abs() / scale);
+                    }
+                }
+                _ if x == y => {}
+                _ => return Err(format!("line {}: `{b}`, reference `{a}`", i + 1)),
+            }
+        }
+    }
+    Ok(dev)
 }

@@ -699,6 +699,9 @@ impl Fix for FixAveChunk {
     fn setup(&mut self, sim: &mut Sim) -> Result<()> {
         self.end_of_step(sim)
     }
+    fn needs_ev(&self, step: i64) -> bool {
+        step == self.nvalid
+    }
     fn end_of_step(&mut self, sim: &mut Sim) -> Result<()> {
         if sim.update.ntimestep != self.nvalid {
             return Ok(());

@@ -572,6 +572,9 @@ impl Fix for FixAveTime {
     fn setup(&mut self, sim: &mut Sim) -> Result<()> {
         self.end_of_step(sim)
     }
+    fn needs_ev(&self, step: i64) -> bool {
+        step == self.nvalid
+    }
     fn end_of_step(&mut self, sim: &mut Sim) -> Result<()> {
         let step = sim.update.ntimestep;
         if step < self.startstep || step != self.nvalid {

@@ -185,6 +185,13 @@ pub trait Fix: Send {
     fn reset_dt(&mut self, sim: &mut Sim) -> Result<()> {
         Ok(())
     }
+    /// Whether the fix may read the energy or virial on step `step` (LAMMPS's
+    /// `addstep_compute`): the run loop tallies them on steps where a fix says so.
+    /// Fixes not listed as free of them in the run loop are asked; true by default.
+    fn needs_ev(&self, step: i64) -> bool {
+        let _ = step;
+        true
+    }
     /// True for fixes that integrate positions (LAMMPS `time_integrate`): the run loop
     /// warns "No fixes with time integration, atoms won't move" when none has it.
     fn time_integrate(&self) -> bool {

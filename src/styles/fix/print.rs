@@ -90,6 +90,9 @@ impl Fix for FixPrint {
     fn setup(&mut self, sim: &mut Sim) -> Result<()> {
         self.end_of_step(sim)
     }
+    fn needs_ev(&self, step: i64) -> bool {
+        step == self.next_print
+    }
     fn end_of_step(&mut self, sim: &mut Sim) -> Result<()> {
         let step = sim.update.ntimestep;
         if step != self.next_print {
