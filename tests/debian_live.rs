@@ -62,6 +62,7 @@ const DECKS: &[&str] = &[
     "dmp/neigh_exclude.in",
     "errors/neigh_exclude_type.in",
     "dmp/stress_bonded_2021.in",
+    "errors/chunk_discard_mixed.in",
 ];
 
 /// Debian's `lmp`, when it is the 29 Sep 2021 build.

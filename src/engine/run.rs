@@ -24,6 +24,10 @@ pub fn init(sim: &mut Sim) -> Result<()> {
     // Modify::init: every compute may be invoked by the output of the setup step
     let step = sim.update.ntimestep;
     sim.modify.addstep(step, true);
+    // LAMMPS's Modify::init (computes after fixes) and Output::init (thermo) come
+    // before setup, so fix setup hooks (fix print, ave/time) can evaluate thermo
+    // keywords and computes
+    crate::output::init_computes(sim)?;
     Ok(())
 }
 
@@ -243,32 +247,9 @@ fn rebuild(sim: &mut Sim) -> Result<()> {
     Ok(())
 }
 
-/// Fixes known not to read the pair energy or virial (so steps without thermo or
-/// dump output can skip the tallies).
-const EV_FREE_FIXES: &[&str] = &[
-    "sph",
-    "sph/stationary",
-    "meso",
-    "meso/stationary",
-    "nve",
-    "setforce",
-    "addforce",
-    "gravity",
-    "move",
-    "enforce2d",
-    "viscous",
-    "spring/self",
-    "adapt",
-    "dt/reset",
-    "rigid",
-    "rigid/nve",
-    "rigid/meso",
-    "bond/break",
-    "STORE/ATOM",
-];
-
 /// LAMMPS's `ev_set`: energy and virial are needed on thermo steps, on dump steps,
-/// on the last step of the run, and whenever a fix that may read them exists.
+/// on the last step of the run, and on the steps a fix says it reads them
+/// ([`crate::styles::fix::Fix::needs_ev`]: fix ave/time, ave/chunk, print).
 /// (Fix rigid asks it at initial_integrate, as LAMMPS's `vflag` of that step.)
 pub(crate) fn needs_ev(sim: &Sim) -> bool {
     let step = sim.update.ntimestep;
@@ -278,10 +259,10 @@ pub(crate) fn needs_ev(sim: &Sim) -> bool {
     if sim.output.dumps.iter().any(|d| d.next_dump == step) {
         return true;
     }
-    !sim.modify
+    sim.modify
         .fixes
         .iter()
-        .all(|f| EV_FREE_FIXES.contains(&f.info.style.as_str()))
+        .any(|f| f.fix.as_ref().is_some_and(|x| x.needs_ev(step)))
 }
 
 /// `Verlet::run(n)`: `n` steps. Returns the loop's wall time in seconds; the time

@@ -115,6 +115,11 @@ macro_rules! manifest_deck_tests {
             dmp_stress_bonded => "dmp/stress_bonded.in",
             dmp_stress_bonded_2021 => "dmp/stress_bonded_2021.in",
             error_spring_self_virial => "errors/spring_self_virial.in",
+            dmp_chunk_ave => "dmp/chunk_ave.in",
+            dmp_ave_time_print => "dmp/ave_time_print.in",
+            error_ave_chunk_nfreq => "errors/ave_chunk_nfreq.in",
+            error_ave_time_lengths => "errors/ave_time_lengths.in",
+            error_chunk_discard_mixed => "errors/chunk_discard_mixed.in",
         }
     };
 }
@@ -156,6 +161,7 @@ macro_rules! sph_deck_tests {
             paddle => "sph/paddle.in",
             meso_move_styles => "sph/meso_move_styles.in",
             wall_shear_2d => "sph/wall_shear_2d.in",
+            tube_sections => "sph/tube_sections.in",
         }
     };
 }

@@ -4,6 +4,7 @@
 //! Computes are evaluated on demand (when thermo, a dump, a variable or another compute
 //! asks), through [`crate::styles::modify::with_compute`].
 
+pub mod chunk_atom;
 pub mod com;
 pub mod count_type;
 pub mod displace_atom;
@@ -14,6 +15,7 @@ pub mod pe;
 pub mod pressure;
 pub mod property_atom;
 pub mod reduce;
+pub mod reduce_chunk;
 pub mod refs;
 pub mod sph_e_atom;
 pub mod sph_rho_atom;
@@ -62,6 +64,11 @@ pub trait Compute: Send {
     fn size_array(&self) -> (usize, usize) {
         (0, 0)
     }
+    /// True when the array's row count varies (LAMMPS `size_array_rows_variable`):
+    /// formulas read rows beyond the current count as 0.
+    fn array_rows_variable(&self) -> bool {
+        false
+    }
     /// Element (`i`, `j`) (0-based) of the global array.
     fn array(&mut self, sim: &mut Sim, i: usize, j: usize) -> Result<f64> {
         bail!("Compute does not compute an array")
@@ -102,6 +109,10 @@ pub trait Compute: Send {
     fn reset_extra_compute(&mut self, id: &str) -> Result<()> {
         bail!("Compute does not allow an extra compute or fix to be reset")
     }
+    /// The compute as a `chunk/atom` compute (for the per-chunk fixes and computes).
+    fn as_chunk_atom(&mut self) -> Option<&mut chunk_atom::ComputeChunkAtom> {
+        None
+    }
 }
 
 /// Creates a compute from the arguments after `compute ID group style`.
@@ -113,6 +124,7 @@ pub const REGISTRY: &[(&str, ComputeFactory)] = &[
     ("com", com::create),
     ("count/type", count_type::create),
     ("displace/atom", displace_atom::create),
+    ("chunk/atom", chunk_atom::create),
     ("ke", ke::create),
     ("ke/atom", ke_atom::create),
     ("nbond/atom", nbond_atom::create),
@@ -121,6 +133,7 @@ pub const REGISTRY: &[(&str, ComputeFactory)] = &[
     ("property/atom", property_atom::create),
     ("reduce", reduce::create),
     ("reduce/region", reduce::create_region),
+    ("reduce/chunk", reduce_chunk::create),
     ("sph/e/atom", sph_e_atom::create),
     ("sph/rho/atom", sph_rho_atom::create),
     ("sph/t/atom", sph_t_atom::create),

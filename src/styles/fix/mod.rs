@@ -7,6 +7,8 @@ use crate::sim::Sim;
 
 pub mod adapt;
 pub mod addforce;
+pub mod ave_chunk;
+pub mod ave_time;
 pub mod bond_break;
 pub mod common;
 pub mod dt_reset;
@@ -15,6 +17,7 @@ pub mod gravity;
 pub mod group;
 pub mod move_;
 pub mod nve;
+pub mod print;
 pub mod rigid;
 pub mod rigid_math;
 pub mod rigid_meso;
@@ -117,6 +120,11 @@ pub trait Fix: Send {
     fn size_array(&self) -> (usize, usize) {
         (0, 0)
     }
+    /// True when the array's row count varies (LAMMPS `size_array_rows_variable`):
+    /// rows beyond the current count read as 0 instead of being an error.
+    fn array_rows_variable(&self) -> bool {
+        false
+    }
     /// Element (`i`, `j`) (0-based) of the global array.
     fn compute_array(&mut self, sim: &mut Sim, i: usize, j: usize) -> Result<f64> {
         bail!("Fix does not compute an array")
@@ -124,6 +132,12 @@ pub trait Fix: Send {
     /// Whether the global scalar/vector is extensive (divided by N under thermo norm).
     fn extensive(&self) -> bool {
         true
+    }
+    /// Whether element `i` of the global vector is extensive (LAMMPS's `extlist`,
+    /// for fixes whose elements differ); the fix's [`Fix::extensive`] by default.
+    fn extensive_vector(&self, i: usize) -> bool {
+        let _ = i;
+        self.extensive()
     }
     /// Number of per-atom columns (0: none, 1: a vector).
     fn peratom_cols(&self) -> usize {
@@ -179,6 +193,14 @@ pub trait Fix: Send {
     fn reset_dt(&mut self, sim: &mut Sim) -> Result<()> {
         Ok(())
     }
+    /// Whether the fix may read the energy or virial on step `step` (LAMMPS's
+    /// `addstep_compute`): the run loop tallies them on steps where a fix says so.
+    /// False by default: a fix that evaluates computes or thermo keywords on its own
+    /// steps says so here.
+    fn needs_ev(&self, step: i64) -> bool {
+        let _ = step;
+        false
+    }
     /// True for fixes that integrate positions (LAMMPS `time_integrate`): the run loop
     /// warns "No fixes with time integration, atoms won't move" when none has it.
     fn time_integrate(&self) -> bool {
@@ -229,6 +251,8 @@ pub type FixFactory = fn(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Resu
 /// Fix styles by LAMMPS name.
 pub const REGISTRY: &[(&str, FixFactory)] = &[
     ("adapt", adapt::create),
+    ("ave/chunk", ave_chunk::create),
+    ("ave/time", ave_time::create),
     ("addforce", addforce::create),
     ("bond/break", bond_break::create),
     ("dt/reset", dt_reset::create),
@@ -241,6 +265,7 @@ pub const REGISTRY: &[(&str, FixFactory)] = &[
     ("rigid", rigid::create),
     ("rigid/meso", rigid_meso::create),
     ("rigid/nve", rigid_nve::create),
+    ("print", print::create),
     ("setforce", setforce::create),
     ("spring/self", spring_self::create),
     ("sph", sph::create),
