@@ -38,6 +38,7 @@ const DECKS: &[&str] = &[
     "errors/missing_restart.in",
     "restart/bonds_full.in",
     "errors/missing_include.in",
+    "errors/neigh_overflow.in",
     "errors/undefined_variable.in",
     "errors/undefined_variable_formula.in",
     "errors/divide_by_zero.in",

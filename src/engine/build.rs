@@ -691,8 +691,9 @@ pub fn build_lists(sim: &mut Sim, count: bool) -> Result<()> {
             &sim.neighbor.cutneighsq,
             sim.neighbor.cutneighmax,
             &ghosts,
+            sim.neighbor.one.max(0) as usize,
             std::mem::take(&mut sim.neighbor.list),
-        );
+        )?;
         sim.neighbor.list = list;
     } else {
         sim.neighbor.list = Default::default();

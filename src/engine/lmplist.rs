@@ -73,7 +73,8 @@ pub fn full_list(
     cutneighsq: &[Vec<f64>],
     cutneighmax: f64,
     cutghost: f64,
-) -> Vec<Vec<FullNeighbor>> {
+    one: usize,
+) -> crate::error::Result<Vec<Vec<FullNeighbor>>> {
     let nlocal = atoms.len();
     let g = super::comm::Comm::borders(atoms, domain, cutghost, false);
     let bins = Bins::new(domain, cutneighmax);
@@ -158,11 +159,17 @@ pub fn full_list(
                     }
                 }
             }
+            if list.len() > one {
+                crate::bail!("{OVERFLOW}");
+            }
         }
         out.push(list);
     }
-    out
+    Ok(out)
 }
+
+/// LAMMPS's error when one atom has more neighbours than `neigh_modify one` allows.
+pub const OVERFLOW: &str = "Neighbor list overflow, boost neigh_modify one";
 
 fn special_level(atoms: &Atoms, i: usize, tag_j: i64) -> usize {
     let Some(sp) = atoms.special.get(i) else {

@@ -491,13 +491,18 @@ pub fn check_bins(sim: &crate::sim::Sim) -> crate::error::Result<()> {
     }
     let mut mbins = 1.0;
     for d in 0..3 {
-        if d == 2 && !three {
-            continue;
-        }
-        let nbin = (prd[d] * inv).trunc().max(1.0);
+        // a 2d box has one bin in z, whose size LAMMPS checks too
+        let nbin = if d == 2 && !three {
+            1.0
+        } else {
+            (prd[d] * inv).trunc().max(1.0)
+        };
         let bininv = nbin / prd[d];
         if optimal * bininv > 100.0 {
             crate::bail!("Cannot use neighbor bins - box size << cutoff");
+        }
+        if d == 2 && !three {
+            continue;
         }
         // lowest and highest bins a ghost atom can be in, one more each side
         const SMALL: f64 = 1.0e-6;

@@ -152,8 +152,9 @@ pub fn build_half(
     cutneighsq: &[Vec<f64>],
     cutneighmax: f64,
     ghosts: &Ghosts,
+    one: usize,
     reuse: NeighList,
-) -> NeighList {
+) -> crate::error::Result<NeighList> {
     let nlocal = atoms.len();
     // the previous list's buffers are refilled (no fresh allocation per build)
     let mut list = reuse;
@@ -164,7 +165,7 @@ pub fn build_half(
     list.offsets.push(0);
     if nlocal == 0 || cutneighmax <= 0.0 {
         list.offsets.resize(nlocal + 1, 0);
-        return list;
+        return Ok(list);
     }
     let grid = Grid::new(domain, cutneighmax, &atoms.x, &ghosts.x);
     let typ = &atoms.typ;
@@ -308,6 +309,8 @@ pub fn build_half(
     // list is the same for any thread count.
     use rayon::prelude::*;
     const BLOCK: usize = 1024;
+    // An atom with more than `one` neighbours is LAMMPS's overflow error (and keeps a
+    // huge cutoff from filling memory).
     let parts: Vec<(Vec<usize>, Vec<NeighEntry>)> = (0..nlocal.div_ceil(BLOCK))
         .into_par_iter()
         .map(|blk| {
@@ -316,12 +319,16 @@ pub fn build_half(
             let mut counts = Vec::with_capacity(hi_i - lo_i);
             let mut ents = Vec::new();
             for i in lo_i..hi_i {
+                let before = ents.len();
                 neighbours_of(i, &mut ents);
+                if ents.len() - before > one {
+                    crate::bail!("{}", super::lmplist::OVERFLOW);
+                }
                 counts.push(ents.len());
             }
-            (counts, ents)
+            Ok((counts, ents))
         })
-        .collect();
+        .collect::<crate::error::Result<_>>()?;
     let total: usize = parts.iter().map(|p| p.1.len()).sum();
     let mut base = 0;
     for (counts, ents) in &parts {
@@ -346,7 +353,7 @@ pub fn build_half(
     }
     // SAFETY: the first `total` elements were all written just above
     unsafe { list.entries.set_len(total) };
-    list
+    Ok(list)
 }
 
 /// The bin grid: the box extended by the cutoff (and by any atom outside it), bins
@@ -702,9 +709,35 @@ mod tests {
                 &cut,
                 rc,
                 &g,
+                2000,
                 NeighList::default(),
-            );
+            )
+            .unwrap();
             assert_eq!(l.total(), brute(&atoms, &d, rc), "n={n} rc={rc}");
         }
+    }
+
+    #[test]
+    fn an_atom_with_more_than_one_neighbours_is_an_overflow_error() {
+        let (atoms, d) = lattice(4, 1.0);
+        let rc = 2.5;
+        let g = make_ghosts(&atoms, &d, rc);
+        let cut = vec![vec![rc * rc; 2]; 2];
+        let run = |one| {
+            build_half(
+                &atoms,
+                &d,
+                &Force::default(),
+                &Default::default(),
+                &cut,
+                rc,
+                &g,
+                one,
+                NeighList::default(),
+            )
+        };
+        let e = run(3).unwrap_err();
+        assert!(e.to_string().contains("boost neigh_modify one"), "{e}");
+        assert!(run(2000).is_ok());
     }
 }

@@ -120,6 +120,7 @@ macro_rules! manifest_deck_tests {
             error_ave_chunk_nfreq => "errors/ave_chunk_nfreq.in",
             error_ave_time_lengths => "errors/ave_time_lengths.in",
             error_chunk_discard_mixed => "errors/chunk_discard_mixed.in",
+            error_neigh_overflow => "errors/neigh_overflow.in",
         }
     };
 }

@@ -106,7 +106,8 @@ fn many(sim: &mut Sim, args: &[String]) -> Result<()> {
         &sim.neighbor.cutneighsq,
         sim.neighbor.cutneighmax,
         sim.neighbor.cutghost,
-    );
+        sim.neighbor.one.max(0) as usize,
+    )?;
     let (rminsq, rmaxsq) = (rmin * rmin, rmax * rmax);
     let newton = sim.force.newton_bond;
     let limit = bond_per_atom(sim);
