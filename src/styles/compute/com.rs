@@ -62,3 +62,30 @@ impl Compute for ComputeCom {
         Ok(if masstotal > 0.0 { c / masstotal } else { c })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::styles::fix::common::testutil::*;
+
+    #[test]
+    fn unwrapped_mass_weighted_centre() {
+        // type 1 (mass 1) at x = 9.5 with image -1 (unwrapped -0.5), type 2 (mass 2) at 1
+        let mut sim = sim_with(&[(1, [9.5, 1.0, 1.0]), (2, [1.0, 4.0, 1.0])]);
+        sim.atoms.image[0] = [-1, 0, 0];
+        sim.atoms.mask = vec![1, 1];
+        let info = ComputeInfo {
+            id: "c".into(),
+            style: "com".into(),
+            group: 0,
+            groupbit: 1,
+        };
+        let mut c = create(&mut sim, &info, &[]).unwrap();
+        assert!((c.vector(&mut sim, 0).unwrap() - 0.5).abs() < 1e-14);
+        assert!((c.vector(&mut sim, 1).unwrap() - 3.0).abs() < 1e-14);
+        c.init(&mut sim).unwrap();
+        assert!((c.vector(&mut sim, 2).unwrap() - 1.0).abs() < 1e-14);
+        assert!(c.vector(&mut sim, 3).is_err());
+        assert!(create(&mut sim, &info, &["x".to_string()]).is_err());
+    }
+}

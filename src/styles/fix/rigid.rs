@@ -25,6 +25,9 @@
 //! tallied only on steps where the energy/virial is needed (thermo, dump and last
 //! steps), and read by `compute pressure` through [`Fix::virial`].
 
+// Index loops mirror LAMMPS's per-body and per-component loops (same operation order).
+#![allow(clippy::needless_range_loop)]
+
 use super::common::{dtf, PerAtom};
 use super::rigid_math::{self as mx, Q4, V3};
 use super::{mask, Fix, FixInfo};

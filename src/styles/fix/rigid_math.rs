@@ -2,6 +2,9 @@
 //! and `MathEigen::jacobi3` operation order (so that results agree to the last bit
 //! where the inputs do).
 
+// Index loops mirror LAMMPS's per-body and per-component loops (same operation order).
+#![allow(clippy::needless_range_loop)]
+
 /// A 3-vector as LAMMPS stores it (`double[3]`).
 pub type V3 = [f64; 3];
 /// A quaternion (w, i, j, k).
