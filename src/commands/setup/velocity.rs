@@ -261,6 +261,16 @@ fn temperature(sim: &mut Sim, g: usize, bit: u32, o: &Opts) -> Result<f64> {
             fix_dof += f.dof(sim, bit);
         }
     }
+    // what the fixes' dof() warned about while counting (fix rigid before a run)
+    let warnings: Vec<&str> = sim
+        .modify
+        .fixes
+        .iter()
+        .filter_map(|s| s.fix.as_ref().and_then(|f| f.dof_warning()))
+        .collect();
+    for w in warnings {
+        sim.warning(w);
+    }
     let dof = dim * count as f64 - dim - fix_dof;
     if dof < 0.0 && count > 0 {
         bail!("Temperature compute degrees of freedom < 0");

@@ -87,6 +87,16 @@ impl ComputeTemp {
 impl Compute for ComputeTemp {
     fn init(&mut self, sim: &mut Sim) -> Result<()> {
         self.dof = dof_of(sim, self.groupbit, self.extra(sim));
+        // what the fixes' dof() warned about while counting (fix rigid before a run)
+        let warnings: Vec<&str> = sim
+            .modify
+            .fixes
+            .iter()
+            .filter_map(|s| s.fix.as_ref().and_then(|f| f.dof_warning()))
+            .collect();
+        for w in warnings {
+            sim.warning(w);
+        }
         self.dof_set = true;
         Ok(())
     }

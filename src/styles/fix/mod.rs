@@ -168,6 +168,11 @@ pub trait Fix: Send {
     fn dof(&self, sim: &Sim, groupbit: u32) -> f64 {
         0.0
     }
+    /// The warning LAMMPS's `dof()` prints when it cannot count yet (fix rigid before
+    /// its bodies are set up); printed by compute temp's init.
+    fn dof_warning(&self) -> Option<&'static str> {
+        None
+    }
     /// Time-step limits or body accelerations of the fix (rlmp's stability report).
     fn stability(&self, sim: &Sim, info: &FixInfo, out: &mut crate::engine::stability::Info) {}
     /// The timestep changed (a `timestep` command between runs, or fix dt/reset during

@@ -904,6 +904,14 @@ impl Fix for FixRigid {
         n as f64
     }
 
+    fn dof_warning(&self) -> Option<&'static str> {
+        if self.setupflag {
+            None
+        } else {
+            Some("Cannot count rigid body degrees-of-freedom before bodies are fully initialized")
+        }
+    }
+
     fn has_scalar(&self) -> bool {
         self.kind != Kind::Meso
     }
