@@ -171,7 +171,9 @@ fn dynamic(sim: &mut Sim, id: &str, args: &[String]) -> Result<()> {
     sim.groups.dynamic[g] = true;
     let mut fixargs = vec![format!("GROUP_{id}"), args[0].clone(), "GROUP".to_string()];
     fixargs.extend(args[1..].iter().cloned());
-    let fix = crate::commands::lookup("fix").expect("the fix command is registered");
+    let Some(fix) = crate::commands::lookup("fix") else {
+        bail!("group dynamic needs the fix command");
+    };
     if let Err(e) = fix(sim, &fixargs) {
         sim.groups.dynamic[g] = false;
         return Err(e);
