@@ -102,6 +102,7 @@ macro_rules! manifest_deck_tests {
             dmp_wall_reflect => "dmp/wall_reflect.in",
             dmp_region_dynamic => "dmp/region_dynamic.in",
             dmp_neigh_exclude => "dmp/neigh_exclude.in",
+            dmp_region_create_atoms => "dmp/region_create_atoms.in",
             error_region_move_variable => "errors/region_move_variable.in",
             error_wall_reflect_periodic => "errors/wall_reflect_periodic.in",
             error_neigh_exclude_type => "errors/neigh_exclude_type.in",

@@ -189,7 +189,10 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
             };
             let mut blo = sim.domain.boxlo;
             let mut bhi = sim.domain.boxhi;
-            if let Some((rlo, rhi)) = region.as_ref().and_then(|r| r.bbox()) {
+            if let Some((rlo, rhi)) = region
+                .as_ref()
+                .filter(|r| !crate::styles::region::is_dynamic(r.as_ref()))
+                .and_then(|r| r.bbox()) {
                 for d in 0..3 {
                     if rlo[d] > blo[d] {
                         blo[d] = if rlo[d] > bhi[d] { bhi[d] } else { rlo[d] };
@@ -283,7 +286,10 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
             }
             let (mut lo, mut hi) = (sim.domain.boxlo, sim.domain.boxhi);
             let zmid = lo.z + 0.5 * (hi.z - lo.z);
-            if let Some((rlo, rhi)) = region.as_ref().and_then(|r| r.bbox()) {
+            if let Some((rlo, rhi)) = region
+                .as_ref()
+                .filter(|r| !crate::styles::region::is_dynamic(r.as_ref()))
+                .and_then(|r| r.bbox()) {
                 lo = lo.sup(&rlo);
                 hi = hi.inf(&rhi);
             }

@@ -146,6 +146,10 @@ impl Fix for FixWallReflect {
                 resolve_var(sim, name, false, &VAR_ERRORS)?;
             }
         }
+        // LAMMPS counts fixes with rigid_flag (the fix rigid family)
+        if sim.modify.fixes.iter().any(|s| s.info.style.starts_with("rigid")) {
+            sim.warning("Should not use reflecting walls with rigid bodies");
+        }
         Ok(())
     }
 

@@ -329,6 +329,13 @@ pub fn prematch(sim: &mut Sim, r: &Arc<dyn Region>) -> Result<()> {
     Ok(())
 }
 
+/// True when `r` or one of its sub-regions moves (its bounding box is then not the
+/// region's current extent: create_atoms does not clip its lattice to it).
+pub fn is_dynamic(r: &dyn Region) -> bool {
+    r.options().is_some_and(|o| o.motion.is_some())
+        || r.subregions().iter().any(|s| is_dynamic(s.as_ref()))
+}
+
 /// `Domain::init()`'s region part at every run: the variables of every dynamic
 /// region must exist and be equal-style.
 pub fn init_all(sim: &Sim) -> Result<()> {
