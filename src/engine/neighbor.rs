@@ -151,9 +151,7 @@ impl Exclusions {
             return true;
         }
         self.molecules.iter().any(|&(g, intra)| {
-            mi & g != 0
-                && mj & g != 0
-                && ((atoms.molecule[i] == atoms.molecule[j]) == intra)
+            mi & g != 0 && mj & g != 0 && ((atoms.molecule[i] == atoms.molecule[j]) == intra)
         })
     }
 }

@@ -691,7 +691,16 @@ mod tests {
             let (atoms, d) = lattice(n, 1.0);
             let g = make_ghosts(&atoms, &d, rc);
             let cut = vec![vec![rc * rc; 2]; 2];
-            let l = build_half(&atoms, &d, &force, &Default::default(), &cut, rc, &g, NeighList::default());
+            let l = build_half(
+                &atoms,
+                &d,
+                &force,
+                &Default::default(),
+                &cut,
+                rc,
+                &g,
+                NeighList::default(),
+            );
             assert_eq!(l.total(), brute(&atoms, &d, rc), "n={n} rc={rc}");
         }
     }

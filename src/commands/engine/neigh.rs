@@ -143,7 +143,13 @@ fn exclude(sim: &mut Sim, args: &[String]) -> Result<usize> {
 pub fn check_exclusions(sim: &Sim) -> Result<()> {
     let n = sim.atoms.ntypes as i64;
     let bad = |t: i64| t <= 0 || t > n;
-    if sim.neighbor.exclude.types.iter().any(|&(a, b)| bad(a) || bad(b)) {
+    if sim
+        .neighbor
+        .exclude
+        .types
+        .iter()
+        .any(|&(a, b)| bad(a) || bad(b))
+    {
         bail!("Invalid atom type in neighbor exclusion list");
     }
     Ok(())

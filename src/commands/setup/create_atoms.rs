@@ -192,7 +192,8 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
             if let Some((rlo, rhi)) = region
                 .as_ref()
                 .filter(|r| !crate::styles::region::is_dynamic(r.as_ref()))
-                .and_then(|r| r.bbox()) {
+                .and_then(|r| r.bbox())
+            {
                 for d in 0..3 {
                     if rlo[d] > blo[d] {
                         blo[d] = if rlo[d] > bhi[d] { bhi[d] } else { rlo[d] };
@@ -289,7 +290,8 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
             if let Some((rlo, rhi)) = region
                 .as_ref()
                 .filter(|r| !crate::styles::region::is_dynamic(r.as_ref()))
-                .and_then(|r| r.bbox()) {
+                .and_then(|r| r.bbox())
+            {
                 lo = lo.sup(&rlo);
                 hi = hi.inf(&rhi);
             }

@@ -236,7 +236,11 @@ fn parse(sim: &mut Sim, info: &FixInfo, args: &[String], meso: bool) -> Result<B
             Mode::Rotate { runit, .. } if runit.x != 0.0 || runit.y != 0.0 => {
                 bail!(
                     "Fix {name} cannot {} non z-axis for 2d problem",
-                    if meso { "rotate aroung" } else { "rotate around" }
+                    if meso {
+                        "rotate aroung"
+                    } else {
+                        "rotate around"
+                    }
                 )
             }
             Mode::Variable { disp, vel } if !disp[2].is_null() || !vel[2].is_null() => {
@@ -354,7 +358,10 @@ impl FixMove {
             }
             // meso/move backs a rotated atom up from its stored (wrapped) x
             Mode::Rotate {
-                point, runit, omega, ..
+                point,
+                runit,
+                omega,
+                ..
             } if self.meso && delta != 0.0 => {
                 let arg = -omega * delta;
                 let (c, disp) = crate::util::rotate_about_axis(
@@ -390,7 +397,11 @@ impl Fix for FixMove {
 
     fn init(&mut self, sim: &mut Sim) -> Result<()> {
         self.dt = sim.update.dt;
-        let errors = if self.meso { &MESO_VAR_ERRORS } else { &VAR_ERRORS };
+        let errors = if self.meso {
+            &MESO_VAR_ERRORS
+        } else {
+            &VAR_ERRORS
+        };
         if let Mode::Variable { disp, vel } = &self.mode {
             for a in disp.iter().chain(vel.iter()) {
                 if let Arg::Var(name) = a {
@@ -716,7 +727,9 @@ mod tests {
     #[test]
     fn meso_move_sets_vest_and_rho() {
         let mut sim = sim_with(&[(1, [6.0, 5.0, 5.0])]);
-        let e = create_meso(&mut sim, &info(), &words("linear 1 0 0")).err().unwrap();
+        let e = create_meso(&mut sim, &info(), &words("linear 1 0 0"))
+            .err()
+            .unwrap();
         assert_eq!(
             e.msg,
             "fix meso/move command requires atom_style with both energy and density"
@@ -730,9 +743,13 @@ mod tests {
         sim.atoms.vest = vec![Vec3::zeros()];
         sim.update.dt = 1.0;
         let msg = |s: &str, sim: &mut Sim| create_meso(sim, &info(), &words(s)).err().unwrap().msg;
-        assert_eq!(msg("transrot 0 0 0 0 0 0 0 0 1 1", &mut sim), "Illegal fix meso/move command");
+        assert_eq!(
+            msg("transrot 0 0 0 0 0 0 0 0 1 1", &mut sim),
+            "Illegal fix meso/move command"
+        );
         assert_eq!(msg("linear 1 1", &mut sim), "Illegal fix meso/move command");
-        let mut f = create_meso(&mut sim, &info(), &words("rotate 5 5 5 0 0 1 4 units box")).unwrap();
+        let mut f =
+            create_meso(&mut sim, &info(), &words("rotate 5 5 5 0 0 1 4 units box")).unwrap();
         f.init(&mut sim).unwrap();
         step(&mut sim, &mut f);
         // x at a quarter turn, vest at half a turn (the next step's velocity)

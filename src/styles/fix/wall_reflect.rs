@@ -147,7 +147,12 @@ impl Fix for FixWallReflect {
             }
         }
         // LAMMPS counts fixes with rigid_flag (the fix rigid family)
-        if sim.modify.fixes.iter().any(|s| s.info.style.starts_with("rigid")) {
+        if sim
+            .modify
+            .fixes
+            .iter()
+            .any(|s| s.info.style.starts_with("rigid"))
+        {
             sim.warning("Should not use reflecting walls with rigid bodies");
         }
         Ok(())
@@ -223,6 +228,9 @@ mod tests {
             msg("xlo", &mut sim),
             "Illegal fix wall/reflect xlo command: missing argument(s)"
         );
-        assert_eq!(msg("xlo 0 foo", &mut sim), "Unknown fix wall/reflect keyword: foo");
+        assert_eq!(
+            msg("xlo 0 foo", &mut sim),
+            "Unknown fix wall/reflect keyword: foo"
+        );
     }
 }

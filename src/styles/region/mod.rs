@@ -163,7 +163,8 @@ impl Options {
                 "rotate" => 8,
                 _ => 2,
             };
-            if i + need > args.len() && matches!(kw, "side" | "units" | "open" | "move" | "rotate") {
+            if i + need > args.len() && matches!(kw, "side" | "units" | "open" | "move" | "rotate")
+            {
                 bail!("Illegal region {kw} command: missing argument(s)")
             }
             match kw {
@@ -171,7 +172,7 @@ impl Options {
                     interior = match args[i + 1].as_str() {
                         "in" => true,
                         "out" => false,
-                        o => bail!("Unknown region side: {o}"),
+                        o => bail!("Unknown region side setting: {o}"),
                     };
                 }
                 "units" => {
@@ -434,8 +435,14 @@ mod tests {
         ] {
             crate::input::execute(&mut sim, l).unwrap();
         }
-        region(&mut sim, "m block 0 1 0 1 0 1 move v_dx NULL NULL units box");
-        region(&mut sim, "r block 2 3 -0.5 0.5 -1 1 rotate v_th 0 0 0 0 0 1 units box");
+        region(
+            &mut sim,
+            "m block 0 1 0 1 0 1 move v_dx NULL NULL units box",
+        );
+        region(
+            &mut sim,
+            "r block 2 3 -0.5 0.5 -1 1 rotate v_th 0 0 0 0 0 1 units box",
+        );
         region(&mut sim, "o sphere 0 0 0 1 open 1 side out");
         let m = sim.regions.find("m").unwrap();
         sim.update.ntimestep = 1;
@@ -453,10 +460,17 @@ mod tests {
         assert!(r.matches(&Vec3::new(0.0, 2.5, 0.0)));
         assert!(!r.matches(&Vec3::new(2.5, 0.0, 0.0)));
         // an open face makes match() true everywhere, side out or not
-        assert!(sim.regions.find("o").unwrap().matches(&Vec3::new(0.0, 0.0, 0.0)));
+        assert!(sim
+            .regions
+            .find("o")
+            .unwrap()
+            .matches(&Vec3::new(0.0, 0.0, 0.0)));
         let bad = |sim: &mut Sim, l: &str| {
             let w: Vec<String> = l.split_whitespace().map(String::from).collect();
-            crate::commands::setup::region::command(sim, &w).err().unwrap().msg
+            crate::commands::setup::region::command(sim, &w)
+                .err()
+                .unwrap()
+                .msg
         };
         assert_eq!(
             bad(&mut sim, "u union 2 m r move v_dx NULL NULL"),
