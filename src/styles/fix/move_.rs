@@ -655,6 +655,31 @@ impl Fix for FixMove {
         self.xoriginal.reorder(order);
     }
 
+    /// Restart: `time_origin` (LAMMPS's write_restart of fix move and meso/move).
+    fn pack_global(&self, _sim: &Sim) -> Vec<f64> {
+        vec![self.time_origin as f64]
+    }
+
+    fn unpack_global(&mut self, _sim: &mut Sim, data: &[f64]) -> Result<()> {
+        if let Some(&t) = data.first() {
+            self.time_origin = t as i64;
+        }
+        Ok(())
+    }
+
+    /// Restart: the atom's `xoriginal`.
+    fn pack_atom(&self, i: usize, out: &mut Vec<f64>) {
+        if let Some(x) = self.xoriginal.vals.get(i) {
+            out.extend_from_slice(&[x[0], x[1], x[2]]);
+        }
+    }
+
+    fn unpack_atom(&mut self, i: usize, data: &[f64]) {
+        if let (Some(x), [a, b, c, ..]) = (self.xoriginal.vals.get_mut(i), data) {
+            *x = Vec3::new(*a, *b, *c);
+        }
+    }
+
     fn grow(&mut self, sim: &Sim) {
         let mut p = std::mem::take(&mut self.xoriginal);
         p.sync(&sim.atoms, |i| self.origin_of(sim, i));
@@ -758,6 +783,17 @@ mod tests {
         assert!((sim.atoms.vest[0] - Vec3::new(0.0, -w, 0.0)).norm() < 1e-12);
         // two half-kicks of rho: 1 + 2 * 0.5 * 2
         assert!((sim.atoms.rho[0] - 3.0).abs() < 1e-12);
+        // restart state round-trips
+        let (g, mut a) = (f.pack_global(&sim), Vec::new());
+        f.pack_atom(0, &mut a);
+        assert_eq!(a, vec![6.0, 5.0, 5.0]);
+        let mut h = create_meso(&mut sim, &info(), &words("linear 0 0 0")).unwrap();
+        h.unpack_global(&mut sim, &g).unwrap();
+        h.unpack_atom(0, &a);
+        assert_eq!(h.pack_global(&sim), vec![0.0]);
+        let mut b = Vec::new();
+        h.pack_atom(0, &mut b);
+        assert_eq!(b, a);
     }
 
     #[test]
