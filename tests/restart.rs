@@ -354,6 +354,26 @@ fn pair_style_must_be_given_again() {
         e.contains("Must re-specify non-restarted pair style (hybrid/overlay) after read_restart"),
         "{e}"
     );
+    // hybrid styles keep their sub-styles, not the type-pair assignments (LAMMPS's
+    // `All pair coeffs are not set` unless pair_coeff is given again)
+    let make = "units lj\nlattice sc 1.0\nregion b block 0 2 0 2 0 2\ncreate_box 2 b\ncreate_atoms 1 box\nmass * 1.0\npair_style hybrid/overlay soft 1.0 zero 1.2\npair_coeff * * soft 2.0\npair_coeff 1 2 zero\nwrite_restart hy.restart\n";
+    fs::write(s.path.join("restart/hy.in"), make).unwrap();
+    run_ok(&exe, &s.path, "hy.in");
+    let e = run_error(
+        &exe,
+        &s.path,
+        "hy2.in",
+        "read_restart hy.restart\nfix 1 all nve\nrun 0\n",
+    );
+    assert!(e.starts_with("ERROR: All pair coeffs are not set"), "{e}");
+    fs::write(
+        s.path.join("restart/hy3.in"),
+        "read_restart hy.restart\npair_coeff * * soft 2.0\npair_coeff 1 2 zero\nfix 1 all nve\nrun 0\n",
+    )
+    .unwrap();
+    run_ok(&exe, &s.path, "hy3.in");
+    let log = fs::read_to_string(s.path.join("hy3.in.log")).unwrap();
+    assert!(log.contains("  restoring pair style hybrid/overlay from restart"));
     let e = run_error(
         &exe,
         &s.path,

@@ -288,7 +288,21 @@ pub fn restart_text(sim: &Sim) -> Result<String> {
             enc_word(&f.pair_style),
             if keep { "restart" } else { "norestart" }
         );
-        cmds(&mut s, if keep { &f.pair_cmds } else { &[] });
+        // LAMMPS's hybrid styles store their sub-styles and settings but not which
+        // sub-style serves which type pair: their pair_coeff lines are not kept
+        let hybrid = f.pair_style.starts_with("hybrid");
+        let kept: Vec<Vec<String>> = if !keep {
+            Vec::new()
+        } else if hybrid {
+            f.pair_cmds
+                .iter()
+                .filter(|c| c[0] == "pair_style")
+                .cloned()
+                .collect()
+        } else {
+            f.pair_cmds.clone()
+        };
+        cmds(&mut s, &kept);
     } else {
         let _ = writeln!(s, "pair none");
     }
