@@ -405,6 +405,9 @@ fn foreign_truncated_and_corrupt_files_are_errors() {
         e.contains("Cannot open restart file nofile.restart: No such file or directory"),
         "{e}"
     );
+    // a device that never ends is refused from its first bytes
+    let e = run_error(&exe, dir, "zero.in", "read_restart /dev/zero\n");
+    assert!(e.contains("not an rlmp restart file"), "{e}");
     // another kind of file
     let e = run_error(
         &exe,

@@ -750,10 +750,27 @@ pub fn read_restart(sim: &mut Sim, args: &[String]) -> Result<()> {
     let start = std::time::Instant::now();
     sim.message("Reading restart file ...");
     let file = resolve_file(&args[0])?;
-    let bytes = match std::fs::read(&file) {
-        Ok(b) => b,
+    // the head first: a device or a huge foreign file is refused before it is read
+    use std::io::Read;
+    let mut fh = match std::fs::File::open(&file) {
+        Ok(f) => f,
         Err(e) => bail!("Cannot open restart file {file}: {}", io_reason(&e)),
     };
+    let mut bytes = Vec::new();
+    let head = (&mut fh)
+        .take(MAGIC.len() as u64 + 1)
+        .read_to_end(&mut bytes);
+    if let Err(e) = head {
+        bail!("Cannot open restart file {file}: {}", io_reason(&e));
+    }
+    let magic_ok = bytes.len() == MAGIC.len() + 1
+        && bytes.starts_with(MAGIC.as_bytes())
+        && bytes.ends_with(b"\n");
+    if magic_ok {
+        if let Err(e) = fh.read_to_end(&mut bytes) {
+            bail!("Error reading restart file {file}: {}", io_reason(&e));
+        }
+    }
     if bytes.starts_with(LAMMPS_MAGIC) {
         bail!("Restart file {file} is a LAMMPS binary restart file: rlmp reads only its own restart files (written by rlmp's write_restart or restart; see README, Restarts)");
     }
