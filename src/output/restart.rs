@@ -401,7 +401,8 @@ pub fn restart_text(sim: &Sim) -> Result<String> {
 /// True when LAMMPS keeps the pair style's coefficients in a restart file: the style
 /// (or every hybrid sub-style) has `restartinfo`.
 fn pair_stores_restart(cmds: &[Vec<String>]) -> bool {
-    let Some(first) = cmds.first() else {
+    // the last pair_style command holds the current settings
+    let Some(first) = cmds.iter().rev().find(|c| c[0] == "pair_style") else {
         return false;
     };
     let Some(style) = first.get(1) else {
@@ -882,12 +883,12 @@ fn read_body(sim: &mut Sim, r: &mut Reader, start: std::time::Instant) -> Result
     sim.force.newton_pair = r.b(w[0])?;
     sim.force.newton_bond = r.b(w[1])?;
     let w = r.expect_n("special_lj", 3)?;
-    for k in 0..3 {
-        sim.force.special_lj[k + 1] = r.f(w[k])?;
+    for (k, x) in w.iter().enumerate() {
+        sim.force.special_lj[k + 1] = r.f(x)?;
     }
     let w = r.expect_n("special_coul", 3)?;
-    for k in 0..3 {
-        sim.force.special_coul[k + 1] = r.f(w[k])?;
+    for (k, x) in w.iter().enumerate() {
+        sim.force.special_coul[k + 1] = r.f(x)?;
     }
     let w = r.expect_n("maxspecial", 2)?;
     sim.force.maxspecial = r.u(w[0])?;
