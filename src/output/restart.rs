@@ -288,7 +288,21 @@ pub fn restart_text(sim: &Sim) -> Result<String> {
             enc_word(&f.pair_style),
             if keep { "restart" } else { "norestart" }
         );
-        cmds(&mut s, if keep { &f.pair_cmds } else { &[] });
+        // LAMMPS's hybrid styles store their sub-styles and settings but not which
+        // sub-style serves which type pair: their pair_coeff lines are not kept
+        let hybrid = f.pair_style.starts_with("hybrid");
+        let kept: Vec<Vec<String>> = if !keep {
+            Vec::new()
+        } else if hybrid {
+            f.pair_cmds
+                .iter()
+                .filter(|c| c[0] == "pair_style")
+                .cloned()
+                .collect()
+        } else {
+            f.pair_cmds.clone()
+        };
+        cmds(&mut s, &kept);
     } else {
         let _ = writeln!(s, "pair none");
     }
@@ -387,7 +401,8 @@ pub fn restart_text(sim: &Sim) -> Result<String> {
 /// True when LAMMPS keeps the pair style's coefficients in a restart file: the style
 /// (or every hybrid sub-style) has `restartinfo`.
 fn pair_stores_restart(cmds: &[Vec<String>]) -> bool {
-    let Some(first) = cmds.first() else {
+    // the last pair_style command holds the current settings
+    let Some(first) = cmds.iter().rev().find(|c| c[0] == "pair_style") else {
         return false;
     };
     let Some(style) = first.get(1) else {
@@ -736,10 +751,27 @@ pub fn read_restart(sim: &mut Sim, args: &[String]) -> Result<()> {
     let start = std::time::Instant::now();
     sim.message("Reading restart file ...");
     let file = resolve_file(&args[0])?;
-    let bytes = match std::fs::read(&file) {
-        Ok(b) => b,
+    // the head first: a device or a huge foreign file is refused before it is read
+    use std::io::Read;
+    let mut fh = match std::fs::File::open(&file) {
+        Ok(f) => f,
         Err(e) => bail!("Cannot open restart file {file}: {}", io_reason(&e)),
     };
+    let mut bytes = Vec::new();
+    let head = (&mut fh)
+        .take(MAGIC.len() as u64 + 1)
+        .read_to_end(&mut bytes);
+    if let Err(e) = head {
+        bail!("Cannot open restart file {file}: {}", io_reason(&e));
+    }
+    let magic_ok = bytes.len() == MAGIC.len() + 1
+        && bytes.starts_with(MAGIC.as_bytes())
+        && bytes.ends_with(b"\n");
+    if magic_ok {
+        if let Err(e) = fh.read_to_end(&mut bytes) {
+            bail!("Error reading restart file {file}: {}", io_reason(&e));
+        }
+    }
     if bytes.starts_with(LAMMPS_MAGIC) {
         bail!("Restart file {file} is a LAMMPS binary restart file: rlmp reads only its own restart files (written by rlmp's write_restart or restart; see README, Restarts)");
     }
@@ -851,12 +883,12 @@ fn read_body(sim: &mut Sim, r: &mut Reader, start: std::time::Instant) -> Result
     sim.force.newton_pair = r.b(w[0])?;
     sim.force.newton_bond = r.b(w[1])?;
     let w = r.expect_n("special_lj", 3)?;
-    for k in 0..3 {
-        sim.force.special_lj[k + 1] = r.f(w[k])?;
+    for (k, x) in w.iter().enumerate() {
+        sim.force.special_lj[k + 1] = r.f(x)?;
     }
     let w = r.expect_n("special_coul", 3)?;
-    for k in 0..3 {
-        sim.force.special_coul[k + 1] = r.f(w[k])?;
+    for (k, x) in w.iter().enumerate() {
+        sim.force.special_coul[k + 1] = r.f(x)?;
     }
     let w = r.expect_n("maxspecial", 2)?;
     sim.force.maxspecial = r.u(w[0])?;
