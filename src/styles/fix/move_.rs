@@ -655,38 +655,14 @@ impl Fix for FixMove {
         self.xoriginal.reorder(order);
     }
 
-    /// Restart: `time_origin` (LAMMPS's write_restart of fix move and meso/move).
-    fn pack_global(&self, _sim: &Sim) -> Vec<f64> {
-        vec![self.time_origin as f64]
-    }
-
-    fn unpack_global(&mut self, _sim: &mut Sim, data: &[f64]) -> Result<()> {
-        if let Some(&t) = data.first() {
-            self.time_origin = t as i64;
-        }
-        Ok(())
-    }
-
-    /// Restart: the atom's `xoriginal`.
-    fn pack_atom(&self, i: usize, out: &mut Vec<f64>) {
-        if let Some(x) = self.xoriginal.vals.get(i) {
-            out.extend_from_slice(&[x[0], x[1], x[2]]);
-        }
-    }
-
-    fn unpack_atom(&mut self, i: usize, data: &[f64]) {
-        if let (Some(x), [a, b, c, ..]) = (self.xoriginal.vals.get_mut(i), data) {
-            *x = Vec3::new(*a, *b, *c);
-        }
-    }
-
     fn grow(&mut self, sim: &Sim) {
         let mut p = std::mem::take(&mut self.xoriginal);
         p.sync(&sim.atoms, |i| self.origin_of(sim, i));
         self.xoriginal = p;
     }
 
-    /// Restart (LAMMPS's `restart_global`): the step of the time origin.
+    /// Restart (LAMMPS's `restart_global` of fix move and meso/move): the step of the
+    /// time origin.
     fn pack_global(&self, _sim: &Sim) -> Vec<f64> {
         vec![self.time_origin as f64]
     }
