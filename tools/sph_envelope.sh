@@ -85,9 +85,9 @@ dumpdiff() {
 import sys
 
 deck, a_dir, dirs, files = sys.argv[1], sys.argv[2], sys.argv[3:5], sys.argv[5:]
-# only dumps have an envelope (fix ave/chunk, ave/time, print files are compared
-# by tests/common/sph.rs with the trajectory tolerance)
-files = [f for f in files if ".dump" in f]
+# only dumps have an envelope (fix ave/chunk, ave/time, print files, *.txt, are
+# compared by tests/common/sph.rs with the trajectory tolerance)
+files = [f for f in files if not f.endswith(".txt")]
 
 
 def snapshots(path):

@@ -581,10 +581,10 @@ pub fn compare(deck: &Deck, label: &str, ref_dir: &Path, got: &RunOutput) -> Out
                 continue;
             }
         };
-        // fix ave/chunk, ave/time and print files: headers identical, numbers
-        // within the trajectory tolerance (relative, floor 1e-9 x the column's
-        // largest |value|)
-        if !f.contains(".dump") {
+        // fix ave/chunk, ave/time and print files (`*.txt`): headers identical,
+        // numbers within the trajectory tolerance (relative, floor 1e-9 x the
+        // column's largest |value|)
+        if f.ends_with(".txt") {
             match text_deviation(&rt, &gt) {
                 Ok(d) => {
                     let ok = d <= TOL_TRAJ;
@@ -593,9 +593,8 @@ pub fn compare(deck: &Deck, label: &str, ref_dir: &Path, got: &RunOutput) -> Out
                         if ok { "ok" } else { "FAIL" }
                     ));
                     if !ok {
-                        out.problems.push(format!(
-                            "{f}: deviation {d:.3e} > tolerance {TOL_TRAJ:.1e}"
-                        ));
+                        out.problems
+                            .push(format!("{f}: deviation {d:.3e} > tolerance {TOL_TRAJ:.1e}"));
                     }
                 }
                 Err(e) => out.problems.push(format!("{f}: {e}")),

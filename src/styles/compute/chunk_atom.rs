@@ -105,6 +105,9 @@ pub struct ComputeChunkAtom {
     molcheck: bool,
 }
 
+/// The largest chunk count rlmp accepts (per-chunk arrays are allocated from it).
+pub const MAX_CHUNKS: usize = 10_000_000;
+
 fn illegal() -> crate::error::Error {
     crate::err!("Illegal compute chunk/atom command")
 }
@@ -242,9 +245,7 @@ pub fn create(sim: &mut Sim, info: &ComputeInfo, args: &[String]) -> Result<Box<
     while iarg < args.len() {
         let key = args[iarg].as_str();
         let val = |k: usize| -> Result<&str> {
-            args.get(iarg + k)
-                .map(|s| s.as_str())
-                .ok_or_else(illegal)
+            args.get(iarg + k).map(|s| s.as_str()).ok_or_else(illegal)
         };
         match key {
             "region" => {
@@ -350,7 +351,11 @@ pub fn create(sim: &mut Sim, info: &ComputeInfo, args: &[String]) -> Result<Box<
         }
     }
     if !discardset {
-        c.discard = if binflag { Discard::Mixed } else { Discard::Yes };
+        c.discard = if binflag {
+            Discard::Mixed
+        } else {
+            Discard::Yes
+        };
     }
     if c.which == Which::Molecule && !sim.atoms.style.molecular {
         bail!("Compute chunk/atom molecule for non-molecular system");
@@ -405,7 +410,9 @@ impl ComputeChunkAtom {
     pub fn lock(&mut self, fix: &str, start: i64, stop: i64) -> Result<()> {
         if let Some((_, s0, s1)) = &self.lockfix {
             if start != *s0 || stop != *s1 {
-                bail!("Two fix commands using same compute chunk/atom command in incompatible ways");
+                bail!(
+                    "Two fix commands using same compute chunk/atom command in incompatible ways"
+                );
             }
         }
         self.lockfix = Some((fix.to_string(), start, stop));
@@ -455,6 +462,15 @@ impl ComputeChunkAtom {
         }
         if self.compress {
             self.compress_chunk_ids();
+        }
+        // the per-chunk arrays of the fixes and computes that use the chunks are
+        // allocated from this count
+        if self.nchunk > MAX_CHUNKS {
+            bail!(
+                "Compute chunk/atom {} has {} chunks, more than rlmp allows ({MAX_CHUNKS})",
+                self.id,
+                self.nchunk
+            );
         }
         Ok(self.nchunk)
     }
@@ -565,9 +581,12 @@ impl ComputeChunkAtom {
             }
             Which::Molecule => {
                 for i in 0..n {
+                    let m = a.molecule.get(i).copied().unwrap_or(0);
+                    if m > i32::MAX as i64 {
+                        bail!("Molecule IDs too large for compute chunk/atom");
+                    }
                     if !self.exclude[i] {
-                        // LAMMPS's static_cast<int> of the molecule ID
-                        self.ichunk[i] = a.molecule.get(i).copied().unwrap_or(0) as i32;
+                        self.ichunk[i] = m as i32;
                     }
                 }
             }
@@ -732,7 +751,7 @@ impl ComputeChunkAtom {
         // static_cast<int> (truncation toward zero, saturating)
         let mut ibin = ((xr - self.offset) * self.invdelta) as i32;
         if xr < self.offset {
-            ibin -= 1;
+            ibin = ibin.saturating_sub(1);
         }
         let top = self.nlayers as i32 - 1;
         match self.discard {
@@ -810,7 +829,7 @@ impl ComputeChunkAtom {
             let r = (d1 * d1 + d2 * d2).sqrt();
             let mut rbin = ((r - self.cradmin) * self.cinvrad) as i32;
             if r < self.cradmin {
-                rbin -= 1;
+                rbin = rbin.saturating_sub(1);
             }
             match self.discard {
                 Discard::Mixed | Discard::No => rbin = rbin.max(0).min(ncbin - 1),

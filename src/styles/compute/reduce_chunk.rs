@@ -125,7 +125,6 @@ impl ComputeReduceChunk {
         self.invoked = Some(key);
         Ok(())
     }
-
 }
 
 impl Compute for ComputeReduceChunk {

@@ -114,7 +114,8 @@ pub fn open_file(path: &str, append: bool, style: &str) -> Result<File> {
 
 /// Check a user output format: one floating-point conversion.
 pub fn parse_format(fmt: &str, style: &str) -> Result<Format> {
-    let f = Format::parse(fmt).map_err(|_| Error::new(format!("Invalid fix {style} format {fmt}")))?;
+    let f =
+        Format::parse(fmt).map_err(|_| Error::new(format!("Invalid fix {style} format {fmt}")))?;
     if f.nconv() != 1
         || f.specs()
             .iter()
@@ -394,7 +395,7 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
         f.filepos = fp.stream_position().unwrap_or(0);
         f.fp = Some(fp);
     }
-    f.allocate();
+    f.allocate()?;
     f.nvalid = nextvalid(sim.update.ntimestep, nevery, nrepeat, nfreq);
     Ok(Box::new(f))
 }
@@ -402,7 +403,7 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
 impl FixAveChunk {
     /// LAMMPS's `allocate()`: per-chunk arrays for `nchunk` chunks (totals restart at
     /// zero when they grow).
-    fn allocate(&mut self) {
+    fn allocate(&mut self) -> Result<()> {
         let n = self.nchunk;
         let nv = self.values.len();
         self.count_many.resize(n, 0.0);
@@ -413,11 +414,18 @@ impl FixAveChunk {
             self.count_total = vec![0.0; n];
             self.values_total = vec![0.0; n * nv];
             if self.ave == Ave::Window {
+                if self.nwindow.saturating_mul(n * (nv + 1)) > 200_000_000 {
+                    bail!(
+                        "Fix ave/chunk window of {} x {n} chunks is too large for rlmp",
+                        self.nwindow
+                    );
+                }
                 self.count_list = vec![vec![0.0; n]; self.nwindow];
                 self.values_list = vec![vec![0.0; n * nv]; self.nwindow];
             }
         }
         self.allocated = true;
+        Ok(())
     }
 
     fn sample(&mut self, sim: &mut Sim) -> Result<()> {
@@ -443,7 +451,7 @@ impl FixAveChunk {
             if ave != Ave::One {
                 self.lockforever = true;
             }
-            self.allocate();
+            self.allocate()?;
             for m in 0..self.nchunk {
                 self.count_many[m] = 0.0;
                 self.count_sum[m] = 0.0;
@@ -661,7 +669,10 @@ impl FixAveChunk {
             }
             s.push_str(&format!(" {}", g(self.count_total[m] / norm)));
             for j in 0..nv {
-                s.push_str(&fmt_value(&self.format, self.values_total[m * nv + j] / norm));
+                s.push_str(&fmt_value(
+                    &self.format,
+                    self.values_total[m * nv + j] / norm,
+                ));
             }
             s.push('\n');
         }
@@ -725,7 +736,11 @@ impl Fix for FixAveChunk {
                     return Ok(id as f64);
                 }
                 // LAMMPS indexes coord by the compressed row here
-                return Ok(self.coord.get(i * self.ncoord + j - 1).copied().unwrap_or(0.0));
+                return Ok(self
+                    .coord
+                    .get(i * self.ncoord + j - 1)
+                    .copied()
+                    .unwrap_or(0.0));
             }
             return Ok(self.coord.get(i * self.ncoord + j).copied().unwrap_or(0.0));
         }
@@ -781,7 +796,17 @@ impl Fix for FixAveChunk {
             Ok(v as usize)
         };
         let (nc, nvt, nl) = (n(6)?, n(7)?, n(8)?);
-        if data.len() != 9 + nc + nvt + nl * (nc + nvt) {
+        let nv = self.values.len();
+        let window_ok = if self.ave == Ave::Window {
+            nl == self.nwindow && n(2)? < self.nwindow.max(1)
+        } else {
+            nl == 0
+        };
+        if nvt != nc * nv
+            || n(5)? > nc
+            || !window_ok
+            || data.len() != 9 + nc + nvt + nl * (nc + nvt)
+        {
             return Err(bad());
         }
         self.irepeat = data[0] as i64;
@@ -804,7 +829,31 @@ impl Fix for FixAveChunk {
             p += nvt;
         }
         self.allocated = true;
-        self.allocate();
-        Ok(())
+        self.allocate()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn next_valid_steps() {
+        // Nevery 2, Nrepeat 3, Nfreq 10: samples 6 8 10
+        assert_eq!(nextvalid(0, 2, 3, 10), 6);
+        assert_eq!(nextvalid(10, 2, 3, 10), 16);
+        // Nrepeat 1 on a multiple of Nfreq: this step
+        assert_eq!(nextvalid(0, 10, 1, 10), 0);
+        assert_eq!(nextvalid(20, 5, 1, 10), 20);
+        assert_eq!(nextvalid(7, 5, 1, 10), 10);
+        assert_eq!(nextvalid(0, 5, 2, 10), 5);
+    }
+    #[test]
+    fn value_formats() {
+        assert_eq!(fmt_value(&None, 0.5), " 0.5");
+        assert_eq!(fmt_value(&None, 1.0 / 3.0), " 0.333333");
+        let f = Some(parse_format("%10.4f", "ave/chunk").unwrap());
+        assert_eq!(fmt_value(&f, -0.0662), "   -0.0662");
+        assert!(parse_format("%d", "ave/chunk").is_err());
+        assert!(parse_format("%g %g", "ave/chunk").is_err());
     }
 }

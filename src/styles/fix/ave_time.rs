@@ -282,7 +282,7 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
         f.filepos = fp.stream_position().unwrap_or(0);
         f.fp = Some(fp);
     }
-    f.allocate();
+    f.allocate()?;
     f.nvalid = f.nextvalid(sim.update.ntimestep);
     Ok(Box::new(f))
 }
@@ -294,10 +294,9 @@ impl FixAveTime {
             let Some(p) = provider(sim, r)? else {
                 match crate::input::variable::kind(sim, &r.id) {
                     None => bail!("Variable name {} for fix ave/time does not exist", r.id),
-                    Some(crate::input::variable::VarKind::Atom) => bail!(
-                        "Fix ave/time variable {} is not equal-style variable",
-                        r.id
-                    ),
+                    Some(crate::input::variable::VarKind::Atom) => {
+                        bail!("Fix ave/time variable {} is not equal-style variable", r.id)
+                    }
                     Some(_) => {}
                 }
                 if self.vector_mode || r.index != 0 {
@@ -366,10 +365,8 @@ impl FixAveTime {
             if self.variable_length(sim, p) {
                 // evaluate once so that the length is current
                 if let Provider::Compute(k) = p {
-                    crate::styles::modify::with_compute(sim, k, |c, s| {
-                        c.vector(s, 0).map(|_| ())
-                    })
-                    .ok();
+                    crate::styles::modify::with_compute(sim, k, |c, s| c.vector(s, 0).map(|_| ()))
+                        .ok();
                 }
             }
             let s = p.shape(sim)?;
@@ -383,15 +380,22 @@ impl FixAveTime {
         Ok(nrows.unwrap_or(0))
     }
 
-    fn allocate(&mut self) {
+    fn allocate(&mut self) -> Result<()> {
         let n = self.nrows * self.values.len();
         self.array = vec![0.0; n];
         if self.array_total.len() != n {
             self.array_total = vec![0.0; n];
             if self.ave == Ave::Window {
+                if self.nwindow.saturating_mul(n) > 200_000_000 {
+                    bail!(
+                        "Fix ave/time window of {} x {n} values is too large for rlmp",
+                        self.nwindow
+                    );
+                }
                 self.array_list = vec![vec![0.0; n]; self.nwindow];
             }
         }
+        Ok(())
     }
 
     fn nextvalid(&self, step: i64) -> i64 {
@@ -437,7 +441,7 @@ impl FixAveTime {
                     self.nrows = n;
                 }
             }
-            self.allocate();
+            self.allocate()?;
         }
         for j in 0..nv {
             for i in 0..self.nrows {
@@ -517,7 +521,10 @@ impl FixAveTime {
             for i in 0..self.nrows {
                 s.push_str(&format!("{}", i + 1));
                 for j in 0..nv {
-                    s.push_str(&fmt_value(&self.format, self.array_total[i * nv + j] / norm));
+                    s.push_str(&fmt_value(
+                        &self.format,
+                        self.array_total[i * nv + j] / norm,
+                    ));
                 }
                 s.push('\n');
             }
@@ -661,7 +668,12 @@ impl Fix for FixAveTime {
         };
         let (nrows, nl) = (u(5)?, u(6)?);
         let n = nrows.checked_mul(self.values.len()).ok_or_else(bad)?;
-        if data.len() != 7 + n * (2 + nl) {
+        let window_ok = if self.ave == Ave::Window {
+            nl == self.nwindow && u(2)? < self.nwindow.max(1)
+        } else {
+            nl == 0
+        };
+        if !window_ok || data.len() != 7 + n * (2 + nl) {
             return Err(bad());
         }
         self.irepeat = data[0] as i64;

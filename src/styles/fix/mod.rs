@@ -6,9 +6,9 @@ use crate::error::Result;
 use crate::sim::Sim;
 
 pub mod adapt;
+pub mod addforce;
 pub mod ave_chunk;
 pub mod ave_time;
-pub mod addforce;
 pub mod common;
 pub mod dt_reset;
 pub mod enforce2d;

@@ -27,7 +27,10 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
         bail!("Illegal fix print command: missing argument(s)");
     }
     if args[0].starts_with("v_") {
-        bail!("Fix print with a variable interval ({}) is not supported by rlmp", args[0]);
+        bail!(
+            "Fix print with a variable interval ({}) is not supported by rlmp",
+            args[0]
+        );
     }
     let nevery = crate::util::inumeric(&args[0])?;
     if nevery <= 0 {
@@ -105,7 +108,8 @@ impl Fix for FixPrint {
         }
         if let Some(fp) = self.fp.as_mut() {
             writeln!(fp, "{line}").map_err(|e| write_err("Error writing fix print file", e))?;
-            fp.flush().map_err(|e| write_err("Error writing fix print file", e))?;
+            fp.flush()
+                .map_err(|e| write_err("Error writing fix print file", e))?;
         }
         Ok(())
     }
