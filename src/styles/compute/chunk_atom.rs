@@ -475,6 +475,18 @@ impl ComputeChunkAtom {
         Ok(self.nchunk)
     }
 
+    /// The chunk count as it would be now, for the sizes of the fixes and computes
+    /// created on this compute, without fixing the bins of `nchunk once` (LAMMPS
+    /// sets those up at the first run's setup, after the box is reset).
+    pub fn peek_nchunk(&mut self, sim: &mut Sim) -> Result<usize> {
+        if self.invoked_setup.is_some() || self.lockfix.is_some() {
+            return Ok(self.nchunk);
+        }
+        let n = self.setup_chunks(sim)?;
+        self.invoked_setup = None;
+        Ok(n)
+    }
+
     /// LAMMPS's `compute_ichunk()`: every atom's chunk index in `self.ichunk`.
     pub fn compute_ichunk(&mut self, sim: &mut Sim) -> Result<()> {
         let step = sim.update.ntimestep;
@@ -851,6 +863,24 @@ impl ComputeChunkAtom {
 }
 
 impl Compute for ComputeChunkAtom {
+    /// LAMMPS's `setup()` at a run's setup: bins of `nchunk once` are laid out
+    /// on the box of the first run (rlmp calls init at run init, before the box
+    /// is reset, and again at the output setup: the second one counts).
+    fn init(&mut self, sim: &mut Sim) -> Result<()> {
+        // LAMMPS's init(): bins are `nchunk once` unless the box size may change,
+        // which for rlmp means shrink-wrapped boundaries (Domain's box_change_size)
+        if self.binflag() && !self.nchunkset && !self.compress {
+            let once = !sim.domain.nonperiodic_shrink();
+            if once && !self.nchunk_once && self.invoked_setup.is_some() {
+                self.invoked_setup = None;
+            }
+            self.nchunk_once = once;
+        }
+        if self.nchunk_once && sim.update.running {
+            self.setup_chunks(sim)?;
+        }
+        Ok(())
+    }
     fn peratom_cols(&self) -> usize {
         1
     }

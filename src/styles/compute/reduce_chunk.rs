@@ -42,7 +42,7 @@ pub fn create(sim: &mut Sim, info: &ComputeInfo, args: &[String]) -> Result<Box<
     let idchunk = args[0].clone();
     // the chunk count is known from the start (the vector's length for thermo checks)
     let nchunk = with_chunk(sim, &idchunk, "compute reduce/chunk", |c, s| {
-        c.setup_chunks(s)
+        c.peek_nchunk(s)
     })?;
     let mode = match args[1].as_str() {
         "sum" => Mode::Sum,

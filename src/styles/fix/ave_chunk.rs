@@ -352,7 +352,7 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
             if locks {
                 c.lockcount += 1;
             }
-            let n = c.setup_chunks(s)?;
+            let n = c.peek_nchunk(s)?;
             Ok((c.compress, c.ncoord, n))
         })?;
     f.nchunk = nchunk.max(1);
