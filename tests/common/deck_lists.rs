@@ -101,6 +101,7 @@ macro_rules! manifest_deck_tests {
             error_trailing_amp => "errors/trailing_amp.in",
             dmp_chunk_ave => "dmp/chunk_ave.in",
             dmp_ave_time_print => "dmp/ave_time_print.in",
+            dmp_chunk_shrink => "dmp/chunk_shrink.in",
             error_ave_chunk_nfreq => "errors/ave_chunk_nfreq.in",
             error_ave_time_lengths => "errors/ave_time_lengths.in",
             error_chunk_discard_mixed => "errors/chunk_discard_mixed.in",

@@ -773,7 +773,10 @@ impl ComputeChunkAtom {
                 } else if ibin < 0 {
                     return None;
                 }
-                if self.maxflag[idim] == Origin::Upper {
+                // LAMMPS tests `!maxflag[idim]`, true only for LOWER (0), which a
+                // max flag never is (UPPER is 2): above the last bin an atom is
+                // discarded, bound or not
+                if self.maxflag[idim] == Origin::Lower {
                     ibin = ibin.min(top);
                 } else if ibin > top {
                     return None;
