@@ -105,6 +105,9 @@ pub struct ComputeChunkAtom {
     molcheck: bool,
 }
 
+/// The largest chunk count rlmp accepts (per-chunk arrays are allocated from it).
+pub const MAX_CHUNKS: usize = 10_000_000;
+
 fn illegal() -> crate::error::Error {
     crate::err!("Illegal compute chunk/atom command")
 }
@@ -460,7 +463,28 @@ impl ComputeChunkAtom {
         if self.compress {
             self.compress_chunk_ids();
         }
+        // the per-chunk arrays of the fixes and computes that use the chunks are
+        // allocated from this count
+        if self.nchunk > MAX_CHUNKS {
+            bail!(
+                "Compute chunk/atom {} has {} chunks, more than rlmp allows ({MAX_CHUNKS})",
+                self.id,
+                self.nchunk
+            );
+        }
         Ok(self.nchunk)
+    }
+
+    /// The chunk count as it would be now, for the sizes of the fixes and computes
+    /// created on this compute, without fixing the bins of `nchunk once` (LAMMPS
+    /// sets those up at the first run's setup, after the box is reset).
+    pub fn peek_nchunk(&mut self, sim: &mut Sim) -> Result<usize> {
+        if self.invoked_setup.is_some() || self.lockfix.is_some() {
+            return Ok(self.nchunk);
+        }
+        let n = self.setup_chunks(sim)?;
+        self.invoked_setup = None;
+        Ok(n)
     }
 
     /// LAMMPS's `compute_ichunk()`: every atom's chunk index in `self.ichunk`.
@@ -569,9 +593,12 @@ impl ComputeChunkAtom {
             }
             Which::Molecule => {
                 for i in 0..n {
+                    let m = a.molecule.get(i).copied().unwrap_or(0);
+                    if m > i32::MAX as i64 {
+                        bail!("Molecule IDs too large for compute chunk/atom");
+                    }
                     if !self.exclude[i] {
-                        // LAMMPS's static_cast<int> of the molecule ID
-                        self.ichunk[i] = a.molecule.get(i).copied().unwrap_or(0) as i32;
+                        self.ichunk[i] = m as i32;
                     }
                 }
             }
@@ -736,7 +763,7 @@ impl ComputeChunkAtom {
         // static_cast<int> (truncation toward zero, saturating)
         let mut ibin = ((xr - self.offset) * self.invdelta) as i32;
         if xr < self.offset {
-            ibin -= 1;
+            ibin = ibin.saturating_sub(1);
         }
         let top = self.nlayers as i32 - 1;
         match self.discard {
@@ -746,7 +773,10 @@ impl ComputeChunkAtom {
                 } else if ibin < 0 {
                     return None;
                 }
-                if self.maxflag[idim] == Origin::Upper {
+                // LAMMPS tests `!maxflag[idim]`, true only for LOWER (0), which a
+                // max flag never is (UPPER is 2): above the last bin an atom is
+                // discarded, bound or not
+                if self.maxflag[idim] == Origin::Lower {
                     ibin = ibin.min(top);
                 } else if ibin > top {
                     return None;
@@ -814,7 +844,7 @@ impl ComputeChunkAtom {
             let r = (d1 * d1 + d2 * d2).sqrt();
             let mut rbin = ((r - self.cradmin) * self.cinvrad) as i32;
             if r < self.cradmin {
-                rbin -= 1;
+                rbin = rbin.saturating_sub(1);
             }
             match self.discard {
                 Discard::Mixed | Discard::No => rbin = rbin.max(0).min(ncbin - 1),
@@ -836,6 +866,24 @@ impl ComputeChunkAtom {
 }
 
 impl Compute for ComputeChunkAtom {
+    /// LAMMPS's `setup()` at a run's setup: bins of `nchunk once` are laid out
+    /// on the box of the first run (rlmp calls init at run init, before the box
+    /// is reset, and again at the output setup: the second one counts).
+    fn init(&mut self, sim: &mut Sim) -> Result<()> {
+        // LAMMPS's init(): bins are `nchunk once` unless the box size may change,
+        // which for rlmp means shrink-wrapped boundaries (Domain's box_change_size)
+        if self.binflag() && !self.nchunkset && !self.compress {
+            let once = !sim.domain.nonperiodic_shrink();
+            if once && !self.nchunk_once && self.invoked_setup.is_some() {
+                self.invoked_setup = None;
+            }
+            self.nchunk_once = once;
+        }
+        if self.nchunk_once && sim.update.running {
+            self.setup_chunks(sim)?;
+        }
+        Ok(())
+    }
     fn peratom_cols(&self) -> usize {
         1
     }
