@@ -717,7 +717,12 @@ impl Fix for FixAveChunk {
         if sim.update.ntimestep != self.nvalid {
             return Ok(());
         }
-        self.sample(sim)
+        // computes invoked while sampling are invoked again at the next sample
+        // (LAMMPS's clearstep_compute / addstep_compute(nvalid))
+        sim.modify.clearstep();
+        let r = self.sample(sim);
+        sim.modify.addstep(self.nvalid, false);
+        r
     }
     fn size_array(&self) -> (usize, usize) {
         (self.nchunk, self.colextra + 1 + self.values.len())

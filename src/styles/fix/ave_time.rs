@@ -587,7 +587,12 @@ impl Fix for FixAveTime {
         if step < self.startstep || step != self.nvalid {
             return Ok(());
         }
-        self.sample(sim)
+        // computes invoked while sampling are invoked again at the next sample
+        // (LAMMPS's clearstep_compute / addstep_compute(nvalid))
+        sim.modify.clearstep();
+        let r = self.sample(sim);
+        sim.modify.addstep(self.nvalid, false);
+        r
     }
     fn has_scalar(&self) -> bool {
         !self.vector_mode && self.values.len() == 1

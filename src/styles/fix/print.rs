@@ -101,8 +101,13 @@ impl Fix for FixPrint {
         if step != self.next_print {
             return Ok(());
         }
-        let line = crate::input::lexer::substitute(sim, &self.text, false)?;
+        // computes invoked here are invoked again at the next print (LAMMPS's
+        // clearstep_compute / addstep_compute: a stress/atom is tallied then)
+        sim.modify.clearstep();
+        let line = crate::input::lexer::substitute(sim, &self.text, false);
         self.next_print = (step / self.nevery) * self.nevery + self.nevery;
+        sim.modify.addstep(self.next_print, false);
+        let line = line?;
         if self.screen {
             sim.message(&line);
         }
