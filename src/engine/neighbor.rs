@@ -126,6 +126,17 @@ pub struct Exclusions {
 }
 
 impl Exclusions {
+    /// Run init: every `exclude type` names an existing atom type (LAMMPS's
+    /// `Neighbor::init`).
+    pub fn check_types(&self, ntypes: usize) -> crate::error::Result<()> {
+        let n = ntypes as i64;
+        let bad = |t: i64| t <= 0 || t > n;
+        if self.types.iter().any(|&(a, b)| bad(a) || bad(b)) {
+            crate::bail!("Invalid atom type in neighbor exclusion list");
+        }
+        Ok(())
+    }
+
     /// True when any exclusion is set.
     pub fn any(&self) -> bool {
         !(self.types.is_empty() && self.groups.is_empty() && self.molecules.is_empty())

@@ -17,9 +17,9 @@ pub fn init(sim: &mut Sim) -> Result<()> {
     crate::styles::fix::integrate_warnings(sim);
     build::init_full(sim, &[])?;
     // atom->init(): every per-type mass must be set
-    crate::commands::setup::velocity::check_mass(sim)?;
+    sim.atoms.check_mass()?;
     crate::styles::region::init_all(sim)?;
-    crate::commands::engine::neigh::check_exclusions(sim)?;
+    sim.neighbor.exclude.check_types(sim.atoms.ntypes)?;
     call_fixes(sim, 0, |f, s| f.init(s))?;
     // Modify::init: every compute may be invoked by the output of the setup step
     let step = sim.update.ntimestep;

@@ -178,6 +178,17 @@ impl Atoms {
         self.mass[self.typ[i] as usize]
     }
 
+    /// LAMMPS's `Atom::check_mass`: every per-type mass must be set (run init,
+    /// velocity).
+    pub fn check_mass(&self) -> Result<()> {
+        for t in 1..=self.ntypes {
+            if !self.mass_set.get(t).copied().unwrap_or(false) {
+                bail!("Not all per-type masses are set. Type {t} is missing.");
+            }
+        }
+        Ok(())
+    }
+
     /// Largest atom ID (0 when empty).
     pub fn max_tag(&self) -> i64 {
         self.tag.iter().copied().max().unwrap_or(0)

@@ -138,23 +138,6 @@ fn exclude(sim: &mut Sim, args: &[String]) -> Result<usize> {
     Ok(used)
 }
 
-/// The `neigh_modify exclude type` pairs name existing atom types (checked at run init,
-/// as LAMMPS's `Neighbor::init`).
-pub fn check_exclusions(sim: &Sim) -> Result<()> {
-    let n = sim.atoms.ntypes as i64;
-    let bad = |t: i64| t <= 0 || t > n;
-    if sim
-        .neighbor
-        .exclude
-        .types
-        .iter()
-        .any(|&(a, b)| bad(a) || bad(b))
-    {
-        bail!("Invalid atom type in neighbor exclusion list");
-    }
-    Ok(())
-}
-
 /// `comm_modify mode single | cutoff X | vel yes/no`.
 pub fn comm_modify(sim: &mut Sim, args: &[String]) -> Result<()> {
     if args.is_empty() {

@@ -99,7 +99,7 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
     if sim.atoms.is_empty() {
         bail!("Velocity command with no atoms existing");
     }
-    check_mass(sim)?;
+    sim.atoms.check_mass()?;
     let Some(g) = sim.groups.find(&args[0]) else {
         bail!("Could not find velocity group ID {}", args[0]);
     };
@@ -136,16 +136,6 @@ pub fn command(sim: &mut Sim, args: &[String]) -> Result<()> {
             z => bail!("Unknown velocity zero argument: {z}"),
         },
     }
-}
-
-/// LAMMPS's `Atom::check_mass`.
-pub fn check_mass(sim: &Sim) -> Result<()> {
-    for t in 1..=sim.atoms.ntypes {
-        if !sim.atoms.mass_set[t] {
-            bail!("Not all per-type masses are set. Type {t} is missing.");
-        }
-    }
-    Ok(())
 }
 
 fn create(sim: &mut Sim, g: usize, bit: u32, t_desired: f64, seed: i64, o: &Opts) -> Result<()> {
