@@ -2,8 +2,7 @@
 //! viscosity (semantics §4.6).
 
 use super::sph_common::sph_pair_lifecycle;
-use super::sph_common::{add_tallies, type_masses, with_outputs, Orientation, SphCoeffs, VestView};
-use super::sph_taitwater::MonaghanKernel;
+use super::sph_common::{type_masses, SphCoeffs};
 use super::{Pair, PairInit};
 use crate::error::Result;
 use crate::sim::Sim;
@@ -41,39 +40,9 @@ impl Pair for PairSphIdealgas {
         let c: Vec<f64> = (0..a.len())
             .map(|i| (0.4 * a.esph[i] / mass[a.typ[i] as usize]).sqrt())
             .collect();
-        if !super::sph_taitwater::monaghan_step(sim, co, &pr, &c, &mut self.blocks, &mut self.ps) {
-            let t = with_outputs(sim, |sim, out| {
-                let k = MonaghanKernel {
-                    co,
-                    typ: &sim.atoms.typ,
-                    mass: &mass,
-                    rho: &sim.atoms.rho,
-                    pr: &pr,
-                    c: &c,
-                    vest: VestView::new(sim),
-                    lrc: None,
-                    orient: co.one_sided().then(|| Orientation::new(sim)),
-                };
-                super::sph_common::sph_half_loop(sim, co, &k, out, sim.force.evflag)
-            });
-            add_tallies(sim, &t);
-        }
-        if sim.force.vflag_atom {
-            let mut va = std::mem::take(&mut sim.force.vatom_pair);
-            let k = MonaghanKernel {
-                co,
-                typ: &sim.atoms.typ,
-                mass: &mass,
-                rho: &sim.atoms.rho,
-                pr: &pr,
-                c: &c,
-                vest: VestView::new(sim),
-                lrc: None,
-                orient: co.one_sided().then(|| Orientation::new(sim)),
-            };
-            crate::engine::pairloop::vatom_loop(&sim.atoms.x, &sim.neighbor.list, &k, &mut va);
-            sim.force.vatom_pair = va;
-        }
+        let simd =
+            super::sph_taitwater::monaghan_step(sim, co, &pr, &c, &mut self.blocks, &mut self.ps);
+        super::sph_taitwater::monaghan_passes(sim, co, (&mass, &pr, &c), None, simd);
         Ok(())
     }
     fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair> {

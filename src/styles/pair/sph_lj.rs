@@ -6,8 +6,7 @@
 //! once per pair to both terms, which is what the source comment intends.
 
 use super::sph_common::sph_pair_lifecycle;
-use super::sph_common::{add_tallies, type_masses, with_outputs, SphCoeffs, VestView};
-use super::sph_taitwater::MonaghanKernel;
+use super::sph_common::{type_masses, SphCoeffs};
 use super::{Pair, PairInit};
 use crate::error::Result;
 use crate::sim::Sim;
@@ -73,37 +72,7 @@ impl Pair for PairSphLj {
                 (p / (a.rho[i] * a.rho[i]), c)
             })
             .unzip();
-        let t = with_outputs(sim, |sim, out| {
-            let k = MonaghanKernel {
-                co,
-                typ: &sim.atoms.typ,
-                mass: &mass,
-                rho: &sim.atoms.rho,
-                pr: &pr,
-                c: &c,
-                vest: VestView::new(sim),
-                lrc: Some(lrc),
-                orient: None,
-            };
-            super::sph_common::sph_half_loop(sim, co, &k, out, sim.force.evflag)
-        });
-        add_tallies(sim, &t);
-        if sim.force.vflag_atom {
-            let mut va = std::mem::take(&mut sim.force.vatom_pair);
-            let k = MonaghanKernel {
-                co,
-                typ: &sim.atoms.typ,
-                mass: &mass,
-                rho: &sim.atoms.rho,
-                pr: &pr,
-                c: &c,
-                vest: VestView::new(sim),
-                lrc: Some(lrc),
-                orient: None,
-            };
-            crate::engine::pairloop::vatom_loop(&sim.atoms.x, &sim.neighbor.list, &k, &mut va);
-            sim.force.vatom_pair = va;
-        }
+        super::sph_taitwater::monaghan_passes(sim, co, (&mass, &pr, &c), Some(lrc), false);
         Ok(())
     }
     fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair> {

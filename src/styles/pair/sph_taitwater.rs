@@ -101,6 +101,61 @@ pub fn monaghan_step(
     true
 }
 
+/// What sph/taitwater, sph/idealgas and sph/lj do once their per-particle P/ρ² (`pr`)
+/// and sound speeds (`c`) are known: the scalar Monaghan pass unless the SIMD step
+/// already ran (`simd_done`), then, on steps that ask for it, the per-atom virial
+/// pass over the same kernel.
+pub fn monaghan_passes(
+    sim: &mut Sim,
+    co: &SphCoeffs,
+    (mass, pr, c): (&[f64], &[f64], &[f64]),
+    lrc: Option<fn(f64) -> f64>,
+    simd_done: bool,
+) {
+    fn kernel<'a>(
+        sim: &'a Sim,
+        co: &'a SphCoeffs,
+        (mass, pr, c): (&'a [f64], &'a [f64], &'a [f64]),
+        lrc: Option<fn(f64) -> f64>,
+    ) -> MonaghanKernel<'a> {
+        MonaghanKernel {
+            co,
+            typ: &sim.atoms.typ,
+            mass,
+            rho: &sim.atoms.rho,
+            pr,
+            c,
+            vest: VestView::new(sim),
+            lrc,
+            orient: co
+                .one_sided()
+                .then(|| super::sph_common::Orientation::new(sim)),
+        }
+    }
+    if !simd_done {
+        let t = with_outputs(sim, |sim, out| {
+            super::sph_common::sph_half_loop(
+                sim,
+                co,
+                &kernel(sim, co, (mass, pr, c), lrc),
+                out,
+                sim.force.evflag,
+            )
+        });
+        add_tallies(sim, &t);
+    }
+    if sim.force.vflag_atom {
+        let mut va = std::mem::take(&mut sim.force.vatom_pair);
+        crate::engine::pairloop::vatom_loop(
+            &sim.atoms.x,
+            &sim.neighbor.list,
+            &kernel(sim, co, (mass, pr, c), lrc),
+            &mut va,
+        );
+        sim.force.vatom_pair = va;
+    }
+}
+
 /// The taitwater pair kernel (also used by sph/idealgas and sph/lj, which differ only
 /// in the per-particle pressure term and sound speed).
 pub struct MonaghanKernel<'a> {
@@ -199,41 +254,8 @@ impl Pair for PairSphTaitwater {
             .map(|&t| co.c0[t as usize])
             .collect();
         let mass = type_masses(sim);
-        if !monaghan_step(sim, co, &pr, &c, &mut self.blocks, &mut self.ps) {
-            let t = with_outputs(sim, |sim, out| {
-                let k = MonaghanKernel {
-                    co,
-                    typ: &sim.atoms.typ,
-                    mass: &mass,
-                    rho: &sim.atoms.rho,
-                    pr: &pr,
-                    c: &c,
-                    vest: VestView::new(sim),
-                    lrc: None,
-                    orient: None,
-                };
-                super::sph_common::sph_half_loop(sim, co, &k, out, sim.force.evflag)
-            });
-            add_tallies(sim, &t);
-        }
-        if sim.force.vflag_atom {
-            let mut va = std::mem::take(&mut sim.force.vatom_pair);
-            let k = MonaghanKernel {
-                co,
-                typ: &sim.atoms.typ,
-                mass: &mass,
-                rho: &sim.atoms.rho,
-                pr: &pr,
-                c: &c,
-                vest: VestView::new(sim),
-                lrc: None,
-                orient: co
-                    .one_sided()
-                    .then(|| super::sph_common::Orientation::new(sim)),
-            };
-            crate::engine::pairloop::vatom_loop(&sim.atoms.x, &sim.neighbor.list, &k, &mut va);
-            sim.force.vatom_pair = va;
-        }
+        let simd = monaghan_step(sim, co, &pr, &c, &mut self.blocks, &mut self.ps);
+        monaghan_passes(sim, co, (&mass, &pr, &c), None, simd);
         Ok(())
     }
     fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair> {
