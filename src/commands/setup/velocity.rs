@@ -431,7 +431,10 @@ pub fn omega(l: &[f64; 3], i: &[[f64; 3]; 3]) -> [f64; 3] {
         return w;
     }
     // (Nearly) singular inertia: diagonalize, drop tiny principal moments.
-    let (mut idiag, ev) = jacobi3(i);
+    // LAMMPS's Group::omega sorts the moments decreasing
+    let Some((mut idiag, ev)) = crate::styles::fix::rigid_math::jacobi3(i, false) else {
+        return [0.0; 3];
+    };
     let ex = [ev[0][0], ev[1][0], ev[2][0]];
     let ey = [ev[0][1], ev[1][1], ev[2][1]];
     let mut ez = [ev[0][2], ev[1][2], ev[2][2]];
@@ -466,139 +469,6 @@ pub fn omega(l: &[f64; 3], i: &[[f64; 3]; 3]) -> [f64; 3] {
         wb[0] * ex[1] + wb[1] * ey[1] + wb[2] * ez[1],
         wb[0] * ex[2] + wb[1] * ey[2] + wb[2] * ez[2],
     ]
-}
-
-/// LAMMPS's `MathEigen::jacobi3`: Jacobi eigen-decomposition of a symmetric 3x3
-/// matrix (jacobi_pd algorithm, eigenvalues sorted decreasing), eigenvectors returned
-/// as columns.
-pub fn jacobi3(mat: &[[f64; 3]; 3]) -> ([f64; 3], [[f64; 3]; 3]) {
-    const N: usize = 3;
-    let mut m = [[0.0f64; 3]; 3];
-    for i in 0..N {
-        for j in i..N {
-            m[i][j] = mat[i][j];
-        }
-    }
-    let mut evec = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    let max_entry_row = |m: &[[f64; 3]; 3], i: usize| -> usize {
-        let mut jm = i + 1;
-        for j in i + 2..N {
-            if m[i][j].abs() > m[i][jm].abs() {
-                jm = j;
-            }
-        }
-        jm
-    };
-    let mut midx = [0usize; 3];
-    for i in 0..N - 1 {
-        midx[i] = max_entry_row(&m, i);
-    }
-    for _ in 0..50 * N * (N - 1) / 2 {
-        // MaxEntry
-        let (mut i, mut j) = (0, midx[0]);
-        let mut maxe = m[i][j].abs();
-        for r in 1..N - 1 {
-            let c = midx[r];
-            if m[r][c].abs() > maxe {
-                maxe = m[r][c].abs();
-                i = r;
-                j = c;
-            }
-        }
-        if m[i][i] + m[i][j] == m[i][i] && m[j][j] + m[i][j] == m[j][j] {
-            m[i][j] = 0.0;
-            midx[i] = max_entry_row(&m, i);
-        }
-        if m[i][j] == 0.0 {
-            break;
-        }
-        // CalcRot
-        let mut t = 1.0;
-        let mjj_ii = m[j][j] - m[i][i];
-        if mjj_ii != 0.0 {
-            let mut kappa = mjj_ii;
-            t = 0.0;
-            let mij = m[i][j];
-            if mij != 0.0 {
-                kappa /= 2.0 * mij;
-                t = 1.0 / ((1.0 + kappa * kappa).sqrt() + kappa.abs());
-                if kappa < 0.0 {
-                    t = -t;
-                }
-            }
-        }
-        let c = 1.0 / (1.0 + t * t).sqrt();
-        let s = c * t;
-        // ApplyRot
-        m[i][i] -= t * m[i][j];
-        m[j][j] += t * m[i][j];
-        m[i][j] = 0.0;
-        for w in 0..i {
-            m[i][w] = m[w][i];
-            m[w][i] = c * m[w][i] - s * m[w][j];
-            if i == midx[w] {
-                midx[w] = max_entry_row(&m, w);
-            } else if m[w][i].abs() > m[w][midx[w]].abs() {
-                midx[w] = i;
-            }
-        }
-        for w in i + 1..j {
-            m[w][i] = m[i][w];
-            m[i][w] = c * m[i][w] - s * m[w][j];
-        }
-        for w in j + 1..N {
-            m[w][i] = m[i][w];
-            m[i][w] = c * m[i][w] - s * m[j][w];
-        }
-        midx[i] = max_entry_row(&m, i);
-        for w in 0..i {
-            m[w][j] = s * m[i][w] + c * m[w][j];
-            if j == midx[w] {
-                midx[w] = max_entry_row(&m, w);
-            } else if m[w][j].abs() > m[w][midx[w]].abs() {
-                midx[w] = j;
-            }
-        }
-        for w in i + 1..j {
-            m[w][j] = s * m[w][i] + c * m[w][j];
-            if j == midx[w] {
-                midx[w] = max_entry_row(&m, w);
-            } else if m[w][j].abs() > m[w][midx[w]].abs() {
-                midx[w] = j;
-            }
-        }
-        for w in j + 1..N {
-            m[j][w] = s * m[w][i] + c * m[j][w];
-        }
-        midx[j] = max_entry_row(&m, j);
-        // ApplyRotLeft
-        for v in 0..N {
-            let eiv = evec[i][v];
-            evec[i][v] = c * evec[i][v] - s * evec[j][v];
-            evec[j][v] = s * eiv + c * evec[j][v];
-        }
-    }
-    let mut eval = [m[0][0], m[1][1], m[2][2]];
-    // SortRows, decreasing eigenvalues
-    for i in 0..N - 1 {
-        let mut imax = i;
-        for j in i + 1..N {
-            if eval[j] > eval[imax] {
-                imax = j;
-            }
-        }
-        eval.swap(i, imax);
-        evec.swap(i, imax);
-    }
-    // rows -> columns
-    for i in 0..N {
-        for j in i + 1..N {
-            let t = evec[i][j];
-            evec[i][j] = evec[j][i];
-            evec[j][i] = t;
-        }
-    }
-    (eval, evec)
 }
 
 enum Comp {
@@ -709,19 +579,6 @@ mod tests {
         let w: Vec<String> = line.split_whitespace().map(String::from).collect();
         let f = crate::commands::lookup(&w[0]).unwrap();
         f(sim, &w[1..]).unwrap();
-    }
-
-    #[test]
-    fn jacobi3_diagonalizes() {
-        let m = [[4.0, 1.0, 0.5], [1.0, 3.0, 0.2], [0.5, 0.2, 1.0]];
-        let (e, v) = super::jacobi3(&m);
-        assert!(e[0] >= e[1] && e[1] >= e[2]);
-        for k in 0..3 {
-            for r in 0..3 {
-                let mv: f64 = (0..3).map(|c| m[r][c] * v[c][k]).sum();
-                assert!((mv - e[k] * v[r][k]).abs() < 1e-12);
-            }
-        }
     }
 
     /// Numbers written by LAMMPS 22 Jul 2025 for the same deck (gaussian, rot yes).
