@@ -166,6 +166,10 @@ macro_rules! sph_deck_tests {
             meso_move_styles => "sph/meso_move_styles.in",
             wall_shear_2d => "sph/wall_shear_2d.in",
             tube_sections => "sph/tube_sections.in",
+            dissolve_rigid => "sph/dissolve_rigid.in",
+            usp_paddle_erode => "sph/usp_paddle_erode.in",
+            dissolve_rigid_3d => "sph/dissolve_rigid_3d.in",
+            membrane_tube_rigid => "sph/membrane_tube_rigid.in",
         }
     };
 }
