@@ -24,7 +24,8 @@
 //!   where they nearly cancel, within [`TOL_TRAJ_FORCE`];
 //! * where LAMMPS's own envelope (reference/sph/ENVELOPE, the largest change
 //!   of LAMMPS when its neighbour skin grows by 30 % or 2x) is above a tenth of
-//!   the tolerance, the tolerance becomes 10x the envelope, and the test says so;
+//!   the tolerance, the tolerance becomes 10x the envelope (at most
+//!   [`TOL_WIDENED_MAX`], 1e-5), and the test says so;
 //! * files written at the setup of a deck's first run (`*_a.dump`) see ghost
 //!   atoms with vest = 0 (what read_data left) while owned atoms have vest = v,
 //!   so LAMMPS's result depends on which image of a pair its neighbour list
@@ -55,6 +56,10 @@ pub const TOL_STEP: f64 = 1e-12;
 pub const TOL_TRAJ: f64 = 1e-9;
 /// Tolerance on forces in trajectory dumps.
 pub const TOL_TRAJ_FORCE: f64 = 1e-8;
+/// The most a tolerance is widened by LAMMPS's envelope: issue 8's bar for the
+/// threshold-driven decks (LAMMPS's own spread is about 1e-5 after 300 steps there),
+/// so a deck whose envelope is larger still holds rlmp to 1e-5.
+pub const TOL_WIDENED_MAX: f64 = 1e-5;
 /// Tolerance of thermo values of single-step decks.
 pub const TOL_STEP_THERMO: f64 = 1e-11;
 
@@ -618,7 +623,7 @@ pub fn compare(deck: &Deck, label: &str, ref_dir: &Path, got: &RunOutput) -> Out
                 .unwrap_or((0.0, 0.0));
             let e = e13.max(e20);
             let base = base_tolerance(&deck.path, f, &col);
-            let tol = base.max(10.0 * e);
+            let tol = base.max((10.0 * e).min(TOL_WIDENED_MAX));
             if !is_step_deck(&deck.path) && tol > traj_tol && !is_force(&col) {
                 traj_tol = tol;
             }
