@@ -54,6 +54,7 @@ const DECKS: &[&str] = &[
     "errors/displace_rotate_2d.in",
     "errors/dt_reset_fix_move.in",
     "dmp/stress_ave.in",
+    "dmp/soft_write_data.in",
     "dmp/rigid_single.in",
     // not dmp/delete_overlap.in: the 2021 delete_overlap deletes far fewer atoms in
     // a bonded system (1 instead of 18 here) and crashes on `overlap 0.8 one three`

@@ -70,10 +70,18 @@ pub fn data_text(sim: &Sim, coeffs: bool, pair_ij: bool) -> Result<String> {
     if coeffs {
         if let Some(p) = sim.force.pair.as_ref() {
             if let Some(lines) = p.write_data(sim) {
-                if pair_ij {
-                    bail!("write_data pair ij is not supported by rlmp");
-                }
-                let _ = writeln!(s, "\nPair Coeffs # {}\n", sim.force.pair_style);
+                let (title, lines) = if pair_ij {
+                    let Some(all) = p.write_data_all(sim) else {
+                        bail!(
+                            "write_data pair ij is not supported by rlmp for pair style {}",
+                            sim.force.pair_style
+                        );
+                    };
+                    ("PairIJ Coeffs", all)
+                } else {
+                    ("Pair Coeffs", lines)
+                };
+                let _ = writeln!(s, "\n{title} # {}\n", sim.force.pair_style);
                 for l in lines {
                     let _ = writeln!(s, "{l}");
                 }

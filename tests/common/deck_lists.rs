@@ -115,6 +115,7 @@ macro_rules! manifest_deck_tests {
             error_neigh_exclude_type => "errors/neigh_exclude_type.in",
             dmp_stress_bonded => "dmp/stress_bonded.in",
             dmp_stress_ave => "dmp/stress_ave.in",
+            dmp_soft_write_data => "dmp/soft_write_data.in",
             dmp_stress_bonded_2021 => "dmp/stress_bonded_2021.in",
             error_spring_self_virial => "errors/spring_self_virial.in",
             dmp_chunk_ave => "dmp/chunk_ave.in",

@@ -36,7 +36,7 @@
 //!   numbers and Atoms coordinates within 1e-10 × the largest box length,
 //!   Velocities within 1e-10 × the largest |v|, other numbers 1e-10 relative;
 //!   rows of Masses, coefficient, Atoms and Velocities sections matched by
-//!   their first number; Bonds compared as a sorted list of (type, atom1,
+//!   their first number (PairIJ Coeffs: by the first two); Bonds compared as a sorted list of (type, atom1,
 //!   atom2), since bond IDs only number the lines.
 //! * **Other log files** (`*.log`, from the `log` command): like log.lammps.
 //! * **Other files** (print file, fix ave/chunk, ave/time and print output): like
@@ -1162,12 +1162,17 @@ pub fn compare_data(file: &str, reference: &str, got: &str, rep: &mut Report) {
             }
             continue;
         }
-        let gmap: BTreeMap<&str, &(usize, Vec<String>)> = grows
+        // rows are keyed by their first number, by the type pair in PairIJ Coeffs
+        let nkey = if base == "PairIJ Coeffs" { 2 } else { 1 };
+        let key_of = |t: &[String]| t.iter().take(nkey).cloned().collect::<Vec<_>>().join(" ");
+        let gmap: BTreeMap<String, &(usize, Vec<String>)> = grows
             .iter()
-            .filter_map(|r| r.1.first().map(|k| (k.as_str(), r)))
+            .filter(|r| !r.1.is_empty())
+            .map(|r| (key_of(&r.1), r))
             .collect();
         for (rl, rt) in rrows {
-            let key = rt.first().map(String::as_str).unwrap_or("");
+            let key = key_of(rt);
+            let key = key.as_str();
             let Some((gl, gt)) = gmap.get(key) else {
                 rep.push(format!(
                     "{at}: row with id {key} (reference line {rl}) missing"

@@ -93,6 +93,11 @@ pub trait Pair: Send {
     fn write_data(&self, _sim: &Sim) -> Option<Vec<String>> {
         None
     }
+    /// Lines of the `PairIJ Coeffs` section (`write_data ... pair ij`, LAMMPS's
+    /// `write_data_all`); `None` where rlmp does not write it for the style.
+    fn write_data_all(&self, _sim: &Sim) -> Option<Vec<String>> {
+        None
+    }
     /// Atoms were reordered or deleted: new index `k` was old index `order[k]` (for
     /// styles with per-atom state).
     fn reorder(&mut self, _order: &[usize]) {}

@@ -217,15 +217,30 @@ impl Pair for PairSoft {
         Some(
             (1..=n)
                 .map(|i| {
+                    // LAMMPS's PairSoft::write_data: the prefactor only
                     format!(
-                        "{} {} {}",
+                        "{} {}",
                         i,
-                        crate::output::format::format_g(self.prefactor[i][i], 6, false),
-                        crate::output::format::format_g(self.cut[i][i], 6, false)
+                        crate::output::format::format_g(self.prefactor[i][i], 6, false)
                     )
                 })
                 .collect(),
         )
+    }
+    fn write_data_all(&self, sim: &Sim) -> Option<Vec<String>> {
+        let n = sim.atoms.ntypes.min(self.n);
+        let g = |x: f64| crate::output::format::format_g(x, 6, false);
+        let mut out = Vec::new();
+        for i in 1..=n {
+            for j in i..=n {
+                out.push(format!(
+                    "{i} {j} {} {}",
+                    g(self.prefactor[i][j]),
+                    g(self.cut[i][j])
+                ));
+            }
+        }
+        Some(out)
     }
     fn has_param(&self, name: &str) -> bool {
         name == "a"
