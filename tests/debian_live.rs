@@ -66,6 +66,17 @@ const DECKS: &[&str] = &[
     "errors/neigh_exclude_type.in",
     "dmp/stress_bonded_2021.in",
     "errors/chunk_discard_mixed.in",
+    // run in both builds since the decks set `neigh_modify delay 0` and the data-file
+    // comparison asks only for the title parts the reference has (2021: no `units =`)
+    "bonds_fast_partner.in",
+    "bonds_periodic_lid.in",
+    "fix_dt_reset.in",
+    "dmp/chunk_shrink.in",
+    "bonded_lattice.in",
+    "enforce2d_si.in",
+    "data_roundtrip.in",
+    "bonds_hot_misc.in",
+    "bonds_fixes_misc.in",
 ];
 
 /// Debian's `lmp`, when it is the 29 Sep 2021 build.

@@ -1041,7 +1041,19 @@ fn title_key(title: &str) -> String {
 pub fn compare_data(file: &str, reference: &str, got: &str, rep: &mut Report) {
     let r = parse_data(reference);
     let g = parse_data(got);
-    if title_key(&r.title) != title_key(&g.title) {
+    // a part the reference's title lacks (2021 writes no `units =`) is not asked for
+    let gkey: Vec<&str> = g.title.split(',').map(str::trim).collect();
+    let rkey = title_key(&r.title);
+    let wanted: Vec<&str> = rkey
+        .split(", ")
+        .map(|p| p.split('=').next().unwrap_or("").trim())
+        .collect();
+    let gkey = gkey
+        .into_iter()
+        .filter(|p| wanted.iter().any(|w| !w.is_empty() && p.starts_with(w)))
+        .collect::<Vec<_>>()
+        .join(", ");
+    if rkey != gkey {
         rep.push(format!(
             "{file}: title `{}` vs reference `{}` (timestep/units)",
             g.title, r.title
