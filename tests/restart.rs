@@ -133,6 +133,19 @@ fn columns(snap: &str, names: &[&str]) -> Vec<Vec<String>> {
 /// The guarantee: the continuation's dump equals the one-process dump bit for bit
 /// after step `n` (and in velocities at step `n`).
 fn check_bit_exact(full: &Path, part: &Path, n: i64, expect_steps: &[i64]) {
+    check_bit_exact_cols(
+        full,
+        part,
+        n,
+        expect_steps,
+        &["id", "type", "vx", "vy", "vz"],
+    );
+}
+
+/// [`check_bit_exact`] comparing columns `at_n` at step `n` (the rigid-body decks
+/// compare no velocities there: the continuation's setup sets the body atoms'
+/// velocities from vcm and ω, the one-process snapshot is the end of the first run).
+fn check_bit_exact_cols(full: &Path, part: &Path, n: i64, expect_steps: &[i64], at_n: &[&str]) {
     let f = snapshots(full);
     let p = snapshots(part);
     let steps: Vec<i64> = p.iter().map(|s| s.0).collect();
@@ -143,10 +156,9 @@ fn check_bit_exact(full: &Path, part: &Path, n: i64, expect_steps: &[i64]) {
             .find(|s| s.0 == *step)
             .unwrap_or_else(|| panic!("step {step} missing in {}", full.display()));
         if *step == n {
-            let cols = ["id", "type", "vx", "vy", "vz"];
             assert_eq!(
-                columns(snap, &cols),
-                columns(reference, &cols),
+                columns(snap, at_n),
+                columns(reference, at_n),
                 "velocities at step {step}"
             );
         } else {
@@ -511,5 +523,334 @@ fn unwritable_restart_files_are_errors() {
     ] {
         let e = run_error(&exe, &s.path, name, &format!("{head}{cmd}"));
         assert!(e.contains(msg), "{name}: {e}");
+    }
+}
+
+/// Thermo rows of a log (every `Step` block): step → row text.
+fn thermo_rows(log: &str) -> Vec<(i64, String)> {
+    let mut out = Vec::new();
+    let mut inside = false;
+    for l in log.lines() {
+        if l.trim_start().starts_with("Step ") {
+            inside = true;
+        } else if l.starts_with("Loop time") {
+            inside = false;
+        } else if inside {
+            if let Some(step) = l.split_whitespace().next().and_then(|w| w.parse().ok()) {
+                out.push((step, l.to_string()));
+            }
+        }
+    }
+    out
+}
+
+/// Run `<base>_full.in`, `_part1.in`, `_part2.in` (extra arguments `args`) in a new
+/// scratch directory and check the guarantee on `<base>full.dump` /
+/// `<base>part.dump` (columns `at_n` at step `n`) and on the thermo rows after
+/// step `n` (the same text); the scratch directory.
+fn continuation(
+    base: &str,
+    n: i64,
+    steps: &[i64],
+    at_n: &[&str],
+    args: &[&str],
+) -> common::Scratch {
+    let s = scratch(&format!("restart-{base}"));
+    let exe = common::rlmp_exe();
+    for p in ["full", "part1", "part2"] {
+        run_ok_args(&exe, &s.path, &format!("{base}_{p}.in"), args);
+    }
+    check_bit_exact_cols(
+        &s.path.join(format!("{base}full.dump")),
+        &s.path.join(format!("{base}part.dump")),
+        n,
+        steps,
+        at_n,
+    );
+    let read = |d: &str| fs::read_to_string(s.path.join(format!("{base}_{d}.in.log"))).unwrap();
+    let full: Vec<_> = thermo_rows(&read("full"))
+        .into_iter()
+        .filter(|r| r.0 > n)
+        .collect();
+    let part: Vec<_> = thermo_rows(&read("part2"))
+        .into_iter()
+        .filter(|r| r.0 > n)
+        .collect();
+    assert!(
+        !part.is_empty(),
+        "{base}_part2: no thermo rows after step {n}"
+    );
+    assert_eq!(part, full, "{base}: thermo rows after step {n}");
+    s
+}
+
+#[test]
+fn rigid_continuation_is_bit_exact() {
+    // fix rigid (molecules 1 and 4, a force flag off) and rigid/nve (molecule 7),
+    // molecule 1 across the periodic x boundary
+    let s = continuation(
+        "rigid",
+        200,
+        &[200, 250, 300, 350, 400],
+        &["id", "mol"],
+        &[],
+    );
+    let log = fs::read_to_string(s.path.join("rigid_part2.in.log")).unwrap();
+    assert!(log.contains("  2 rigid bodies with 48 atoms\n"));
+    assert!(log.contains("  1 rigid bodies with 24 atoms\n"));
+    // nothing stored for the rigid fixes (as LAMMPS): set up again at init
+    assert!(!log.contains("fix info from restart file"), "{log}");
+}
+
+#[test]
+fn bond_break_continuation_is_bit_exact() {
+    // two fix bond/break with prob < 1 (RanMars state and counts in the file),
+    // spring/self
+    let s = continuation(
+        "break",
+        100,
+        &[100, 125, 150, 175, 200],
+        &["id", "type", "vx", "vy"],
+        &[],
+    );
+    let log = fs::read_to_string(s.path.join("break_part2.in.log")).unwrap();
+    for l in [
+        "Resetting global fix info from restart file:\n  fix style: bond/break, fix ID: br\n",
+        "Resetting global fix info from restart file:\n  fix style: bond/break, fix ID: br2\n",
+        "Resetting peratom fix info from restart file:\n  fix style: spring/self, fix ID: tether\n",
+    ] {
+        assert!(log.contains(l), "break_part2 log lacks {l:?}");
+    }
+    // bonds were broken in both halves, by both fixes
+    let rows = thermo_rows(&log);
+    let last = rows
+        .last()
+        .unwrap()
+        .1
+        .split_whitespace()
+        .collect::<Vec<_>>();
+    let first = rows[0].1.split_whitespace().collect::<Vec<_>>();
+    assert!(last[4].parse::<i64>().unwrap() < first[4].parse::<i64>().unwrap());
+    assert!(last[6].parse::<f64>().unwrap() > first[6].parse::<f64>().unwrap());
+    assert!(last[8].parse::<f64>().unwrap() > first[8].parse::<f64>().unwrap());
+}
+
+/// The data lines of a fix ave/* file after step `n`, with its comment lines:
+/// a line of a time step (first word an integer > n, or ≤ n) starts a block that
+/// its indented chunk rows (ave/chunk) belong to.
+fn ave_file_after(text: &str, n: i64) -> String {
+    let mut out = String::new();
+    let mut keep = false;
+    for l in text.lines() {
+        if l.starts_with('#') {
+            out.push_str(l);
+            out.push('\n');
+            continue;
+        }
+        if !l.starts_with(' ') {
+            keep = l
+                .split_whitespace()
+                .next()
+                .and_then(|w| w.parse::<i64>().ok())
+                > Some(n);
+        }
+        if keep {
+            out.push_str(l);
+            out.push('\n');
+        }
+    }
+    out
+}
+
+#[test]
+fn averages_and_displace_continuation_is_bit_exact() {
+    // compute displace/atom (fix disp_COMPUTE_STORE restored), fix ave/time running
+    // and window, fix ave/chunk running: the dump, thermo and the ave files
+    let s = continuation(
+        "ave",
+        60,
+        &[60, 80, 100, 120],
+        &["id", "vx", "vy", "vz"],
+        &[],
+    );
+    for f in ["ave_run", "ave_win", "ave_chunk"] {
+        let read = |t: &str| fs::read_to_string(s.path.join(format!("{f}.{t}.txt"))).unwrap();
+        let part = read("part");
+        assert!(
+            part.lines().filter(|l| !l.starts_with('#')).count() >= 2,
+            "{f}.part.txt"
+        );
+        assert_eq!(
+            part,
+            ave_file_after(&read("full"), 60),
+            "{f}: continuation differs"
+        );
+    }
+    let log = fs::read_to_string(s.path.join("ave_part2.in.log")).unwrap();
+    assert!(log.contains(
+        "Resetting peratom fix info from restart file:\n  fix style: STORE/ATOM, fix ID: disp_COMPUTE_STORE\n"
+    ));
+    // the displacements continue (they are not measured from the restart positions)
+    let last = snapshots(&s.path.join("avepart.dump")).pop().unwrap().1;
+    let d: f64 = columns(&last, &["c_disp[4]"])[0][0].parse().unwrap();
+    assert!(d > 0.0);
+}
+
+#[test]
+fn rigid_meso_continuation_is_bit_exact() {
+    // SPH: fix rigid/meso (vest, rho, esph of the tablet), sph, sph/stationary,
+    // gravity, enforce2d; pair styles given again
+    continuation(
+        "rmeso",
+        100,
+        &[100, 125, 150, 175, 200],
+        &["id", "type"],
+        &[],
+    );
+}
+
+/// A dump with only the atom columns `keep` (in the dump's order).
+fn only_columns(text: &str, keep: &[&str]) -> String {
+    let mut out = String::new();
+    let mut idx: Option<Vec<usize>> = None;
+    for l in text.lines() {
+        if let Some(h) = l.strip_prefix("ITEM: ATOMS ") {
+            let head: Vec<&str> = h.split_whitespace().collect();
+            let k: Vec<usize> = (0..head.len())
+                .filter(|&i| keep.contains(&head[i]))
+                .collect();
+            let names: Vec<&str> = k.iter().map(|&i| head[i]).collect();
+            out.push_str(&format!("ITEM: ATOMS {}\n", names.join(" ")));
+            idx = Some(k);
+        } else if l.starts_with("ITEM:") {
+            idx = None;
+            out.push_str(l);
+            out.push('\n');
+        } else if let Some(k) = &idx {
+            let w: Vec<&str> = l.split_whitespace().collect();
+            let row: Vec<&str> = k.iter().map(|&i| w[i]).collect();
+            out.push_str(&row.join(" "));
+            out.push('\n');
+        } else {
+            out.push_str(l);
+            out.push('\n');
+        }
+    }
+    out
+}
+
+#[test]
+fn new_continuations_agree_with_lammps() {
+    let Some(lmp) = common::lammps_exe() else {
+        common::say("LAMMPS not installed: live restart comparison skipped");
+        return;
+    };
+    let exe = common::rlmp_exe();
+    let read =
+        |p: PathBuf| fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    // rlmp's continuation `dump` against LAMMPS's file `lmp_dump` (tolerances of
+    // tests/common/mod.rs), both restricted to the steps after `from`
+    let after = |text: &str, from: i64| -> String {
+        text.split("ITEM: TIMESTEP\n")
+            .skip(1)
+            .filter(|s| s.lines().next().unwrap().trim().parse::<i64>().unwrap() > from)
+            .map(|s| format!("ITEM: TIMESTEP\n{s}"))
+            .collect()
+    };
+    let compare = |name: &str, lmp_dump: &str, dump: &str, from: i64| {
+        let mut rep = common::Report::new(name);
+        common::compare_dump(name, &after(lmp_dump, from), &after(dump, from), &mut rep);
+        assert!(rep.is_ok(), "{}", rep.render());
+    };
+    let both = |tag: &str, decks: &[&str], args: &[&str]| {
+        let (r, l) = (
+            scratch(&format!("rs-{tag}-rlmp")),
+            scratch(&format!("rs-{tag}-lmp")),
+        );
+        for d in decks {
+            run_ok_args(&exe, &r.path, d, args);
+            run_ok_args(&lmp, &l.path, d, args);
+        }
+        (r, l)
+    };
+    // rigid bodies: LAMMPS sets them up again at init too; its write_restart wraps
+    // the atoms first, which changes the bodies' set-up at round-off only. Positions,
+    // velocities and image flags: most body atoms' forces are sums that cancel to
+    // ~1e-13, round-off noise against any relative tolerance
+    let (r, l) = both("rigid", &["rigid_part1.in", "rigid_part2.in"], &[]);
+    let keep = [
+        "id", "mol", "x", "y", "z", "ix", "iy", "iz", "vx", "vy", "vz",
+    ];
+    compare(
+        "rigidpart.dump",
+        &only_columns(&read(l.path.join("rigidpart.dump")), &keep),
+        &only_columns(&read(r.path.join("rigidpart.dump")), &keep),
+        0,
+    );
+    // bond/break with prob 1 (no random numbers): LAMMPS's continuation is exact
+    // but for the counts f_br[2] (not stored by LAMMPS)
+    let (r, l) = both(
+        "break1",
+        &["break_part1.in", "break_part2.in"],
+        &["-var", "p1", "1.0", "-var", "p2", "1.0"],
+    );
+    compare(
+        "breakpart.dump",
+        &read(l.path.join("breakpart.dump")),
+        &read(r.path.join("breakpart.dump")),
+        0,
+    );
+    // prob < 1: LAMMPS's continuation starts its generators afresh (another
+    // trajectory); rlmp's continuation follows LAMMPS's uninterrupted run
+    let (r, l) = both("break", &["break_part1.in", "break_part2.in"], &[]);
+    run_ok(&lmp, &l.path, "break_full.in");
+    compare(
+        "breakpart.dump vs LAMMPS's breakfull.dump",
+        &read(l.path.join("breakfull.dump")),
+        &read(r.path.join("breakpart.dump")),
+        100,
+    );
+    assert_ne!(
+        after(&read(l.path.join("breakpart.dump")), 100),
+        after(&read(l.path.join("breakfull.dump")), 100),
+        "LAMMPS's bond/break continuation was expected to differ from its full run"
+    );
+    // displace/atom: restored in both; ave/time and ave/chunk: LAMMPS starts the
+    // averages afresh, so rlmp's files are compared with LAMMPS's uninterrupted run
+    let (r, l) = both("ave", &["ave_part1.in", "ave_part2.in"], &[]);
+    compare(
+        "avepart.dump",
+        &read(l.path.join("avepart.dump")),
+        &read(r.path.join("avepart.dump")),
+        0,
+    );
+    run_ok(&lmp, &l.path, "ave_full.in");
+    for f in ["ave_run", "ave_win", "ave_chunk"] {
+        let mut rep = common::Report::new(f);
+        common::compare_text_file(
+            f,
+            &ave_file_after(&read(l.path.join(format!("{f}.full.txt"))), 60),
+            &read(r.path.join(format!("{f}.part.txt"))),
+            &mut rep,
+        );
+        assert!(rep.is_ok(), "{}", rep.render());
+    }
+    // SPH rigid/meso: trajectory tolerances of tests/common/sph.rs
+    let (r, l) = both("rmeso", &["rmeso_part1.in", "rmeso_part2.in"], &[]);
+    let dev = sph::dump_deviation(
+        &read(l.path.join("rmesopart.dump")),
+        &read(r.path.join("rmesopart.dump")),
+    )
+    .unwrap_or_else(|e| panic!("rmesopart.dump: {e}"));
+    for (col, d) in &dev {
+        let tol = if col.starts_with('f') {
+            sph::TOL_TRAJ_FORCE
+        } else {
+            sph::TOL_TRAJ
+        };
+        assert!(
+            *d <= tol,
+            "rmesopart.dump column {col}: deviation {d:e} > {tol:e}"
+        );
     }
 }

@@ -465,6 +465,16 @@ pub fn write_restart(sim: &mut Sim, args: &[String]) -> Result<()> {
         crate::engine::build::init(sim)?;
         crate::styles::modify::call_fixes(sim, 0, |f, s| f.init(s))?;
     }
+    // the file keeps the positions and image flags as they were before the wrap: the
+    // next run's init sees them unwrapped, as the second run of `run N; run N` does
+    // (fix rigid sets its bodies up there from x and the image flags, before the
+    // setup wraps them); wrapping x - k L then unwrapping it with image + k is not
+    // bit-identical
+    let raw = (
+        sim.atoms.tag.clone(),
+        sim.atoms.x.clone(),
+        sim.atoms.image.clone(),
+    );
     crate::engine::build::pbc(sim)?;
     let x = std::mem::take(&mut sim.atoms.x);
     let r = sim.domain.reset_box(&x);
@@ -472,7 +482,16 @@ pub fn write_restart(sim: &mut Sim, args: &[String]) -> Result<()> {
     r?;
     crate::engine::build::comm_setup(sim, false);
     crate::engine::build::remove_lost(sim);
-    write_file(sim, &file)
+    if raw.0 != sim.atoms.tag {
+        // atoms were lost: write the wrapped state
+        return write_file(sim, &file);
+    }
+    let wrapped_x = std::mem::replace(&mut sim.atoms.x, raw.1);
+    let wrapped_image = std::mem::replace(&mut sim.atoms.image, raw.2);
+    let r = write_file(sim, &file);
+    sim.atoms.x = wrapped_x;
+    sim.atoms.image = wrapped_image;
+    r
 }
 
 /// `restart 0`, `restart N root`, `restart N file1 file2`.

@@ -55,6 +55,10 @@ pub fn create(sim: &mut Sim, info: &ComputeInfo, args: &[String]) -> Result<Box<
         virial: false,
         fix: Some(Box::new(store)),
     });
+    // after read_restart the stored original positions replace these (LAMMPS's
+    // add_fix restart check: "Resetting peratom fix info from restart file")
+    let k = sim.modify.fixes.len() - 1;
+    crate::output::restart::restore_fix(sim, k)?;
     Ok(Box::new(ComputeDisplaceAtom { groupbit, id_fix }))
 }
 

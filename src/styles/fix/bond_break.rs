@@ -10,9 +10,11 @@
 //! a neighbour-list rebuild on the same step.
 //!
 //! `f_ID[1]`: bonds broken on the last check step; `f_ID[2]`: bonds broken since the
-//! fix was defined (intensive: thermo does not normalise them). As in LAMMPS the fix
-//! writes no restart data (the counts and the random generator start afresh) and
-//! keeps no per-atom state between steps. Angles, dihedrals and impropers do not
+//! fix was defined (intensive: thermo does not normalise them). The fix keeps no
+//! per-atom state between steps. LAMMPS writes no restart data for it (its counts and
+//! random generator start afresh after read_restart, so its continuation with `prob`
+//! < 1 draws other numbers); rlmp's restart file holds both counts and the RanMars
+//! state, so a continuation breaks the same bonds as one uninterrupted run. Angles, dihedrals and impropers do not
 //! exist in rlmp, so there is nothing to break besides bonds.
 
 use super::{mask, Fix, FixInfo};
@@ -346,6 +348,25 @@ impl Fix for FixBondBreak {
 
     fn extensive(&self) -> bool {
         false
+    }
+
+    /// Restart (rlmp only; LAMMPS stores nothing): both counts, then the RanMars
+    /// state (`RanMars::pack`).
+    fn pack_global(&self, _sim: &Sim) -> Vec<f64> {
+        let mut out = vec![self.breakcount as f64, self.breakcounttotal as f64];
+        out.extend(self.random.pack());
+        out
+    }
+
+    fn unpack_global(&mut self, _sim: &mut Sim, data: &[f64]) -> Result<()> {
+        let count = |v: f64| v >= 0.0 && v <= 9.0e15 && v.fract() == 0.0;
+        if data.len() < 2 || !count(data[0]) || !count(data[1]) {
+            bail!("Invalid fix bond/break state in restart file");
+        }
+        self.random = RanMars::unpack(&data[2..])?;
+        self.breakcount = data[0] as i64;
+        self.breakcounttotal = data[1] as i64;
+        Ok(())
     }
 }
 

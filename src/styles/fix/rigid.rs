@@ -1035,30 +1035,11 @@ impl Fix for FixRigid {
         self.atom.sync(&sim.atoms, |_| BodyAtom::NONE);
     }
 
-    /// Restart: per atom its body index, xcmimage and displacement (LAMMPS's
-    /// `pack_exchange` values; the bodies are set up again at the next run's init).
-    fn pack_atom(&self, i: usize, out: &mut Vec<f64>) {
-        if let Some(b) = self.atom.vals.get(i) {
-            out.push(b.body as f64);
-            out.extend(b.xcmimage.iter().map(|&v| v as f64));
-            out.extend_from_slice(&b.displace);
-        }
-    }
-
-    fn unpack_atom(&mut self, i: usize, data: &[f64]) {
-        // a body index the fix does not have (a restart written by a differently
-        // defined fix of the same ID) leaves the atom as the constructor set it
-        let valid = data
-            .first()
-            .is_some_and(|&b| b >= -1.0 && b < self.nbody as f64);
-        if valid && data.len() >= 7 && i < self.atom.vals.len() {
-            self.atom.vals[i] = BodyAtom {
-                body: data[0] as i32,
-                xcmimage: [data[1] as i32, data[2] as i32, data[3] as i32],
-                displace: [data[4], data[5], data[6]],
-            };
-        }
-    }
+    // No restart state (as LAMMPS's FixRigid, which prints no "Resetting ... fix
+    // info" line): the body of each atom comes from the constructor (molecule IDs
+    // and groups are in the restart file), and xcmimage, displace and the bodies
+    // are set up again from x, v and the image flags at every run's init (reinit
+    // yes), exactly as at the second run of one process.
 }
 
 #[cfg(test)]
