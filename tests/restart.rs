@@ -14,11 +14,19 @@
 //!   another order). Checked on an SPH deck (hybrid sph bond, Morris fluid, bonded
 //!   membrane, fix sph, nve, spring/self, move, sph/stationary) and on a bonded
 //!   deck (pair soft and bond harmonic from the file, shrink-wrapped z, spring/self,
-//!   move, viscous, neigh_modify every 2).
+//!   move, viscous, neigh_modify every 2), a rigid-body deck (fix rigid and
+//!   rigid/nve, bodystyle molecule, a body across the boundary; no velocities at
+//!   step N), a bond/break deck (prob < 1, spring/self), an averaging deck
+//!   (compute displace/atom, fix ave/time running and window, ave/chunk running:
+//!   dump, thermo rows and the ave files) and an SPH fix rigid/meso deck; the
+//!   thermo rows after step N are compared too.
 //! * **LAMMPS** (when `$LMP` or `.venv/bin/lmp` exists): the reference LAMMPS runs
 //!   the same decks, restarting from its own binary file; rlmp's continuation
 //!   dump agrees with LAMMPS's continuation within the trajectory tolerances of
 //!   tests/common/sph.rs (SPH deck) or tests/common/mod.rs (bonded deck);
+//!   the new decks agree with LAMMPS's continuation where it is exact (rigid,
+//!   rigid/meso, displace/atom, bond/break with prob 1), else with LAMMPS's
+//!   uninterrupted run (bond/break with prob < 1, the ave files);
 //!   LAMMPS writes the same `restart N` files; both refuse a run whose pair style
 //!   stored nothing without its re-specification, with the same message.
 //! * **Errors**: a LAMMPS binary restart file, truncated and corrupted rlmp files,
