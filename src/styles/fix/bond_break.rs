@@ -359,7 +359,7 @@ impl Fix for FixBondBreak {
     }
 
     fn unpack_global(&mut self, _sim: &mut Sim, data: &[f64]) -> Result<()> {
-        let count = |v: f64| v >= 0.0 && v <= 9.0e15 && v.fract() == 0.0;
+        let count = |v: f64| (0.0..=9.0e15).contains(&v) && v.fract() == 0.0;
         if data.len() < 2 || !count(data[0]) || !count(data[1]) {
             bail!("Invalid fix bond/break state in restart file");
         }
