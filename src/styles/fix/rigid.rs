@@ -569,9 +569,25 @@ impl FixRigid {
     /// LAMMPS's `set_xv`: atom positions and velocities from the body state (plus,
     /// for rigid/meso, vest = 2v − v_old and half steps of esph and rho).
     fn set_xv(&mut self, sim: &mut Sim) {
+        let meso = self.kind == Kind::Meso;
+        self.set_atoms(sim, true, meso);
+    }
+
+    /// LAMMPS's `set_v`: atom velocities from the body state. With `meso`
+    /// (rigid/meso's own `set_v`, called from its final_integrate) it also advances
+    /// esph and rho half a step; `FixRigid::setup` calls the base class's set_v
+    /// (not virtual in LAMMPS), so rigid/meso's setup leaves them alone.
+    fn set_v(&mut self, sim: &mut Sim, meso: bool) {
+        self.set_atoms(sim, false, meso);
+    }
+
+    /// The body atoms from the body state: v = vcm + ω × d always, x = xcm + d with
+    /// `positions` (set_xv; rigid/meso's vest then too), and the half steps of esph and
+    /// rho with `meso`; the constraint virial is tallied from the unwrapped x before the
+    /// move, as LAMMPS's set_xv and set_v both do.
+    fn set_atoms(&mut self, sim: &mut Sim, positions: bool, meso: bool) {
         self.atom.sync(&sim.atoms, |_| BodyAtom::NONE);
         let prd = sim.domain.prd();
-        let meso = self.kind == Kind::Meso;
         let dtf = self.dtf;
         for i in 0..sim.atoms.len() {
             let ba = self.atom.vals[i];
@@ -600,64 +616,22 @@ impl FixRigid {
                 w[0] * d[1] - w[1] * d[0] + vc[2],
             ];
             a.v[i] = crate::system::Vec3::new(v[0], v[1], v[2]);
-            if meso {
-                a.vest[i] = crate::system::Vec3::new(
-                    2.0 * v[0] - v0[0],
-                    2.0 * v[1] - v0[1],
-                    2.0 * v[2] - v0[2],
+            if positions {
+                if meso {
+                    a.vest[i] = crate::system::Vec3::new(
+                        2.0 * v[0] - v0[0],
+                        2.0 * v[1] - v0[1],
+                        2.0 * v[2] - v0[2],
+                    );
+                }
+                let xc = &self.xcm[ib];
+                a.x[i] = crate::system::Vec3::new(
+                    d[0] + (xc[0] - img[0] as f64 * prd.x),
+                    d[1] + (xc[1] - img[1] as f64 * prd.y),
+                    d[2] + (xc[2] - img[2] as f64 * prd.z),
                 );
             }
-            let xc = &self.xcm[ib];
-            a.x[i] = crate::system::Vec3::new(
-                d[0] + (xc[0] - img[0] as f64 * prd.x),
-                d[1] + (xc[1] - img[1] as f64 * prd.y),
-                d[2] + (xc[2] - img[2] as f64 * prd.z),
-            );
             if self.evflag {
-                let m = a.mass_of(i);
-                let f = a.f[i];
-                let dv = [v[0] - v0[0], v[1] - v0[1], v[2] - v0[2]];
-                self.tally(&x0, m, &dv, &f);
-            }
-        }
-    }
-
-    /// LAMMPS's `set_v`: atom velocities from the body state. With `meso`
-    /// (rigid/meso's own `set_v`, called from its final_integrate) it also advances
-    /// esph and rho half a step; `FixRigid::setup` calls the base class's set_v
-    /// (not virtual in LAMMPS), so rigid/meso's setup leaves them alone.
-    fn set_v(&mut self, sim: &mut Sim, meso: bool) {
-        self.atom.sync(&sim.atoms, |_| BodyAtom::NONE);
-        let prd = sim.domain.prd();
-        let dtf = self.dtf;
-        for i in 0..sim.atoms.len() {
-            let ba = self.atom.vals[i];
-            if ba.body < 0 {
-                continue;
-            }
-            let ib = ba.body as usize;
-            let a = &mut sim.atoms;
-            if meso {
-                a.esph[i] += dtf * a.desph[i];
-                a.rho[i] += dtf * a.drho[i];
-            }
-            let d = mx::matvec_cols(&self.ex[ib], &self.ey[ib], &self.ez[ib], &ba.displace);
-            let v0 = [a.v[i][0], a.v[i][1], a.v[i][2]];
-            let w = &self.omega[ib];
-            let vc = &self.vcm[ib];
-            let v = [
-                w[1] * d[2] - w[2] * d[1] + vc[0],
-                w[2] * d[0] - w[0] * d[2] + vc[1],
-                w[0] * d[1] - w[1] * d[0] + vc[2],
-            ];
-            a.v[i] = crate::system::Vec3::new(v[0], v[1], v[2]);
-            if self.evflag {
-                let img = ba.xcmimage;
-                let x0 = [
-                    a.x[i][0] + img[0] as f64 * prd.x,
-                    a.x[i][1] + img[1] as f64 * prd.y,
-                    a.x[i][2] + img[2] as f64 * prd.z,
-                ];
                 let m = a.mass_of(i);
                 let f = a.f[i];
                 let dv = [v[0] - v0[0], v[1] - v0[1], v[2] - v0[2]];
