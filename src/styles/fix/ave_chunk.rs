@@ -29,11 +29,47 @@ enum Value {
     Ref(Ref),
 }
 
+/// The `ave` keyword of fix ave/chunk and ave/time.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Ave {
+pub enum Ave {
     One,
     Running,
     Window,
+}
+
+/// Parse `ave one | running | window M` at `args[*iarg]` (the word after `ave`) for
+/// fix `style` (ave/chunk, ave/time), advancing `iarg` past it; returns the mode and
+/// the window length (0 unless window). `unknown` and `bad_window` give LAMMPS's
+/// style-specific messages.
+pub fn parse_ave(
+    args: &[String],
+    iarg: &mut usize,
+    style: &str,
+    unknown: impl Fn(&str) -> String,
+    bad_window: impl Fn(i64) -> String,
+) -> Result<(Ave, usize)> {
+    let ave = match args[*iarg].as_str() {
+        "one" => Ave::One,
+        "running" => Ave::Running,
+        "window" => Ave::Window,
+        m => return Err(Error::new(unknown(m))),
+    };
+    *iarg += 1;
+    if ave != Ave::Window {
+        return Ok((ave, 0));
+    }
+    if *iarg >= args.len() {
+        bail!("Illegal fix {style} ave window command: missing argument(s)");
+    }
+    let n = inumeric(&args[*iarg])?;
+    if n <= 0 {
+        return Err(Error::new(bad_window(n)));
+    }
+    if n > 1_000_000 {
+        bail!("Fix {style} window of {n} is too large for rlmp");
+    }
+    *iarg += 1;
+    Ok((ave, n as usize))
 }
 
 /// The `ave/chunk` fix.
@@ -267,26 +303,17 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
             }
             "ave" => {
                 need(1)?;
-                f.ave = match args[iarg + 1].as_str() {
-                    "one" => Ave::One,
-                    "running" => Ave::Running,
-                    "window" => Ave::Window,
-                    m => bail!("Unknown fix ave/chunk ave mode: {m}"),
-                };
-                iarg += 2;
-                if f.ave == Ave::Window {
-                    if iarg >= args.len() {
-                        bail!("Illegal fix ave/chunk ave window command: missing argument(s)");
-                    }
-                    let n = inumeric(&args[iarg])?;
-                    if n <= 0 {
-                        bail!("Illegal fix ave/chunk number of windows: {n}");
-                    }
-                    if n > 1_000_000 {
-                        bail!("Fix ave/chunk window of {n} is too large for rlmp");
-                    }
-                    f.nwindow = n as usize;
-                    iarg += 1;
+                iarg += 1;
+                let (ave, n) = parse_ave(
+                    args,
+                    &mut iarg,
+                    "ave/chunk",
+                    |m| format!("Unknown fix ave/chunk ave mode: {m}"),
+                    |n| format!("Illegal fix ave/chunk number of windows: {n}"),
+                )?;
+                f.ave = ave;
+                if ave == Ave::Window {
+                    f.nwindow = n;
                 }
             }
             "bias" => bail!("Fix ave/chunk keyword bias is not supported by rlmp"),

@@ -7,7 +7,7 @@
 //! `format`, `title1-3`. The result is the fix's global scalar (one value), vector
 //! (several values, or one vector in mode vector) or array (several columns).
 
-use super::ave_chunk::{fmt_value, open_file, parse_format, write_err};
+use super::ave_chunk::{fmt_value, open_file, parse_ave, parse_format, write_err, Ave};
 use super::{mask, Fix, FixInfo};
 use crate::bail;
 use crate::error::{Error, Result};
@@ -18,13 +18,6 @@ use crate::styles::modify::Provider;
 use crate::util::inumeric;
 use std::fs::File;
 use std::io::{Seek, SeekFrom, Write};
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Ave {
-    One,
-    Running,
-    Window,
-}
 
 /// The `ave/time` fix.
 pub struct FixAveTime {
@@ -148,26 +141,17 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
             }
             "ave" => {
                 need(1)?;
-                f.ave = match args[iarg + 1].as_str() {
-                    "one" => Ave::One,
-                    "running" => Ave::Running,
-                    "window" => Ave::Window,
-                    m => bail!("Unknown fix ave/time ave keyword {m}"),
-                };
-                iarg += 2;
-                if f.ave == Ave::Window {
-                    if iarg >= args.len() {
-                        bail!("Illegal fix ave/time ave window command: missing argument(s)");
-                    }
-                    let n = inumeric(&args[iarg])?;
-                    if n <= 0 {
-                        bail!("Illegal fix ave/time ave window argument {n}; must be > 0");
-                    }
-                    if n > 1_000_000 {
-                        bail!("Fix ave/time window of {n} is too large for rlmp");
-                    }
-                    f.nwindow = n as usize;
-                    iarg += 1;
+                iarg += 1;
+                let (ave, n) = parse_ave(
+                    args,
+                    &mut iarg,
+                    "ave/time",
+                    |m| format!("Unknown fix ave/time ave keyword {m}"),
+                    |n| format!("Illegal fix ave/time ave window argument {n}; must be > 0"),
+                )?;
+                f.ave = ave;
+                if ave == Ave::Window {
+                    f.nwindow = n;
                 }
             }
             "start" => {
