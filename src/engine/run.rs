@@ -271,6 +271,8 @@ pub fn steps(sim: &mut Sim, n: i64) -> Result<f64> {
     use super::timer::Section::{Comm, Modify, Output};
     let t0 = Instant::now();
     sim.timer.reset();
+    let mut progress =
+        crate::output::progress::Progress::new(sim.update.ntimestep, sim.update.ntimestep + n);
     for _ in 0..n {
         sim.update.ntimestep += 1;
         sim.timer.stamp();
@@ -307,9 +309,11 @@ pub fn steps(sim: &mut Sim, n: i64) -> Result<f64> {
         sim.timer.stamp_to(Output);
         build::check_finite(sim)?;
         super::stability::density_check(sim);
+        progress.tick(sim.update.ntimestep, sim.update.time());
         // rlmp's own checks are charged to no section (Other), as before
         sim.timer.stamp();
     }
+    progress.finish();
     Ok(t0.elapsed().as_secs_f64())
 }
 

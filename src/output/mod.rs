@@ -6,6 +6,7 @@ pub mod console;
 pub mod dump;
 pub mod format;
 pub mod peratom;
+pub mod progress;
 pub mod restart;
 pub mod thermo;
 pub mod write_data;
