@@ -177,7 +177,17 @@ fn g(v: f64) -> String {
 
 /// The step where the fix next does something (LAMMPS's `nextvalid`).
 pub fn nextvalid(step: i64, nevery: i64, nrepeat: i64, nfreq: i64) -> i64 {
+    nextvalid_from(step, nevery, nrepeat, nfreq, i64::MIN)
+}
+
+/// [`nextvalid`] with fix ave/time's `start`: the first Nfreq multiple is at least
+/// `start` (LAMMPS's `while (nvalid < startstep) nvalid += nfreq`, in one step).
+pub fn nextvalid_from(step: i64, nevery: i64, nrepeat: i64, nfreq: i64, start: i64) -> i64 {
     let mut nvalid = (step / nfreq) * nfreq + nfreq;
+    if nvalid < start {
+        let gap = (start as i128 - nvalid as i128 + nfreq as i128 - 1) / nfreq as i128;
+        nvalid = (nvalid as i128 + gap * nfreq as i128).min(i64::MAX as i128) as i64;
+    }
     if nvalid - nfreq == step && nrepeat == 1 {
         nvalid = step;
     } else {
@@ -187,6 +197,54 @@ pub fn nextvalid(step: i64, nevery: i64, nrepeat: i64, nfreq: i64) -> i64 {
         nvalid += nfreq;
     }
     nvalid
+}
+
+/// The Nevery/Nrepeat/Nfreq checks of fix ave/chunk and ave/time, and their
+/// `overwrite` rule, with LAMMPS's messages.
+pub fn check_schedule(
+    style: &str,
+    (nevery, nrepeat, nfreq): (i64, i64, i64),
+    ave: Ave,
+    overwrite: bool,
+) -> Result<()> {
+    if nevery <= 0 {
+        bail!("Illegal fix {style} nevery value: {nevery}");
+    }
+    if nrepeat <= 0 {
+        bail!("Illegal fix {style} nrepeat value: {nrepeat}");
+    }
+    if nfreq <= 0 {
+        bail!("Illegal fix {style} nfreq value: {nfreq}");
+    }
+    if nfreq % nevery != 0 || nrepeat.saturating_mul(nevery) > nfreq {
+        bail!("Inconsistent fix {style} nevery/nrepeat/nfreq values");
+    }
+    if ave != Ave::Running && overwrite {
+        bail!("Fix {style} overwrite keyword requires ave running setting");
+    }
+    Ok(())
+}
+
+/// Write one output block `text` to an ave/* file; with `overwrite` it replaces what
+/// was written after `filepos` (the header) and truncates the rest.
+pub fn write_block(
+    fp: &mut File,
+    text: &str,
+    overwrite: bool,
+    filepos: u64,
+    what: &str,
+) -> Result<()> {
+    let werr = |e| write_err(what, e);
+    if overwrite {
+        fp.seek(SeekFrom::Start(filepos)).map_err(werr)?;
+    }
+    fp.write_all(text.as_bytes()).map_err(werr)?;
+    fp.flush().map_err(werr)?;
+    if overwrite {
+        let end = fp.stream_position().map_err(werr)?;
+        fp.set_len(end).map_err(werr)?;
+    }
+    Ok(())
 }
 
 /// Factory.
@@ -351,21 +409,7 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
             _ => bail!("Unknown fix ave/chunk keyword: {key}"),
         }
     }
-    if nevery <= 0 {
-        bail!("Illegal fix ave/chunk nevery value: {nevery}");
-    }
-    if nrepeat <= 0 {
-        bail!("Illegal fix ave/chunk nrepeat value: {nrepeat}");
-    }
-    if nfreq <= 0 {
-        bail!("Illegal fix ave/chunk nfreq value: {nfreq}");
-    }
-    if nfreq % nevery != 0 || nrepeat.saturating_mul(nevery) > nfreq {
-        bail!("Inconsistent fix ave/chunk nevery/nrepeat/nfreq values");
-    }
-    if f.ave != Ave::Running && f.overwrite {
-        bail!("Fix ave/chunk overwrite keyword requires ave running setting");
-    }
+    check_schedule("ave/chunk", (nevery, nrepeat, nfreq), f.ave, f.overwrite)?;
     for v in &f.values {
         if let Value::Ref(r) = v {
             r.check_peratom(sim, "fix ave/chunk")?;
@@ -703,17 +747,13 @@ impl FixAveChunk {
             }
             s.push('\n');
         }
-        let werr = |e| write_err("Error writing averaged chunk data", e);
-        if self.overwrite {
-            fp.seek(SeekFrom::Start(self.filepos)).map_err(werr)?;
-        }
-        fp.write_all(s.as_bytes()).map_err(werr)?;
-        fp.flush().map_err(werr)?;
-        if self.overwrite {
-            let end = fp.stream_position().map_err(werr)?;
-            fp.set_len(end).map_err(werr)?;
-        }
-        Ok(())
+        write_block(
+            fp,
+            &s,
+            self.overwrite,
+            self.filepos,
+            "Error writing averaged chunk data",
+        )
     }
 }
 
@@ -878,6 +918,10 @@ mod tests {
         assert_eq!(nextvalid(20, 5, 1, 10), 20);
         assert_eq!(nextvalid(7, 5, 1, 10), 10);
         assert_eq!(nextvalid(0, 5, 2, 10), 5);
+        // ave/time's start: the first multiple of Nfreq at or after it, without a loop
+        assert_eq!(nextvalid_from(0, 5, 1, 10, 35), 40);
+        assert_eq!(nextvalid_from(0, 5, 1, 10, 40), 40);
+        assert_eq!(nextvalid_from(0, 1, 1, 1, i64::MAX - 5), i64::MAX - 5);
     }
     #[test]
     fn value_formats() {

@@ -7,7 +7,10 @@
 //! `format`, `title1-3`. The result is the fix's global scalar (one value), vector
 //! (several values, or one vector in mode vector) or array (several columns).
 
-use super::ave_chunk::{fmt_value, open_file, parse_ave, parse_format, write_err, Ave};
+use super::ave_chunk::{
+    check_schedule, fmt_value, nextvalid_from, open_file, parse_ave, parse_format, write_block,
+    write_err, Ave,
+};
 use super::{mask, Fix, FixInfo};
 use crate::bail;
 use crate::error::{Error, Result};
@@ -17,7 +20,7 @@ use crate::styles::compute::refs::{Ref, RefKind};
 use crate::styles::modify::Provider;
 use crate::util::inumeric;
 use std::fs::File;
-use std::io::{Seek, SeekFrom, Write};
+use std::io::{Seek, Write};
 
 /// The `ave/time` fix.
 pub struct FixAveTime {
@@ -196,21 +199,7 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
             _ => bail!("Unknown fix ave/time keyword {key}"),
         }
     }
-    if nevery <= 0 {
-        bail!("Illegal fix ave/time nevery value: {nevery}");
-    }
-    if nrepeat <= 0 {
-        bail!("Illegal fix ave/time nrepeat value: {nrepeat}");
-    }
-    if nfreq <= 0 {
-        bail!("Illegal fix ave/time nfreq value: {nfreq}");
-    }
-    if nfreq % nevery != 0 || nrepeat.saturating_mul(nevery) > nfreq {
-        bail!("Inconsistent fix ave/time nevery/nrepeat/nfreq values");
-    }
-    if f.ave != Ave::Running && f.overwrite {
-        bail!("Fix ave/time overwrite keyword requires ave running setting");
-    }
+    check_schedule("ave/time", (nevery, nrepeat, nfreq), f.ave, f.overwrite)?;
     f.check(sim)?;
     f.nrows = f.rows(sim)?;
     // extensive flags: those of the inputs (variables are intensive)
@@ -383,20 +372,7 @@ impl FixAveTime {
     }
 
     fn nextvalid(&self, step: i64) -> i64 {
-        let nfreq = self.nfreq;
-        let mut nvalid = (step / nfreq) * nfreq + nfreq;
-        while nvalid < self.startstep {
-            nvalid += nfreq;
-        }
-        if nvalid - nfreq == step && self.nrepeat == 1 {
-            nvalid = step;
-        } else {
-            nvalid -= (self.nrepeat - 1) * self.nevery;
-        }
-        if nvalid < step {
-            nvalid += nfreq;
-        }
-        nvalid
+        nextvalid_from(step, self.nevery, self.nrepeat, self.nfreq, self.startstep)
     }
 
     /// One value of this sample: row `i` of value `j`.
@@ -519,17 +495,13 @@ impl FixAveTime {
             }
             s.push('\n');
         }
-        let werr = |e| write_err("Error writing out time averaged data", e);
-        if self.overwrite {
-            fp.seek(SeekFrom::Start(self.filepos)).map_err(werr)?;
-        }
-        fp.write_all(s.as_bytes()).map_err(werr)?;
-        fp.flush().map_err(werr)?;
-        if self.overwrite {
-            let end = fp.stream_position().map_err(werr)?;
-            fp.set_len(end).map_err(werr)?;
-        }
-        Ok(())
+        write_block(
+            fp,
+            &s,
+            self.overwrite,
+            self.filepos,
+            "Error writing out time averaged data",
+        )
     }
 
     fn total(&self, i: usize, j: usize) -> f64 {
