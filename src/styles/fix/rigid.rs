@@ -489,34 +489,46 @@ impl FixRigid {
         Ok(())
     }
 
-    /// LAMMPS's `setup_bodies_dynamic`: vcm and angular momentum from the atoms.
-    fn setup_bodies_dynamic(&mut self, sim: &Sim) {
-        let nb = self.nbody;
+    /// Per body: Σ w·q and Σ d × (w·q) over its atoms, d the atom's unwrapped offset
+    /// from xcm, q = `vec[i]`, w the atom's mass with `massweighted`, else 1 (exact,
+    /// so the force sums keep LAMMPS's operations: `dy*f[2]`, and `dy*m*v[2]`).
+    fn moment_sums(
+        &self,
+        sim: &Sim,
+        vec: &[crate::system::Vec3],
+        massweighted: bool,
+    ) -> Vec<[f64; 6]> {
         let a = &sim.atoms;
-        let mut sum = vec![[0.0f64; 6]; nb];
+        let mut sum = vec![[0.0f64; 6]; self.nbody];
         for i in 0..a.len() {
             let ba = self.atom.vals[i];
             if ba.body < 0 {
                 continue;
             }
             let ib = ba.body as usize;
-            let m = a.mass_of(i);
-            let v = &a.v[i];
-            sum[ib][0] += v[0] * m;
-            sum[ib][1] += v[1] * m;
-            sum[ib][2] += v[2] * m;
+            let m = if massweighted { a.mass_of(i) } else { 1.0 };
+            let q = &vec[i];
+            sum[ib][0] += q[0] * m;
+            sum[ib][1] += q[1] * m;
+            sum[ib][2] += q[2] * m;
             let u = self.unwrap(sim, i);
             let dx = u[0] - self.xcm[ib][0];
             let dy = u[1] - self.xcm[ib][1];
             let dz = u[2] - self.xcm[ib][2];
-            sum[ib][3] += dy * m * v[2] - dz * m * v[1];
-            sum[ib][4] += dz * m * v[0] - dx * m * v[2];
-            sum[ib][5] += dx * m * v[1] - dy * m * v[0];
+            sum[ib][3] += dy * m * q[2] - dz * m * q[1];
+            sum[ib][4] += dz * m * q[0] - dx * m * q[2];
+            sum[ib][5] += dx * m * q[1] - dy * m * q[0];
         }
-        for ib in 0..nb {
+        sum
+    }
+
+    /// LAMMPS's `setup_bodies_dynamic`: vcm and angular momentum from the atoms.
+    fn setup_bodies_dynamic(&mut self, sim: &Sim) {
+        let sum = self.moment_sums(sim, &sim.atoms.v, true);
+        for (ib, s) in sum.iter().enumerate() {
             for d in 0..3 {
-                self.vcm[ib][d] = sum[ib][d] / self.masstotal[ib];
-                self.angmom[ib][d] = sum[ib][3 + d];
+                self.vcm[ib][d] = s[d] / self.masstotal[ib];
+                self.angmom[ib][d] = s[3 + d];
             }
         }
     }
@@ -524,30 +536,10 @@ impl FixRigid {
     /// Σf and Σ d×f per body (LAMMPS `compute_forces_and_torques` without langevin
     /// or gravity, and the sums of `setup`).
     fn forces_and_torques(&mut self, sim: &Sim) {
-        let nb = self.nbody;
-        let a = &sim.atoms;
-        let mut sum = vec![[0.0f64; 6]; nb];
-        for i in 0..a.len() {
-            let ba = self.atom.vals[i];
-            if ba.body < 0 {
-                continue;
-            }
-            let ib = ba.body as usize;
-            let f = &a.f[i];
-            sum[ib][0] += f[0];
-            sum[ib][1] += f[1];
-            sum[ib][2] += f[2];
-            let u = self.unwrap(sim, i);
-            let dx = u[0] - self.xcm[ib][0];
-            let dy = u[1] - self.xcm[ib][1];
-            let dz = u[2] - self.xcm[ib][2];
-            sum[ib][3] += dy * f[2] - dz * f[1];
-            sum[ib][4] += dz * f[0] - dx * f[2];
-            sum[ib][5] += dx * f[1] - dy * f[0];
-        }
-        for ib in 0..nb {
-            self.fcm[ib] = [sum[ib][0], sum[ib][1], sum[ib][2]];
-            self.torque[ib] = [sum[ib][3], sum[ib][4], sum[ib][5]];
+        let sum = self.moment_sums(sim, &sim.atoms.f, false);
+        for (ib, s) in sum.iter().enumerate() {
+            self.fcm[ib] = [s[0], s[1], s[2]];
+            self.torque[ib] = [s[3], s[4], s[5]];
         }
     }
 
