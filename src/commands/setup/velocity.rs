@@ -234,34 +234,12 @@ fn temperature(sim: &mut Sim, g: usize, bit: u32, o: &Opts) -> Result<f64> {
             c.scalar(s)
         });
     }
-    let a = &sim.atoms;
-    let mut t = 0.0;
-    let mut count = 0usize;
-    for i in 0..a.len() {
-        if a.mask[i] & bit != 0 {
-            let v = a.v[i];
-            t += (v.x * v.x + v.y * v.y + v.z * v.z) * a.mass_of(i);
-            count += 1;
-        }
-    }
+    use crate::styles::compute::temp;
+    let t = temp::sum_mv2(sim, bit);
+    let count = crate::styles::compute::group_count(sim, bit);
     let dim = sim.domain.dimension as f64;
-    let mut fix_dof = 0.0;
-    for slot in &sim.modify.fixes {
-        if let Some(f) = slot.fix.as_ref() {
-            fix_dof += f.dof(sim, bit);
-        }
-    }
-    // what the fixes' dof() warned about while counting (fix rigid before a run)
-    let warnings: Vec<&str> = sim
-        .modify
-        .fixes
-        .iter()
-        .filter_map(|s| s.fix.as_ref().and_then(|f| f.dof_warning()))
-        .collect();
-    for w in warnings {
-        sim.warning(w);
-    }
-    let dof = dim * count as f64 - dim - fix_dof;
+    let dof = temp::dof_of(sim, bit, dim);
+    temp::dof_warnings(sim);
     if dof < 0.0 && count > 0 {
         bail!("Temperature compute degrees of freedom < 0");
     }

@@ -45,6 +45,20 @@ pub fn dof_of(sim: &Sim, groupbit: u32, extra_dof: f64) -> f64 {
     dim * natoms - (extra_dof + fix_dof)
 }
 
+/// Print what the fixes' `dof()` warned about while counting (fix rigid before its
+/// first run), after a dof count.
+pub fn dof_warnings(sim: &mut Sim) {
+    let warnings: Vec<&str> = sim
+        .modify
+        .fixes
+        .iter()
+        .filter_map(|s| s.fix.as_ref().and_then(|f| f.dof_warning()))
+        .collect();
+    for w in warnings {
+        sim.warning(w);
+    }
+}
+
 /// Σ m v² over the group (the sum LAMMPS's temperature uses, before the factor).
 pub fn sum_mv2(sim: &Sim, groupbit: u32) -> f64 {
     let a = &sim.atoms;
@@ -87,16 +101,7 @@ impl ComputeTemp {
 impl Compute for ComputeTemp {
     fn init(&mut self, sim: &mut Sim) -> Result<()> {
         self.dof = dof_of(sim, self.groupbit, self.extra(sim));
-        // what the fixes' dof() warned about while counting (fix rigid before a run)
-        let warnings: Vec<&str> = sim
-            .modify
-            .fixes
-            .iter()
-            .filter_map(|s| s.fix.as_ref().and_then(|f| f.dof_warning()))
-            .collect();
-        for w in warnings {
-            sim.warning(w);
-        }
+        dof_warnings(sim);
         self.dof_set = true;
         Ok(())
     }
