@@ -3,7 +3,7 @@
 //!
 //! Runs when `$LMP_DEBIAN` or `/usr/bin/lmp` is a LAMMPS 29 Sep 2021 (`.ci/run`
 //! installs it); otherwise the test prints `Debian LAMMPS not installed: 2021
-//! comparison skipped` and passes. The decks are those of inputs/MANIFEST on which
+//! comparison skipped` and passes. The decks are those of tests/decks/MANIFEST on which
 //! the 2021 and 2025 builds agree (the comparison of tests/common/mod.rs, with the
 //! same tolerances); README's "Debian's LAMMPS" lists the decks left out and why.
 
@@ -12,7 +12,7 @@ mod common;
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
-/// The decks of inputs/MANIFEST compared with Debian's LAMMPS.
+/// The decks of tests/decks/MANIFEST compared with Debian's LAMMPS.
 const DECKS: &[&str] = &[
     "variables.in",
     "units_styles.in",
@@ -117,7 +117,7 @@ fn decks_agree_with_debian_lammps() {
     for d in DECKS {
         assert!(
             manifest.iter().any(|m| m == d),
-            "{d} is not in inputs/MANIFEST"
+            "{d} is not in tests/decks/MANIFEST"
         );
         let r = std::panic::catch_unwind(|| common::check_against_lammps(&lmp, d));
         if r.is_err() {

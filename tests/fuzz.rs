@@ -1,6 +1,6 @@
 //! Mutation fuzzing: rlmp never panics, aborts or hangs, whatever the input.
 //!
-//! Each case takes a deck of `inputs/MANIFEST` or `inputs/sph/MANIFEST` with the files
+//! Each case takes a deck of `tests/decks/MANIFEST` or `tests/decks/sph/MANIFEST` with the files
 //! it reads, mutates the deck or one of its data files (byte changes, tokens replaced by
 //! extreme numbers and special characters, lines deleted, duplicated, swapped or taken
 //! from another deck, truncation), runs rlmp on it in a fresh scratch directory and
@@ -535,8 +535,8 @@ fn mutated_inputs_never_crash_or_hang() {
     for c in &corpus {
         for p in std::iter::once(&c.deck).chain(c.needs.iter()) {
             if !originals.iter().any(|(q, _)| q == p) {
-                let b = fs::read(root.join("inputs").join(p))
-                    .unwrap_or_else(|e| panic!("inputs/{p}: {e}"));
+                let b = fs::read(root.join("tests/decks").join(p))
+                    .unwrap_or_else(|e| panic!("tests/decks/{p}: {e}"));
                 originals.push((p.clone(), b));
             }
         }
@@ -626,7 +626,7 @@ fn mutations_are_deterministic() {
     let originals: Vec<(String, Vec<u8>)> = corpus
         .iter()
         .map(|c| {
-            let b = fs::read(root.join("inputs").join(&c.deck)).expect("deck");
+            let b = fs::read(root.join("tests/decks").join(&c.deck)).expect("deck");
             (c.deck.clone(), b)
         })
         .collect();

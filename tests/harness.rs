@@ -128,9 +128,9 @@ fn manifest_parses_and_references_exist() {
             let e = fs::read_to_string(dir.join("error.txt")).expect("error.txt");
             assert!(error_line(&e).is_some(), "{}: {e}", d.path);
         }
-        assert!(repo_root().join("inputs").join(&d.path).is_file());
+        assert!(repo_root().join("tests/decks").join(&d.path).is_file());
         for f in &d.needs {
-            assert!(repo_root().join("inputs").join(f).is_file(), "{f}");
+            assert!(repo_root().join("tests/decks").join(f).is_file(), "{f}");
         }
     }
     assert!(parse_manifest("a.in 0 - -\nb.in 1 x\n").is_err());

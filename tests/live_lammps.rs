@@ -2,7 +2,7 @@
 //!
 //! Runs when `$LMP` or `<repo>/.venv/bin/lmp` exists (tools/install_lammps.sh
 //! installs it; CI does); otherwise each test prints `LAMMPS not installed: live
-//! comparison skipped` and passes. One test per deck of inputs/MANIFEST; see
+//! comparison skipped` and passes. One test per deck of tests/decks/MANIFEST; see
 //! tests/common/mod.rs for what is
 //! compared and with which tolerances.
 

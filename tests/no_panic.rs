@@ -1,5 +1,5 @@
 //! No input panics: rlmp runs every deck of the repository (each `*.in` or `in.*` below
-//! `inputs/`, the decks of both manifests with their command-line arguments, and the
+//! `tests/decks/`, the decks of both manifests with their command-line arguments, and the
 //! included or unlisted ones on their own) with `RUST_BACKTRACE=0`, and no run may
 //! print `panicked` or die of a signal. Exit status and output are not checked here
 //! (the reference tests do that). `NOPANIC_EXE=path` runs another rlmp binary instead
@@ -50,11 +50,11 @@ fn copy_tree(from: &Path, to: &Path) {
     }
 }
 
-/// Run `rlmp -in <deck> [args]` from a private copy of `inputs/` (deck paths are
+/// Run `rlmp -in <deck> [args]` from a private copy of `tests/decks/` (deck paths are
 /// relative to it); returns a problem description, or None when the run is clean.
 fn run_one(deck: &str, args: &[String]) -> Option<String> {
     let scratch = common::Scratch::new(&format!("nopanic-{deck}"));
-    let inputs = common::repo_root().join("inputs");
+    let inputs = common::repo_root().join("tests/decks");
     let dir: PathBuf = scratch.path.join("inputs");
     copy_tree(&inputs, &dir);
     let out = fs::File::create(scratch.path.join("stdout")).expect("stdout file");
@@ -108,22 +108,22 @@ fn run_one(deck: &str, args: &[String]) -> Option<String> {
 
 #[test]
 fn no_deck_panics() {
-    let root = common::repo_root().join("inputs");
+    let root = common::repo_root().join("tests/decks");
     let mut all = Vec::new();
     decks_below(&root, &root, &mut all);
     all.sort();
     let mut listed = common::manifest();
     listed.extend(
         common::parse_manifest(
-            &fs::read_to_string(root.join("sph/MANIFEST")).expect("inputs/sph/MANIFEST"),
+            &fs::read_to_string(root.join("sph/MANIFEST")).expect("tests/decks/sph/MANIFEST"),
         )
-        .expect("inputs/sph/MANIFEST"),
+        .expect("tests/decks/sph/MANIFEST"),
     );
-    // every listed deck is a file below inputs/, so the walk covers both manifests
+    // every listed deck is a file below tests/decks/, so the walk covers both manifests
     for d in &listed {
         assert!(
             all.contains(&d.path),
-            "manifest deck {} is not below inputs/",
+            "manifest deck {} is not below tests/decks/",
             d.path
         );
     }

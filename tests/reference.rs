@@ -1,6 +1,6 @@
 //! rlmp against the stored LAMMPS output in reference/ (no LAMMPS needed).
 //!
-//! One test per deck of inputs/MANIFEST; see tests/common/mod.rs for what is
+//! One test per deck of tests/decks/MANIFEST; see tests/common/mod.rs for what is
 //! compared and with which tolerances.
 
 mod common;

@@ -1,9 +1,9 @@
 //! Restart files (issue 8): the continuation guarantee, `restart N` output, and
 //! the refusal of foreign, truncated and corrupt files.
 //!
-//! The decks live in inputs/restart/ and include their shared parts as
+//! The decks live in tests/decks/restart/ and include their shared parts as
 //! `restart/<file>.in`, so they run from a directory holding a copy of
-//! inputs/restart/ under `restart/` (as here).
+//! tests/decks/restart/ under `restart/` (as here).
 //!
 //! * **Guarantee**: `run N; write_restart F` (`*_part1.in`), then in a new process
 //!   `read_restart F` plus the settings LAMMPS does not store and `run N`
@@ -41,10 +41,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
-/// A scratch directory with inputs/restart/ copied to `restart/`.
+/// A scratch directory with tests/decks/restart/ copied to `restart/`.
 fn scratch(tag: &str) -> common::Scratch {
     let s = common::Scratch::new(tag);
-    let src = common::repo_root().join("inputs/restart");
+    let src = common::repo_root().join("tests/decks/restart");
     let dst = s.path.join("restart");
     fs::create_dir_all(&dst).unwrap();
     for e in fs::read_dir(&src).unwrap().flatten() {

@@ -1,7 +1,7 @@
 //! Inputs found by fuzzing on which LAMMPS itself hangs, crashes or needs gigabytes, so
 //! that they have no reference run: rlmp alone, each within a time limit, must end
 //! with the given `ERROR` (exit 1) or the given output (exit 0), never a panic, abort
-//! or hang. The cases LAMMPS stops cleanly on are error decks in `inputs/errors/`.
+//! or hang. The cases LAMMPS stops cleanly on are error decks in `tests/decks/errors/`.
 
 mod common;
 

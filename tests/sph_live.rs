@@ -1,5 +1,5 @@
 //! SPH agreement (issue 3): rlmp against a fresh run of the reference LAMMPS
-//! on the decks of inputs/sph/MANIFEST.
+//! on the decks of tests/decks/sph/MANIFEST.
 //!
 //! Runs when `$LMP` or `<repo>/.venv/bin/lmp` exists (tools/install_lammps.sh
 //! installs it; CI does); otherwise each test prints `LAMMPS not installed:

@@ -1,7 +1,7 @@
 //! SPH agreement (issue 3): rlmp against the stored LAMMPS output in
 //! reference/sph/ (no LAMMPS needed).
 //!
-//! One test per deck of inputs/sph/MANIFEST, plus the heat-conduction decks
+//! One test per deck of tests/decks/sph/MANIFEST, plus the heat-conduction decks
 //! against their erf solution and the pre-2020 ("meso") names. What is
 //! compared and with which tolerances: tests/common/sph.rs. Each test prints
 //! rlmp's deviation per dump column next to LAMMPS's own envelope

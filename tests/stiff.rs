@@ -1,5 +1,5 @@
 //! Stiff and extreme cases (issue 7): rlmp's own output on the decks of
-//! inputs/stiff/ — the time-step limits printed at run setup (`rlmp:` lines), the
+//! tests/decks/stiff/ — the time-step limits printed at run setup (`rlmp:` lines), the
 //! `WARNING: rlmp:` lines for an exceeded limit and for a density more than 1 %
 //! from rho0, and the diagnosed ERROR of a run that goes non-finite. The agreement
 //! with LAMMPS (thermo rows, ERROR line, exit status) is tested by
@@ -16,7 +16,7 @@ fn run(path: &str) -> RunOutput {
     out
 }
 
-/// A deck that inputs/MANIFEST does not list (it reads and writes no other file
+/// A deck that tests/decks/MANIFEST does not list (it reads and writes no other file
 /// the test looks at).
 fn unlisted(path: &str, status: i32) -> Deck {
     Deck {
@@ -25,6 +25,7 @@ fn unlisted(path: &str, status: i32) -> Deck {
         needs: vec![],
         writes: vec![],
         args: vec![],
+        root: common::repo_root().join("tests/decks"),
     }
 }
 

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Regenerate reference/ from the reference LAMMPS.
 #
-# For every deck listed in inputs/MANIFEST and then in inputs/sph/MANIFEST (the
-# SPH decks; their paths are relative to inputs/ too): run `$LMP -in <deck> [args]` in a fresh
+# For every deck listed in tests/decks/MANIFEST, then in tests/decks/sph/MANIFEST (the
+# SPH decks; their paths are relative to tests/decks/ too) and then in inputs/MANIFEST
+# (the thesis decks, paths relative to the repository root, e.g. inputs/dcm.in): run `$LMP -in <deck> [args]` in a fresh
 # scratch directory (holding a copy of the deck and of its `needs`), check the
 # exit status against the manifest and that every listed output exists, then
 # store into reference/<deck without .in>/:
@@ -19,8 +20,9 @@ set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 LMP="${LMP:-$ROOT/.venv/bin/lmp}"
-MANIFEST="$ROOT/inputs/MANIFEST"
-SPH_MANIFEST="$ROOT/inputs/sph/MANIFEST"
+MANIFEST="$ROOT/tests/decks/MANIFEST"
+SPH_MANIFEST="$ROOT/tests/decks/sph/MANIFEST"
+THESIS_MANIFEST="$ROOT/inputs/MANIFEST"
 TIMEOUT="${TIMEOUT:-120}"
 
 if [ ! -x "$LMP" ]; then
@@ -36,19 +38,19 @@ strip_timing() {
     grep -v -E '^(Loop time|Performance:|[0-9.]+% CPU use|Total wall time|Per MPI rank memory| +[a-zA-Z_/ ]+ CPU = |Section \||-{20}|(Pair|Bond|Neigh|Comm|Output|Modify|Other) +\|)' "$1" || true
 }
 
-# run_deck DECK DIR NEEDS ARGS: run DECK (with the extra command-line ARGS)
-# in the fresh directory DIR; prints the exit status.
+# run_deck BASE DECK DIR NEEDS ARGS: run DECK (relative to BASE, with the extra
+# command-line ARGS) in the fresh directory DIR; prints the exit status.
 run_deck() {
-    local deck="$1" dir="$2" needs="$3" args="$4"
+    local base="$1" deck="$2" dir="$3" needs="$4" args="$5"
     mkdir -p "$dir"
-    cp "$ROOT/inputs/$deck" "$dir/"
+    cp "$base/$deck" "$dir/"
     if [ "$needs" != "-" ]; then
         local f
         # (a list without spaces: split at the commas, not with IFS, which would
         # also split ARGS below)
         for f in ${needs//,/ }; do
             mkdir -p "$dir/$(dirname "$f")"
-            cp "$ROOT/inputs/$f" "$dir/$f"
+            cp "$base/$f" "$dir/$f"
         done
     fi
     local rc=0
@@ -59,7 +61,7 @@ run_deck() {
 
 failed=0
 selected=("$@")
-while read -r deck status needs writes rest; do
+while read -r base deck status needs writes rest; do
     case "$deck" in ''|'#'*) continue ;; esac
     if [ ${#selected[@]} -gt 0 ]; then
         hit=0
@@ -68,8 +70,8 @@ while read -r deck status needs writes rest; do
     fi
     name="${deck%.in}"
     a="$SCRATCH/$name/a"; b="$SCRATCH/$name/b"
-    rc_a="$(run_deck "$deck" "$a" "$needs" "$rest")"
-    rc_b="$(run_deck "$deck" "$b" "$needs" "$rest")"
+    rc_a="$(run_deck "$base" "$deck" "$a" "$needs" "$rest")"
+    rc_b="$(run_deck "$base" "$deck" "$b" "$needs" "$rest")"
     ok=1
     if [ "$rc_a" != "$status" ] || [ "$rc_b" != "$status" ]; then
         echo "FAIL $deck: exit status $rc_a/$rc_b, manifest says $status" >&2
@@ -114,6 +116,7 @@ while read -r deck status needs writes rest; do
             echo "FAIL $deck: no ERROR line on screen" >&2; failed=1; }
     fi
     echo "ok   $deck -> reference/$name"
-done < <(cat "$MANIFEST" "$SPH_MANIFEST")
+done < <(sed "s|^|$ROOT/tests/decks |" "$MANIFEST" "$SPH_MANIFEST"
+         [ -f "$THESIS_MANIFEST" ] && sed "s|^|$ROOT |" "$THESIS_MANIFEST")
 
 exit $failed

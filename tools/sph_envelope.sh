@@ -2,7 +2,7 @@
 # Measure LAMMPS's own envelope on the SPH test decks: how far LAMMPS moves
 # when only the summation order changes.
 #
-# For every deck of inputs/sph/MANIFEST (or those named on the command line),
+# For every deck of tests/decks/sph/MANIFEST (THESIS=1: inputs/MANIFEST), or those named,
 # run the reference LAMMPS three times in fresh scratch directories: as the
 # deck stands, with a 30 % larger neighbour skin and with a 2x larger skin
 # (`-var skin X`: the SPH decks read their skin from `variable skin index ...`;
@@ -30,8 +30,17 @@ set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 LMP="${LMP:-$ROOT/.venv/bin/lmp}"
-MANIFEST="$ROOT/inputs/sph/MANIFEST"
-OUT="${ENVELOPE:-$ROOT/reference/sph/ENVELOPE}"
+# THESIS=1: the thesis decks of inputs/MANIFEST (paths relative to the repository
+# root) into reference/inputs/ENVELOPE instead.
+if [ "${THESIS:-0}" = 1 ]; then
+    BASE="$ROOT"
+    MANIFEST="$ROOT/inputs/MANIFEST"
+    OUT="${ENVELOPE:-$ROOT/reference/inputs/ENVELOPE}"
+else
+    BASE="$ROOT/tests/decks"
+    MANIFEST="$ROOT/tests/decks/sph/MANIFEST"
+    OUT="${ENVELOPE:-$ROOT/reference/sph/ENVELOPE}"
+fi
 PYTHON="${PYTHON:-python3}"
 
 if [ ! -x "$LMP" ]; then
@@ -47,12 +56,12 @@ run_deck() {
     local deck="$1" dir="$2" needs="$3"
     shift 3
     mkdir -p "$dir"
-    cp "$ROOT/inputs/$deck" "$dir/"
+    cp "$BASE/$deck" "$dir/"
     if [ "$needs" != "-" ]; then
         local f
         for f in ${needs//,/ }; do
             mkdir -p "$dir/$(dirname "$f")"
-            cp "$ROOT/inputs/$f" "$dir/$f"
+            cp "$BASE/$f" "$dir/$f"
         done
     fi
     if [ -n "${SKIN_FACTOR:-}" ]; then
@@ -173,7 +182,7 @@ while read -r deck status needs writes rest; do
         for s in "${selected[@]}"; do [ "$s" = "$deck" ] && hit=1; done
         [ $hit = 1 ] || continue
     fi
-    skin="$(awk '$1 == "variable" && $2 == "skin" && $3 == "index" {print $4; exit}' "$ROOT/inputs/$deck")"
+    skin="$(awk '$1 == "variable" && $2 == "skin" && $3 == "index" {print $4; exit}' "$BASE/$deck")"
     name="${deck%.in}"
     # shellcheck disable=SC2086 # REST is a word list
     run_deck "$deck" "$SCRATCH/$name/a" "$needs" $rest
@@ -184,7 +193,7 @@ while read -r deck status needs writes rest; do
         run_deck "$deck" "$SCRATCH/$name/b" "$needs" $rest -var skin "$skin13"
         # shellcheck disable=SC2086
         run_deck "$deck" "$SCRATCH/$name/c" "$needs" $rest -var skin "$skin20"
-    elif grep -q -E '^[[:space:]]*neighbor[[:space:]]' "$ROOT/inputs/$deck"; then
+    elif grep -q -E '^[[:space:]]*neighbor[[:space:]]' "$BASE/$deck"; then
         # shellcheck disable=SC2086
         SKIN_FACTOR=1.3 run_deck "$deck" "$SCRATCH/$name/b" "$needs" $rest
         # shellcheck disable=SC2086
@@ -203,6 +212,11 @@ if [ "$OUT" != "-" ]; then
         echo "# column between a run with the deck's skin and runs with a 30 % larger and a"
         echo "# 2x larger skin. Metric as in tests/common/sph.rs."
         echo "# deck file column dev_skin_x1.3 dev_skin_x2"
+        # decks named on the command line replace their own lines; the others stay
+        if [ ${#selected[@]} -gt 0 ] && [ -f "$OUT" ]; then
+            grep -v '^#' "$OUT" | awk -v sel="${selected[*]}" \
+                'BEGIN { n = split(sel, s, " "); for (i = 1; i <= n; i++) skip[s[i]] = 1 } !($1 in skip)'
+        fi
         cat "$results"
     } > "$OUT"
     echo "wrote $OUT"

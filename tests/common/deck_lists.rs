@@ -27,7 +27,7 @@ macro_rules! deck_tests {
     };
 }
 
-/// The decks of inputs/MANIFEST (issue 2).
+/// The decks of tests/decks/MANIFEST (issue 2).
 #[allow(unused_macros)]
 macro_rules! manifest_deck_tests {
     ($check:path, $file:literal) => {
@@ -129,7 +129,7 @@ macro_rules! manifest_deck_tests {
     };
 }
 
-/// The decks of inputs/sph/MANIFEST (issue 3).
+/// The decks of tests/decks/sph/MANIFEST (issue 3).
 #[allow(unused_macros)]
 macro_rules! sph_deck_tests {
     ($check:path, $file:literal) => {
@@ -171,6 +171,16 @@ macro_rules! sph_deck_tests {
             usp_paddle_erode => "sph/usp_paddle_erode.in",
             dissolve_rigid_3d => "sph/dissolve_rigid_3d.in",
             membrane_tube_rigid => "sph/membrane_tube_rigid.in",
+        }
+    };
+}
+
+/// The thesis decks of inputs/MANIFEST (issue 9), short variants.
+#[allow(unused_macros)]
+macro_rules! thesis_deck_tests {
+    ($check:path, $file:literal) => {
+        deck_tests! {
+            $check, sph::thesis_manifest, sph::thesis_deck, $file;
         }
     };
 }

@@ -2,7 +2,7 @@
 //! scratch directory and compare what it wrote with a reference directory.
 //!
 //! The decks and the files each one reads and writes are listed in
-//! `inputs/MANIFEST`; `reference/<deck without .in>/` holds what the reference
+//! `tests/decks/MANIFEST`; `reference/<deck without .in>/` holds what the reference
 //! LAMMPS wrote (made by `tools/make_reference.sh`).
 //!
 //! # What is compared, and with which tolerance
@@ -73,19 +73,23 @@ pub fn repo_root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// One line of `inputs/MANIFEST`.
+/// One line of `tests/decks/MANIFEST`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Deck {
-    /// Path relative to `inputs/`, e.g. `errors/unknown_command.in`.
+    /// Path relative to `tests/decks/`, e.g. `errors/unknown_command.in`.
     pub path: String,
     /// Exit status LAMMPS gives: 0 or 1.
     pub status: i32,
-    /// Input files the deck reads, relative to `inputs/`.
+    /// Input files the deck reads, relative to `tests/decks/`.
     pub needs: Vec<String>,
     /// Files the deck writes besides log.lammps.
     pub writes: Vec<String>,
     /// Extra command-line arguments, given after `-in <deck>`.
     pub args: Vec<String>,
+    /// The directory `path` and `needs` are relative to: `tests/decks/` for the
+    /// test manifests, the repository root for the thesis decks of
+    /// `inputs/MANIFEST` (which run from the root, as a user runs them).
+    pub root: PathBuf,
 }
 
 impl Deck {
@@ -105,8 +109,14 @@ impl Deck {
     }
 }
 
-/// Parse the text of a manifest (see `inputs/MANIFEST` for the format).
+/// Parse the text of a manifest (see `tests/decks/MANIFEST` for the format)
+/// whose paths are relative to `tests/decks/`.
 pub fn parse_manifest(text: &str) -> Result<Vec<Deck>, String> {
+    parse_manifest_at(text, &repo_root().join("tests/decks"))
+}
+
+/// Parse the text of a manifest whose paths are relative to `root`.
+pub fn parse_manifest_at(text: &str, root: &Path) -> Result<Vec<Deck>, String> {
     let mut decks = Vec::new();
     for (n, line) in text.lines().enumerate() {
         let line = line.trim();
@@ -136,14 +146,15 @@ pub fn parse_manifest(text: &str) -> Result<Vec<Deck>, String> {
             needs: list(f[2]),
             writes: list(f[3]),
             args: f[4..].iter().map(|s| s.to_string()).collect(),
+            root: root.to_path_buf(),
         });
     }
     Ok(decks)
 }
 
-/// All decks of `inputs/MANIFEST`.
+/// All decks of `tests/decks/MANIFEST`.
 pub fn manifest() -> Vec<Deck> {
-    let path = repo_root().join("inputs/MANIFEST");
+    let path = repo_root().join("tests/decks/MANIFEST");
     let text = fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     parse_manifest(&text).unwrap_or_else(|e| panic!("{e}"))
 }
@@ -153,7 +164,7 @@ pub fn deck(path: &str) -> Deck {
     manifest()
         .into_iter()
         .find(|d| d.path == path)
-        .unwrap_or_else(|| panic!("deck {path} is not listed in inputs/MANIFEST"))
+        .unwrap_or_else(|| panic!("deck {path} is not listed in tests/decks/MANIFEST"))
 }
 
 /// A scratch directory, removed when dropped (kept when RLMP_KEEP_SCRATCH is set).
@@ -236,7 +247,7 @@ pub fn lammps_exe() -> Option<PathBuf> {
 /// the deck and of the files it needs.
 pub fn run_deck(exe: &Path, deck: &Deck, tag: &str) -> RunOutput {
     let dir = Scratch::new(&format!("{tag}-{}", deck.name()));
-    let inputs = repo_root().join("inputs");
+    let inputs = &deck.root;
     copy_file(&inputs.join(&deck.path), &dir.path.join(deck.file_name()));
     for f in &deck.needs {
         copy_file(&inputs.join(f), &dir.path.join(f));
@@ -1353,7 +1364,7 @@ pub fn check_against_reference(deck_path: &str) {
         assert_eq!(
             s.trim(),
             deck.status.to_string(),
-            "reference/{}/status disagrees with inputs/MANIFEST",
+            "reference/{}/status disagrees with tests/decks/MANIFEST",
             deck.name()
         );
     }
@@ -1388,7 +1399,7 @@ pub fn check_against_lammps(lmp: &Path, deck_path: &str) {
     assert_eq!(
         reference.status,
         Some(deck.status),
-        "LAMMPS ({}) gave exit status {:?} on {deck_path}, inputs/MANIFEST says {}\n{}",
+        "LAMMPS ({}) gave exit status {:?} on {deck_path}, tests/decks/MANIFEST says {}\n{}",
         lmp.display(),
         reference.status,
         deck.status,

@@ -1,5 +1,5 @@
 //! SPH agreement checks (issue 3): rlmp against LAMMPS on the decks of
-//! `inputs/sph/MANIFEST`, with the issue's tolerances and LAMMPS's own
+//! `tests/decks/sph/MANIFEST`, with the issue's tolerances and LAMMPS's own
 //! envelope printed alongside.
 //!
 //! Included by tests/sph_reference.rs and tests/sph_live.rs with
@@ -85,19 +85,37 @@ pub fn lammps_undefined(deck: &str, column: &str) -> bool {
         .any(|&(d, c)| d == deck && c == column)
 }
 
-/// All decks of `inputs/sph/MANIFEST`.
+/// All decks of `tests/decks/sph/MANIFEST`.
 pub fn manifest() -> Vec<Deck> {
-    let path = common::repo_root().join("inputs/sph/MANIFEST");
+    let path = common::repo_root().join("tests/decks/sph/MANIFEST");
     let text = fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     common::parse_manifest(&text).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// The `inputs/sph/MANIFEST` entry of one deck.
+/// The `tests/decks/sph/MANIFEST` entry of one deck.
 pub fn deck(path: &str) -> Deck {
     manifest()
         .into_iter()
         .find(|d| d.path == path)
-        .unwrap_or_else(|| panic!("deck {path} is not listed in inputs/sph/MANIFEST"))
+        .unwrap_or_else(|| panic!("deck {path} is not listed in tests/decks/sph/MANIFEST"))
+}
+
+/// The thesis decks of `inputs/MANIFEST` (issue 9): paths relative to the
+/// repository root (`inputs/dcm.in`), run from a scratch copy of the root's
+/// layout, references in `reference/inputs/<deck>/`.
+pub fn thesis_manifest() -> Vec<Deck> {
+    let root = common::repo_root();
+    let path = root.join("inputs/MANIFEST");
+    let text = fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    common::parse_manifest_at(&text, &root).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The `inputs/MANIFEST` entry of one thesis deck.
+pub fn thesis_deck(path: &str) -> Deck {
+    thesis_manifest()
+        .into_iter()
+        .find(|d| d.path == path)
+        .unwrap_or_else(|| panic!("deck {path} is not listed in inputs/MANIFEST"))
 }
 
 /// One snapshot of a LAMMPS text dump.
@@ -326,18 +344,21 @@ pub fn dump_deviation(reference: &str, got: &str) -> Result<BTreeMap<String, f64
     Ok(worst)
 }
 
-/// LAMMPS's envelope of one deck: (file, column) -> (skin x1.3, skin x2).
+/// LAMMPS's envelope of one deck: (file, column) -> (skin x1.3, skin x2), from
+/// reference/sph/ENVELOPE (the SPH test decks) and reference/inputs/ENVELOPE (the
+/// thesis decks of inputs/MANIFEST).
 pub fn envelope(deck: &str) -> BTreeMap<(String, String), (f64, f64)> {
-    let path = common::repo_root().join("reference/sph/ENVELOPE");
-    let text = fs::read_to_string(&path).unwrap_or_default();
     let mut out = BTreeMap::new();
-    for l in text.lines() {
-        let t: Vec<&str> = l.split_whitespace().collect();
-        if l.starts_with('#') || t.len() < 5 || t[0] != deck {
-            continue;
-        }
-        if let (Ok(a), Ok(b)) = (t[3].parse(), t[4].parse()) {
-            out.insert((t[1].to_string(), t[2].to_string()), (a, b));
+    for file in ["reference/sph/ENVELOPE", "reference/inputs/ENVELOPE"] {
+        let text = fs::read_to_string(common::repo_root().join(file)).unwrap_or_default();
+        for l in text.lines() {
+            let t: Vec<&str> = l.split_whitespace().collect();
+            if l.starts_with('#') || t.len() < 5 || t[0] != deck {
+                continue;
+            }
+            if let (Ok(a), Ok(b)) = (t[3].parse(), t[4].parse()) {
+                out.insert((t[1].to_string(), t[2].to_string()), (a, b));
+            }
         }
     }
     out
@@ -735,7 +756,7 @@ pub fn compare(deck: &Deck, label: &str, ref_dir: &Path, got: &RunOutput) -> Out
 /// program (e.g. `RAYON_NUM_THREADS`).
 pub fn run_deck_env(exe: &Path, deck: &Deck, tag: &str, envs: &[(&str, &str)]) -> RunOutput {
     let dir = Scratch::new(&format!("{tag}-{}", deck.name()));
-    let inputs = common::repo_root().join("inputs");
+    let inputs = &deck.root;
     let copy = |from: &Path, to: &Path| {
         if let Some(p) = to.parent() {
             fs::create_dir_all(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
