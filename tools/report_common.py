@@ -304,7 +304,9 @@ def timestep_segments(log_path) -> list:
             if u:
                 try:
                     step = int(float(u[0]))
-                    if not segs or segs[-1] != (step, dt):
+                    # a new segment only where dt changes (runs in a row with
+                    # one dt: time stays step x dt, with no summed round-off)
+                    if not segs or segs[-1][1] != dt:
                         segs.append((step, dt))
                 except ValueError:
                     pass
@@ -313,11 +315,11 @@ def timestep_segments(log_path) -> list:
 
 
 def sim_time(segments, step) -> float:
-    """Simulated time at `step` from timestep_segments(): the sum of steps x dt."""
-    t = 0.0
+    """Simulated time at `step` from timestep_segments(): step x dt while dt is the
+    first run's (counted from step 0), then the sum over the segments of steps x dt."""
     segs = sorted(segments)
-    prev_step, prev_dt = segs[0][0], segs[0][1]
-    t = prev_step * prev_dt if prev_step > 0 else 0.0
+    s0, dt0 = segs[0]
+    t, prev_step, prev_dt = 0.0, 0, dt0
     for s, d in segs[1:]:
         if s > step:
             break
