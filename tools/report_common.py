@@ -465,7 +465,7 @@ def _cell(v) -> str:
         if abs(v) >= 1e4 or abs(v) < 1e-2:
             return f"{v:.2e}"
         return f"{v:.4g}"
-    return str(v)
+    return str(v).replace("|", "\\|")
 
 
 def write_table(path, header, rows, title=None) -> str:
