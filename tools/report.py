@@ -448,8 +448,20 @@ def deviation_deck(d, args, work, out, label):
             raise ValueError(f"{tag} exit status {code}, manifest says {d.status}: " + "; ".join(tail))
     lmp_dir, rlmp_dir, env_dir = runs["lmp"][1], runs["rlmp"][1], runs["env"][1]
     segs = rc.timestep_segments(lmp_dir / "log.lammps")
-    dumps = [f for f in d.writes if not f.endswith(".txt")]
-    dumps = [f for f in dumps if (lmp_dir / f).exists()]
+    # the thermo Time column where it is printed at a dump's step (exact under
+    # fix dt/reset), else step x dt
+    thermo_t = rc.thermo_times(lmp_dir / "log.lammps")
+    # the text dumps among the deck's outputs (.txt files, data, restart and other
+    # files hold no ITEM: TIMESTEP snapshot and are left out)
+    dumps = []
+    for f in d.writes:
+        if f.endswith(".txt") or not (lmp_dir / f).is_file():
+            continue
+        try:
+            if rc.parse_dump(lmp_dir / f):
+                dumps.append(f)
+        except (ValueError, UnicodeDecodeError, IndexError):
+            continue
     if not dumps:
         raise ValueError("writes no dump to compare")
     md = [f"## {d.deck}: rlmp against LAMMPS, and LAMMPS's envelope (skin x{args.skin_factor})", ""]
@@ -473,7 +485,7 @@ def deviation_deck(d, args, work, out, label):
         rows = []
         times = []
         for k, ((step, rq), (_, eq)) in enumerate(zip(r, e)):
-            t = rc.sim_time(segs, step)
+            t = thermo_t[step] if step in thermo_t else rc.sim_time(segs, step)
             times.append(t)
             rows.append([k, step, t] + [rq[q] for q in QUANTITIES] + [eq[q] for q in QUANTITIES])
             csv_rows.append([f, k, step, t] + [rq[q] for q in QUANTITIES] + [eq[q] for q in QUANTITIES])
