@@ -435,8 +435,9 @@ def cmd_deviation(argv):
     if plot_rows and not args.no_plots:
         plot_summary(out / "summary.png", plot_rows)
     print(text)
-    log(f"wrote {out}/SUMMARY.md, summary.csv" + ("" if args.no_plots else ", summary.png")
-        + " and one .md/.csv/.png per deck")
+    plots = plot_rows and not args.no_plots
+    log(f"wrote {out}/SUMMARY.md, summary.csv" + (", summary.png" if plots else "")
+        + (f" and one .md/.csv{'/.png' if plots else ''} per deck" if plot_rows else ""))
     return failed
 
 
@@ -648,6 +649,8 @@ def cmd_all(argv):
     p.add_argument("--manifest", default=None)
     p.add_argument("--base", default=None)
     p.add_argument("-r", "--repeats", default=None)
+    p.add_argument("--out", default=None,
+                   help="results root: OUT/deviation, OUT/speed (default tools/results/...)")
     args = p.parse_args(argv)
     common = []
     if args.manifest:
@@ -656,9 +659,12 @@ def cmd_all(argv):
         common += ["--base", args.base]
     status = 0
     log("==== report.py deviation")
-    status |= cmd_deviation(common + args.decks)
+    dev_out = ["--out", str(Path(args.out) / "deviation")] if args.out else []
+    speed_out = ["--out", str(Path(args.out) / "speed")] if args.out else []
+    status |= cmd_deviation(common + dev_out + args.decks)
     log("==== report.py speed")
-    status |= cmd_speed(common + (["-r", args.repeats] if args.repeats else []) + args.decks)
+    status |= cmd_speed(common + speed_out + (["-r", args.repeats] if args.repeats else [])
+                        + args.decks)
     log("==== report.py wp")
     status |= cmd_wp([])
     return 1 if status else 0
