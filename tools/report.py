@@ -336,7 +336,7 @@ def plot_deck(path, label, series):
                     Line2D([], [], color="black", ls="--", label="LAMMPS vs LAMMPS skin x1.3")]
         ax.set_yscale("log")
         ax.set_ylim(bottom=zero / 2)
-        ax.set_xlabel("simulated time (step x dt)")
+        ax.set_xlabel("simulated time (step x dt, or thermo Time)")
         ax.set_ylabel("deviation (tests/common/sph.rs)")
         ax.set_title(f"{label}: {dump}  (0 drawn at {zero:.0e})", fontsize=9)
         ax.grid(True, which="major", alpha=0.3)
@@ -517,7 +517,10 @@ def deviation_deck(d, args, work, out, label):
     (out / f"{label}.md").write_text("\n".join(md))
     rc.write_table(out / f"{label}.csv", ["dump"] + header, csv_rows)
     if not args.no_plots:
-        plot_deck(out / f"{label}.png", d.deck, series)
+        # single-frame dumps (a final snapshot) are in the table; the plot shows the
+        # trajectories, unless there are none
+        multi = [x for x in series if len(x[1]) > 1]
+        plot_deck(out / f"{label}.png", d.deck, multi or series)
     join = lambda m: ", ".join(fmt(m[q]) for q in JUDGED)
     row = [d.deck, nframes, join(final), join(rmax), join(emax),
            round(runs["rlmp"][2], 3), round(runs["lmp"][2], 3), round(runs["env"][2], 3), v]
