@@ -297,12 +297,12 @@ SCENES = [
           "particles along the bar"),
     # poiseuille: dt = 0.2 dx^2 / nu; dt varied at res 20
     Scene("poiseuille", "tests/decks/wp/poiseuille.in", 0.2, poiseuille_error,
-          _pois_points([10, 20, 40, 80], 20, [0.4, 0.1, 0.05]),
+          _pois_points([10, 20, 40, 80, 160], 20, [0.4, 0.1, 0.05]),
           _pois_points([10, 20, 30, 40], 20, []),
           "fluid rows across the channel"),
     # shock: dt = 0.05 dx (shock_2d.in's); dt varied at res 2
     Scene("shock", "tests/decks/wp/shock.in", 10.0, shock_error,
-          _shock_points([1, 2, 4, 8], 2, [0.4, 0.2, 0.1]),
+          _shock_points([1, 2, 4, 8, 16], 2, [0.4, 0.2, 0.1]),
           _shock_points([1, 2, 3, 4], 2, []),
           "particles per unit length"),
     # rigid: no resolution; dt only
@@ -378,7 +378,7 @@ def plot(rows, path: Path) -> bool:
     except ImportError:
         log("report_wp: matplotlib is missing, no plot")
         return False
-    fig, axes = plt.subplots(1, 2, figsize=(12, 5), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 6), sharey=True)
     floor = 1e-16
     for ax, key, label in ((axes[0], "wall", "wall time of the process [s]"),
                            (axes[1], "loop", "loop time (LAMMPS's \"Loop time of\") [s]")):
@@ -390,7 +390,9 @@ def plot(rows, path: Path) -> bool:
                     continue
                 style = "-" if prog == "rlmp" else "--"
                 for series, fill in (("res", True), ("dt", False)):
-                    sp = sorted((r for r in pts if r["series"] == series), key=lambda r: r[key])
+                    # along the series: by resolution, or by decreasing dt
+                    order = (lambda r: r["res"] or 0) if series == "res" else (lambda r: -r["dt"])
+                    sp = sorted((r for r in pts if r["series"] == series), key=order)
                     if not sp:
                         continue
                     xs = [r[key] for r in sp]
