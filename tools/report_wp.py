@@ -16,9 +16,10 @@ against the scene's exact solution, and writes
 
 The scenes and their errors (all dimensionless):
 
-    heat        SPH heat conduction (sph/heatconduction, 2D bar), against
-                e = 1.5 + 0.5 erf((x - x0)/sqrt(4 D t)): max |e - exact| over
-                the particles (the jump is 1)
+    heat        SPH heat conduction (sph/heatconduction, 2D bar, h = 2 dx as in
+                LAMMPS's example), against e = 1.5 + 0.5 erf((x - x0)/sqrt(4 D t)):
+                max |e - exact| over the particles (the jump is 1)
+    heat h=3dx  the same with h = 3 dx (scene heat3)
     poiseuille  start-up of plane Poiseuille flow (sph/taitwater/morris between
                 stationary wall particles, fix gravity), against the transient
                 series of Morris, Fox & Zhu (1997): RMS of vx - exact over the
@@ -199,13 +200,17 @@ def _last(snaps):
     return snaps[-1]
 
 
-def heat_error(scratch: Path, p: Point, tend: float) -> dict:
+def heat_error(scratch: Path, p: Point, tend: float, label: str = "heat") -> dict:
     s = _last(rc.parse_dump(scratch / "heat.dump"))
     dx = 0.6 / p.res
     x0 = (p.res / 2 - 0.5) * dx
     x = s.column("x")
     e = s.column("c_ie_atom")
-    return {"heat": float(np.max(np.abs(e - heat_exact(x, tend, x0))))}
+    return {label: float(np.max(np.abs(e - heat_exact(x, tend, x0))))}
+
+
+def heat3_error(scratch: Path, p: Point, tend: float) -> dict:
+    return heat_error(scratch, p, tend, "heat h=3dx")
 
 
 def poiseuille_error(scratch: Path, p: Point, tend: float) -> dict:
@@ -267,6 +272,7 @@ class Scene:
     points: list
     quick: list
     res_label: str         # what `res` counts
+    extra: tuple = ()      # fixed extra arguments of every run
 
 
 def _heat_points(res_list, fo_res, fo_list, fo=0.05):
@@ -295,6 +301,11 @@ SCENES = [
           _heat_points([30, 60, 120, 240, 480], 240, [0.4, 0.2, 0.0125, 0.003]),
           _heat_points([30, 60, 120, 240], 120, []),
           "particles along the bar"),
+    # the same with h = 3 dx (converges where h = 2 dx stalls)
+    Scene("heat3", "tests/decks/wp/heat.in", 4.0, heat3_error,
+          _heat_points([60, 120, 240, 480], 240, []),
+          _heat_points([60, 120, 240], 240, []),
+          "particles along the bar", ("-var", "hfac", "3.0")),
     # poiseuille: dt = 0.2 dx^2 / nu; dt varied at res 20
     Scene("poiseuille", "tests/decks/wp/poiseuille.in", 0.2, poiseuille_error,
           _pois_points([10, 20, 40, 80, 160], 20, [0.4, 0.1, 0.05]),
@@ -344,7 +355,8 @@ def run_point(prog: str, scene: Scene, p: Point, repeats: int, keep: bool):
         exe, env = rc.lmp_exe(), {"OMP_NUM_THREADS": "1"}
     best = None
     for _ in range(repeats):
-        code, scratch, wall = rc.run_deck(exe, scene.deck, [], deck_args(p), root, env=env)
+        code, scratch, wall = rc.run_deck(exe, scene.deck, [], deck_args(p) + list(scene.extra),
+                                          root, env=env)
         if code != 0:
             tail = (scratch / "screen.txt").read_text(errors="replace").strip().split("\n")[-3:]
             return {"fail": f"rc {code}: {' / '.join(tail)}", "scratch": scratch}
@@ -365,7 +377,7 @@ def run_point(prog: str, scene: Scene, p: Point, repeats: int, keep: bool):
     return best
 
 
-COLOURS = {"heat": "tab:red", "poiseuille": "tab:blue", "shock": "tab:green",
+COLOURS = {"heat": "tab:red", "heat h=3dx": "tab:orange", "poiseuille": "tab:blue", "shock": "tab:green",
            "rigid fall": "tab:gray", "rigid spin": "tab:purple"}
 MARKERS = {"rlmp": "o", "lammps": "s"}
 
@@ -421,9 +433,22 @@ def plot(rows, path: Path) -> bool:
     return True
 
 
+def _slope(pts, key, min_time=0.05):
+    """Least-squares slope of log(error) against log(time) over a series, from
+    the points that took at least min_time (shorter ones are start-up)."""
+    pts = [r for r in pts if r.get(key) and r[key] >= min_time and r["error"] > 0]
+    if len(pts) < 3:
+        return None
+    x = np.log([r[key] for r in pts])
+    y = np.log([r["error"] for r in pts])
+    return float(np.polyfit(x, y, 1)[0])
+
+
 def verdict(rows) -> list:
-    """One line per scene: the time ratio LAMMPS/rlmp over the points both ran,
-    and how far their errors differ."""
+    """One line per scene: the time ratio LAMMPS/rlmp over the points both ran
+    (all, and those where LAMMPS's loop took >= 0.2 s, so that start-up does not
+    dominate), how far their errors differ, the best error reached and the
+    slope of log error against log wall time along the resolution series."""
     lines = []
     for scene in COLOURS:
         pairs = []
@@ -438,12 +463,26 @@ def verdict(rows) -> list:
             continue
         wall = [q["wall"] / r["wall"] for r, q in pairs]
         loop = [q["loop"] / r["loop"] for r, q in pairs if r.get("loop") and q.get("loop")]
+        big = [q["loop"] / r["loop"] for r, q in pairs
+               if r.get("loop") and q.get("loop") and q["loop"] >= 0.2]
         rel = [abs(r["error"] - q["error"]) / max(abs(q["error"]), 1e-300) for r, q in pairs]
-        s = (f"- **{scene}**: {len(pairs)} points; LAMMPS/rlmp wall time "
-             f"{min(wall):.2g}-{max(wall):.2g}x (median {float(np.median(wall)):.2g}x)")
+        best_r, best_q = min(pairs, key=lambda rq: rq[0]["error"])
+        s = (f"- **{scene}**: {len(pairs)} points; errors of the two programs differ by at most "
+             f"{max(rel):.1e} (relative); LAMMPS/rlmp wall time {min(wall):.2g}-{max(wall):.2g}x "
+             f"(median {float(np.median(wall)):.2g}x)")
         if loop:
-            s += f", loop time {min(loop):.2g}-{max(loop):.2g}x (median {float(np.median(loop)):.2g}x)"
-        s += f"; largest relative difference of the errors {max(rel):.1e}"
+            s += f", loop time median {float(np.median(loop)):.2g}x"
+        if big:
+            s += f" ({float(np.median(big)):.2g}x where LAMMPS's loop took >= 0.2 s, {len(big)} points)"
+        s += (f"; best error {best_r['error']:.2e} (resolution {best_r['res'] if best_r['res'] is not None else '-'}"
+              f", dt {best_r['dt']:.3g}) in {best_r['wall']:.2g} s (rlmp) / {best_q['wall']:.2g} s (LAMMPS)")
+        series = "res" if any(r["series"] == "res" for r, _ in pairs) else "dt"
+        k = _slope([r for r, _ in pairs if r["series"] == series], "wall")
+        if k is not None:
+            s += (f"; along the {series} series (runs >= 0.05 s) error ~ (rlmp wall time)^{k:.2f}, so 10x the "
+                  f"time buys {10 ** (-k):.2g}x less error" if k < -0.05 else
+                  f"; along the {series} series (runs >= 0.05 s) more time buys no accuracy "
+                  f"(slope {k:.2f})")
         lines.append(s)
     return lines
 
@@ -452,7 +491,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="report_wp.py", description=__doc__.split("\n")[0])
     ap.add_argument("--out", default=None, help="output folder (default tools/results/wp)")
     ap.add_argument("--scenes", default=None,
-                    help="comma-separated scenes (heat, poiseuille, shock, rigid; default all)")
+                    help="comma-separated scenes (heat, heat3, poiseuille, shock, rigid; "
+                         "default all)")
     ap.add_argument("--quick", action="store_true", help="fewer, smaller points (a smoke test)")
     ap.add_argument("-r", "--repeats", type=int, default=1, help="runs per point (fastest kept)")
     ap.add_argument("--no-lmp", action="store_true", help="rlmp only")
