@@ -476,13 +476,20 @@ def verdict(rows) -> list:
             s += f" ({float(np.median(big)):.2g}x where LAMMPS's loop took >= 0.2 s, {len(big)} points)"
         s += (f"; best error {best_r['error']:.2e} (resolution {best_r['res'] if best_r['res'] is not None else '-'}"
               f", dt {best_r['dt']:.3g}) in {best_r['wall']:.2g} s (rlmp) / {best_q['wall']:.2g} s (LAMMPS)")
-        series = "res" if any(r["series"] == "res" for r, _ in pairs) else "dt"
-        k = _slope([r for r, _ in pairs if r["series"] == series], "wall")
-        if k is not None:
-            s += (f"; along the {series} series (runs >= 0.05 s) error ~ (rlmp wall time)^{k:.2f}, so 10x the "
-                  f"time buys {10 ** (-k):.2g}x less error" if k < -0.05 else
-                  f"; along the {series} series (runs >= 0.05 s) more time buys no accuracy "
-                  f"(slope {k:.2f})")
+        if any(r["series"] == "res" for r, _ in pairs):
+            k = _slope([r for r, _ in pairs if r["series"] == "res"], "wall")
+            if k is not None:
+                s += (f"; along the resolution series (runs >= 0.05 s) error ~ (rlmp wall "
+                      f"time)^{k:.2f}, so 10x the time buys {10 ** (-k):.2g}x less error"
+                      if k < -0.05 else
+                      f"; along the resolution series (runs >= 0.05 s) more time buys no "
+                      f"accuracy (slope {k:.2f})")
+        else:  # dt only (rigid): the start-up dominates the time, give the order in dt
+            pts = [r for r, _ in pairs if r["error"] > 0]
+            if len(pts) >= 3:
+                k = float(np.polyfit(np.log([r["dt"] for r in pts]),
+                                     np.log([r["error"] for r in pts]), 1)[0])
+                s += f"; error ~ dt^{k:.2f}"
         lines.append(s)
     return lines
 
