@@ -10,6 +10,8 @@ against the scene's exact solution, and writes
     <out>/WP.md    a markdown table (scene, program, resolution, dt, steps,
                    atoms, wall time, loop time, error) and the verdict lines
     <out>/wp.csv   the same numbers at full precision
+    <out>/wp_paired.md  the two programs side by side, one row per point
+                   (also appended to WP.md)
     <out>/wp.png   log-log error against wall time (left) and against the
                    run loop's time (right): one marker per program, one colour
                    per scene
@@ -548,7 +550,27 @@ def main(argv=None) -> int:
     text = rc.write_table(out / "WP.md", header, table,
                           title="## Work-precision (tools/report_wp.py)")
     lines = verdict(rows)
+    paired = []
+    for r in rows:
+        if r["program"] != "rlmp":
+            continue
+        q = next((q for q in rows if q["program"] == "lammps" and q["scene"] == r["scene"]
+                  and q["res"] == r["res"] and q["dt"] == r["dt"]), None)
+        if q is None:
+            continue
+        paired.append([r["scene"], r["res"] if r["res"] is not None else "-", r["dt"],
+                       r["steps"], r["atoms"], r["error"], q["error"], r["wall"], q["wall"],
+                       r["loop"], q["loop"], q["wall"] / r["wall"],
+                       q["loop"] / r["loop"] if r["loop"] and q["loop"] else None])
+    if paired:
+        side = rc.write_table(out / "wp_paired.md",
+                              ["scene", "res", "dt", "steps", "atoms", "error rlmp", "error LAMMPS",
+                               "wall rlmp [s]", "wall LAMMPS [s]", "loop rlmp [s]",
+                               "loop LAMMPS [s]", "LAMMPS/rlmp wall", "LAMMPS/rlmp loop"],
+                              paired, title="### Side by side")
     with open(out / "WP.md", "a") as f:
+        if paired:
+            f.write("\n" + side)
         f.write("\nseries: `res` = resolution varied at a fixed dt rule, `dt` = dt varied at "
                 "one resolution. wall = the whole process, loop = the log's \"Loop time of\". "
                 "rlmp: RAYON_NUM_THREADS=1; LAMMPS: 1 process.\n\n")
