@@ -16,6 +16,7 @@ their outputs the same way:
     loop_times(log_path)             -> [X, ...] one per run
     timestep_segments(log_path)      -> [(first step, dt), ...] of the runs (sim. time)
     sim_time(segments, step)         -> simulated time at a step
+    thermo_times(log_path)           -> {step: time} of thermo rows with a Time column
     dump_deviation(ref, got, colmax) -> {column: deviation} of one snapshot pair
     column_max(snapshots)            -> {column: largest |value| over all snapshots}
     read_manifest(path, base=None)   -> [ManifestDeck] (tests/decks/MANIFEST format)
@@ -50,7 +51,7 @@ import numpy as np
 
 __all__ = [
     "repo_root", "rlmp_exe", "lmp_exe", "mpirun_exe", "run_deck", "parse_dump",
-    "Snapshot", "loop_time", "loop_times", "timestep_segments", "sim_time",
+    "Snapshot", "loop_time", "loop_times", "timestep_segments", "sim_time", "thermo_times",
     "dump_deviation", "column_max", "read_manifest", "ManifestDeck",
     "manifest_base", "write_table", "deck_skin", "INT_COLUMNS",
 ]
@@ -326,6 +327,31 @@ def sim_time(segments, step) -> float:
         t += (s - prev_step) * prev_dt
         prev_step, prev_dt = s, d
     return t + (step - prev_step) * prev_dt
+
+
+def thermo_times(log_path) -> dict:
+    """{step: simulated time} from the thermo rows of a log whose thermo_style prints
+    `time` (header column "Time"): exact where the timestep changes within a run
+    (fix dt/reset), which step x dt is not. Empty when no block has a Time column."""
+    out = {}
+    cols = None
+    for line in Path(log_path).read_text(errors="replace").split("\n"):
+        t = line.split()
+        if t and t[0] == "Step":
+            cols = t
+            continue
+        if cols is None or not t:
+            continue
+        if line.startswith("Loop time") or len(t) != len(cols):
+            cols = None if line.startswith("Loop time") else cols
+            continue
+        if "Time" not in cols:
+            continue
+        try:
+            out[int(float(t[0]))] = float(t[cols.index("Time")])
+        except ValueError:
+            continue
+    return out
 
 
 def column_max(snapshots) -> dict:
