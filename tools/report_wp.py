@@ -48,7 +48,6 @@ Usage:
 (tools/report_common.py: rlmp_exe(), lmp_exe()).
 """
 
-from __future__ import annotations
 
 import argparse
 import math
