@@ -114,7 +114,10 @@ fn poiseuille_against_series() {
     println!("wp/poiseuille.in: RMS vx error / vmax res 10 {e10:.3e}, res 20 {e20:.3e}");
     assert!(e20 < 0.12, "res 20: error {e20:.3e} >= 0.12");
     let order = (e10 / e20).log2();
-    assert!((0.8..1.3).contains(&order), "order {order:.2} (errors {e10:.3e}, {e20:.3e})");
+    assert!(
+        (0.8..1.3).contains(&order),
+        "order {order:.2} (errors {e10:.3e}, {e20:.3e})"
+    );
 }
 
 /// Rotation matrix about the unit vector `a` by `phi` (Rodrigues), applied to `v`.
@@ -169,5 +172,86 @@ fn rigid_fall_and_spin() {
     assert!(fall < 1e-12, "free fall error {fall:.3e}: not round-off");
     assert!(s1 < 7e-4, "spin error {s1:.3e} at dt 0.01");
     let order = (s1 / s2).log2();
-    assert!((1.8..2.3).contains(&order), "spin: order {order:.2} (errors {s1:.3e}, {s2:.3e})");
+    assert!(
+        (1.8..2.3).contains(&order),
+        "spin: order {order:.2} (errors {s1:.3e}, {s2:.3e})"
+    );
+}
+
+/// Density of the exact ideal-gas (gamma = 1.4) Riemann solution at x/t = `s`
+/// for gas at rest on both sides, density 1, pressures `pl` | `pr` (Toro ch. 4;
+/// the star pressure by bisection, enough for a test).
+fn riemann_density(s: f64, pl: f64, pr: f64) -> f64 {
+    let g = 1.4f64;
+    let (gm, gp) = (g - 1.0, g + 1.0);
+    let c = |p: f64| (g * p).sqrt(); // rho = 1
+    let f = |p: f64, pk: f64| {
+        if p > pk {
+            (p - pk) * (2.0 / (gp * (p + gm / gp * pk))).sqrt()
+        } else {
+            2.0 * c(pk) / gm * ((p / pk).powf(gm / (2.0 * g)) - 1.0)
+        }
+    };
+    let (mut lo, mut hi) = (1e-12, pl.max(pr) * 2.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid, pl) + f(mid, pr) > 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let ps = 0.5 * (lo + hi);
+    let us = 0.5 * (f(ps, pr) - f(ps, pl));
+    let shock_rho = |pk: f64| (ps / pk + gm / gp) / (gm / gp * ps / pk + 1.0);
+    let (cl, cr) = (c(pl), c(pr));
+    if s <= us {
+        if ps > pl {
+            let sl = -cl * (gp / (2.0 * g) * ps / pl + gm / (2.0 * g)).sqrt();
+            if s <= sl {
+                1.0
+            } else {
+                shock_rho(pl)
+            }
+        } else if s <= -cl {
+            1.0
+        } else if s >= us - cl * (ps / pl).powf(gm / (2.0 * g)) {
+            (ps / pl).powf(1.0 / g)
+        } else {
+            (2.0 / gp - gm / (gp * cl) * s).powf(2.0 / gm)
+        }
+    } else if ps > pr {
+        let sr = cr * (gp / (2.0 * g) * ps / pr + gm / (2.0 * g)).sqrt();
+        if s >= sr {
+            1.0
+        } else {
+            shock_rho(pr)
+        }
+    } else if s >= cr {
+        1.0
+    } else if s <= us + cr * (ps / pr).powf(gm / (2.0 * g)) {
+        (ps / pr).powf(1.0 / g)
+    } else {
+        (2.0 / gp + gm / (gp * cr) * s).powf(2.0 / gm)
+    }
+}
+
+#[test]
+fn shock_tube_against_riemann() {
+    // wp/shock.in at its defaults (res 1, dt 0.05, t = 10): p = 1 | 0.25.
+    // rlmp = LAMMPS today: L1 density error 4.86e-2 over |x| < 25.
+    assert!((riemann_density(-20.0 / 10.0, 1.0, 0.25) - 1.0).abs() < 1e-15);
+    assert!((riemann_density(0.0, 1.0, 0.25) - 0.7011).abs() < 1e-4);
+    assert!((riemann_density(0.6, 1.0, 0.25) - 1.8496).abs() < 1e-4);
+    let out = run("shock.in", &[]);
+    let (_, last) = columns(&out, "shock.dump", &["x", "c_rhoatom"]);
+    let (mut num, mut den) = (0.0, 0.0);
+    for r in last.iter().filter(|r| r[0].abs() < 25.0) {
+        let vol = 1.0 / r[1];
+        num += (r[1] - riemann_density(r[0] / 10.0, 1.0, 0.25)).abs() * vol;
+        den += vol;
+    }
+    let l1 = num / den;
+    println!("wp/shock.in: L1 density error {l1:.3e}");
+    assert!(l1 < 0.06, "L1 density error {l1:.3e} >= 0.06");
 }
