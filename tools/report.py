@@ -637,6 +637,9 @@ def cmd_wp(argv):
     import importlib.util
     spec = importlib.util.spec_from_file_location("report_wp", path)
     mod = importlib.util.module_from_spec(spec)
+    # registered before it runs, as a normal import would be (dataclasses look their
+    # module up in sys.modules)
+    sys.modules[spec.name] = mod
     spec.loader.exec_module(mod)
     if not hasattr(mod, "main"):
         log(f"report.py wp: {path} has no main(argv)")
