@@ -181,6 +181,8 @@ macro_rules! thesis_deck_tests {
     ($check:path, $file:literal) => {
         deck_tests! {
             $check, sph::thesis_manifest, sph::thesis_deck, $file;
+            mini_usp2 => "inputs/mini_usp2.in",
+            colon_usp2 => "inputs/colon_usp2.in",
         }
     };
 }
