@@ -207,14 +207,17 @@ while read -r deck status needs writes rest; do
 done < "$MANIFEST"
 
 if [ "$OUT" != "-" ]; then
+    if [ -f "$OUT" ]; then cp "$OUT" "$SCRATCH/old_envelope"; fi
     {
         echo "# LAMMPS's own envelope (tools/sph_envelope.sh): largest deviation of each dump"
         echo "# column between a run with the deck's skin and runs with a 30 % larger and a"
         echo "# 2x larger skin. Metric as in tests/common/sph.rs."
         echo "# deck file column dev_skin_x1.3 dev_skin_x2"
         # decks named on the command line replace their own lines; the others stay
-        if [ ${#selected[@]} -gt 0 ] && [ -f "$OUT" ]; then
-            grep -v '^#' "$OUT" | awk -v sel="${selected[*]}" \
+        # (read from a copy: the redirection below truncates $OUT first; `|| true`:
+        # grep fails on a file without data lines, which would end the script)
+        if [ ${#selected[@]} -gt 0 ] && [ -f "$SCRATCH/old_envelope" ]; then
+            { grep -v '^#' "$SCRATCH/old_envelope" || true; } | awk -v sel="${selected[*]}" \
                 'BEGIN { n = split(sel, s, " "); for (i = 1; i <= n; i++) skip[s[i]] = 1 } !($1 in skip)'
         fi
         cat "$results"
