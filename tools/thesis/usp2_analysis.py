@@ -74,6 +74,9 @@ def main():
                     help="fraction of each window skipped at its start (default 0.2)")
     ap.add_argument("--out", help="also write the markdown to this file")
     ap.add_argument("--note", default="", help="a line printed under the table")
+    ap.add_argument("--bins", type=int, default=0,
+                    help="also give phi in this many equal parts of the window, and the "
+                         "exponent between neighbouring D per part (how alpha evolves)")
     args = ap.parse_args()
 
     runs = {}
@@ -86,8 +89,13 @@ def main():
         keep = [r for r in rows if r[1] >= t0 + args.skip * (t1 - t0)]
         phi = slope([r[1] for r in keep], [r[6] for r in keep])
         phi_fluid = slope([r[1] for r in keep], [r[2] for r in keep])
+        parts = []
+        for k in range(args.bins):
+            a, b = t0 + k * (t1 - t0) / args.bins, t0 + (k + 1) * (t1 - t0) / args.bins
+            sub = [r for r in rows if a <= r[1] <= b]
+            parts.append((a - t0, b - t0, slope([r[1] for r in sub], [r[6] for r in sub])))
         runs.setdefault(x, []).append({
-            "D": d, "phi": phi, "phi_fluid": phi_fluid, "t": t1 - t0,
+            "D": d, "phi": phi, "phi_fluid": phi_fluid, "t": t1 - t0, "parts": parts,
             "lost": rows[-1][6] / (9.73e-7 * 576), "left": rows[-1][4], "bonded": rows[-1][5],
         })
 
@@ -124,6 +132,22 @@ def main():
         out.append("")
         out.append(f"X = {x:g}: the fit gives φ(D = 8e-10) = {phi_exp:.3e} kg/s "
                    f"(thesis' experimental tablet {EXPERIMENT_PHI:.3g} kg/s).")
+    if args.bins:
+        for x in sorted(runs):
+            rs = sorted(runs[x], key=lambda r: -r["D"])
+            out.append("")
+            out.append(f"X = {x:g}, φ [kg/s] in {args.bins} parts of the window (time after activation):")
+            out.append("")
+            head = "| t [s] | " + " | ".join(f"D = {r['D']:.0e}" for r in rs) + " | local α |"
+            out.append(head)
+            out.append("|" + "---|" * (len(rs) + 2))
+            for k in range(args.bins):
+                a, b, _ = rs[0]["parts"][k]
+                phis = [r["parts"][k][2] for r in rs]
+                loc = [math.log(p1 / p2) / math.log(r1["D"] / r2["D"])
+                       for p1, p2, r1, r2 in zip(phis, phis[1:], rs, rs[1:]) if p1 > 0 and p2 > 0]
+                out.append(f"| {a:.2f}–{b:.2f} | " + " | ".join(f"{p:.3e}" for p in phis)
+                           + " | " + ", ".join(f"{v:.3f}" for v in loc) + " |")
     if args.note:
         out.append("")
         out.append(args.note)
