@@ -468,6 +468,9 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
     }
     f.allocate()?;
     f.nvalid = nextvalid(sim.update.ntimestep, nevery, nrepeat, nfreq);
+    // LAMMPS's constructor: addstep_compute_all(nvalid) (which computes the values
+    // invoke is not known yet)
+    sim.modify.addstep(f.nvalid, true);
     Ok(Box::new(f))
 }
 
@@ -771,6 +774,7 @@ impl Fix for FixAveChunk {
         if self.nvalid < sim.update.ntimestep {
             self.irepeat = 0;
             self.nvalid = nextvalid(sim.update.ntimestep, self.nevery, self.nrepeat, self.nfreq);
+            sim.modify.addstep(self.nvalid, true);
         }
         Ok(())
     }

@@ -257,6 +257,10 @@ pub fn create(sim: &mut Sim, info: &FixInfo, args: &[String]) -> Result<Box<dyn 
     }
     f.allocate()?;
     f.nvalid = f.nextvalid(sim.update.ntimestep);
+    // LAMMPS's constructor: every compute that stores invocation times is told the
+    // first sampling step (addstep_compute_all), since which ones the values invoke
+    // (through variables, say) is not known yet
+    sim.modify.addstep(f.nvalid, true);
     Ok(Box::new(f))
 }
 
@@ -529,6 +533,7 @@ impl Fix for FixAveTime {
         if self.nvalid < sim.update.ntimestep {
             self.irepeat = 0;
             self.nvalid = self.nextvalid(sim.update.ntimestep);
+            sim.modify.addstep(self.nvalid, true);
         }
         Ok(())
     }

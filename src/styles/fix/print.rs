@@ -88,6 +88,9 @@ impl Fix for FixPrint {
         } else {
             step
         };
+        // LAMMPS's init: addstep_compute_all(next_print) (the variables the text
+        // invokes are not known a priori)
+        sim.modify.addstep(self.next_print, true);
         Ok(())
     }
     fn setup(&mut self, sim: &mut Sim) -> Result<()> {
