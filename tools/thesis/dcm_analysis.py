@@ -7,9 +7,10 @@ of segments 1-10; dcm_shear.txt: mean bottom-wall shear rate at segments 2, 6, 1
 compute stress/atom, see the deck's header) and prints, beside the thesis' numbers
 (section 6.4, L1469, L1841 of the thesis text):
 
-  - per segment, during its local wall activity (relaxation, contraction and the slow
-    relaxation back, u in [0, 2] of the deck's schedule): the largest antegrade
-    (positive) and backflow (negative) mean axial velocity, cm/s;
+  - per segment, during its local wall activity (from the upstream segment's
+    contraction, through the segment's relaxation and contraction, to the end of its
+    slow relaxation back): the largest antegrade (positive) and backflow (negative)
+    mean axial velocity, cm/s;
   - the peak mean wall shear rate, 1/s (during the local activity and over the run);
   - the wall motion reached (least and largest occlusion, %).
 
@@ -49,10 +50,14 @@ def read_ave_time(path):
 
 
 def window(seg, period, t0):
-    """Local activity of segment seg (1-based): u = (t - t0 - (seg-1) D) / D in [0, 2]."""
+    """Local activity of segment seg (1-based): from the contraction of the segment
+    upstream (u = 0.4 of segment seg-1: the thesis' antegrade flow comes from "initial
+    relaxation of the walls and contraction of the immediately upstream segment", L1764)
+    to the end of the segment's own relaxation back (u = 2), with
+    u = (t - t0 - (seg-1) D) / D, D = period / 10."""
     d = period / 10.0
     start = t0 + (seg - 1) * d
-    return start, start + 2.0 * d
+    return start - 0.6 * d, start + 2.0 * d
 
 
 def main():
@@ -139,8 +144,9 @@ def main():
             ax[1, c].plot(tv, vel[:, c + 1] * 100.0, "b-")
             ax[2, c].plot(ts, shear[:, c + 1], "r-")
             lo, hi = window(seg, period, a.t0)
-            for r in range(3):
-                ax[r, c].axvspan(lo, min(hi, tmax), color="0.9")
+            if lo < tmax:
+                for r in range(3):
+                    ax[r, c].axvspan(lo, min(hi, tmax), color="0.9")
             ax[2, c].set_xlabel("t (s)")
         ax[0, 0].set_ylabel("occlusion (%)")
         ax[1, 0].set_ylabel("mean vx (cm/s)")
