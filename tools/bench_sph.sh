@@ -1,9 +1,15 @@
 #!/usr/bin/env bash
 # SPH benchmark: rlmp against the reference LAMMPS on the same deck, in one go.
 #
-# Runs tools/bench/sph_bench.in (Tait water + Morris viscosity, periodic box,
-# simple-cubic lattice, n^3 particles) for each kernel radius h and each
-# parallel width P: LAMMPS on P MPI ranks (mpirun -np P, OMP_NUM_THREADS=1),
+# Runs three scenes, for each kernel radius h and each parallel width P:
+#   lat   tools/bench/sph_bench.in (Tait water + Morris viscosity, periodic box,
+#         n^3 particles on a perfect simple-cubic lattice),
+#   dis   the same deck with disordered positions (-var disorder 0.05: every
+#         particle displaced by up to 5 % of the spacing per dimension),
+#   tube  tools/bench/tube_bench.in (a bonded membrane tube in SPH water:
+#         hybrid/overlay sph/taitwater/morris + soft, bonds, spring/self,
+#         viscous, addforce; n^3 lattice sites),
+# each run as LAMMPS on P MPI ranks (mpirun -np P, OMP_NUM_THREADS=1),
 # rlmp on P threads (RAYON_NUM_THREADS=P, OMP_NUM_THREADS=P). Each measurement
 # is repeated (-r) and the best loop time is kept, because the machine is
 # shared. The loop time is read from the log's line
@@ -11,17 +17,22 @@
 # and turned into particle-steps per second = N*S/X.
 #
 # Usage: tools/bench_sph.sh [-r REPEATS] [-n CELLS] [-s STEPS] [-H "H..."]
+#                           [-D "H..."] [-x DISORDER] [-T "H..."]
 #                           [-p "P..."] [-B] [-k] [-h]
 # See tools/bench/README.md for how to read the output.
 set -uo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 DECK="$ROOT/tools/bench/sph_bench.in"
+TUBE="$ROOT/tools/bench/tube_bench.in"
 
 REPEATS=3
 CELLS=37        # 37^3 = 50653 particles
 STEPS=200
 HLIST="1.5 2.0"
+DLIST="1.5 2.0 2.5"
+DISORDER=0.05
+TLIST="2.4"
 PLIST="1 2"
 BUILD=1
 KEEP=0
@@ -32,7 +43,11 @@ Usage: $0 [options]
   -r N      repeat each measurement N times, keep the best (default $REPEATS)
   -n N      lattice cells per box side, N^3 particles (default $CELLS)
   -s N      time steps per run (default $STEPS)
-  -H LIST   kernel radii h in lattice spacings (default "$HLIST")
+  -H LIST   kernel radii h (lattice spacings) of the perfect-lattice deck
+            (default "$HLIST"; "" skips it)
+  -D LIST   kernel radii h of the disordered deck (default "$DLIST"; "" skips it)
+  -x D      disorder: displacement bound in lattice spacings (default $DISORDER)
+  -T LIST   kernel radii h of the membrane tube deck (default "$TLIST"; "" skips it)
   -p LIST   parallel widths: MPI ranks for LAMMPS, threads for rlmp (default "$PLIST")
   -B        do not run 'cargo build --release' (use the existing binary)
   -k        keep the scratch directories (their path is printed)
@@ -45,12 +60,15 @@ could not run (bad setup).
 EOF
 }
 
-while getopts "r:n:s:H:p:Bkh" opt; do
+while getopts "r:n:s:H:D:x:T:p:Bkh" opt; do
     case "$opt" in
         r) REPEATS="$OPTARG" ;;
         n) CELLS="$OPTARG" ;;
         s) STEPS="$OPTARG" ;;
         H) HLIST="$OPTARG" ;;
+        D) DLIST="$OPTARG" ;;
+        x) DISORDER="$OPTARG" ;;
+        T) TLIST="$OPTARG" ;;
         p) PLIST="$OPTARG" ;;
         B) BUILD=0 ;;
         k) KEEP=1 ;;
@@ -86,6 +104,13 @@ if [ -z "${MPIRUN:-}" ]; then
     fi
 fi
 [ -f "$DECK" ] || die "deck $DECK missing"
+[ -f "$TUBE" ] || die "deck $TUBE missing"
+# The cases: SCENE:H, SCENE one of lat (perfect lattice), dis (disordered), tube.
+CASES=()
+for h in $HLIST; do CASES+=("lat:$h"); done
+for h in $DLIST; do CASES+=("dis:$h"); done
+for h in $TLIST; do CASES+=("tube:$h"); done
+[ "${#CASES[@]}" -gt 0 ] || die "no cases: -H, -D and -T are all empty"
 
 # ---------------------------------------------------------------- rlmp
 SCRATCH="$(mktemp -d "${TMPDIR:-/tmp}/bench_sph.XXXXXX")" || die "mktemp failed"
@@ -110,14 +135,21 @@ if [ -z "$RLMP_PROBLEM" ] && [ ! -x "$RLMP" ]; then
 fi
 
 # ---------------------------------------------------------------- runs
-# run_one ENGINE H P TAG: runs the deck once in a fresh directory; prints the
-# loop time on success, or returns non-zero and leaves the reason in
+# run_one ENGINE CASE P TAG: runs the case's deck once in a fresh directory;
+# prints the loop time on success, or returns non-zero and leaves the reason in
 # $dir/why.txt.
 run_one() {
-    local engine="$1" h="$2" p="$3" tag="$4"
-    local dir="$SCRATCH/$engine-h$h-p$p-$tag"
+    local engine="$1" case="$2" p="$3" tag="$4"
+    local scene="${case%%:*}" h="${case#*:}"
+    local dir="$SCRATCH/$engine-$scene-h$h-p$p-$tag"
     mkdir -p "$dir"
-    local args=(-in "$DECK" -nocite -var h "$h" -var n "$CELLS" -var steps "$STEPS")
+    local args
+    case "$scene" in
+        lat) args=(-in "$DECK" -var disorder 0) ;;
+        dis) args=(-in "$DECK" -var disorder "$DISORDER") ;;
+        tube) args=(-in "$TUBE") ;;
+    esac
+    args+=(-nocite -var h "$h" -var n "$CELLS" -var steps "$STEPS")
     local rc
     if [ "$engine" = lammps ]; then
         if [ "$p" = 1 ]; then
@@ -152,7 +184,7 @@ run_one() {
     fi
     # Final thermo row (step == STEPS): second column is Temp, for a sanity check.
     local temp
-    temp="$(awk -v s="$STEPS" '$1 == s && NF >= 6 { t = $2 } END { print t }' "$dir/log.lammps")"
+    temp="$(awk -v s="$STEPS" '$1 == s && NF >= 5 { t = $2 } END { print t }' "$dir/log.lammps")"
     echo "$t $n ${temp:-nan}"
 }
 
@@ -167,8 +199,7 @@ best_of() {   # best_of KEY TIME NATOMS TEMP
     SPREAD[$key]="${SPREAD[$key]:-} $2"
 }
 
-NPART=$((CELLS * CELLS * CELLS))
-echo "== SPH benchmark: $NPART particles, $STEPS steps, h in {$HLIST}, P in {$PLIST}, best of $REPEATS" >&2
+echo "== SPH benchmark: $CELLS^3 sites, $STEPS steps, cases {${CASES[*]}}, P in {$PLIST}, best of $REPEATS" >&2
 echo "   lmp:  $LMP" >&2
 if [ -n "$RLMP_PROBLEM" ]; then
     echo "   rlmp: UNAVAILABLE: $RLMP_PROBLEM" >&2
@@ -186,7 +217,7 @@ done
 # Interleave the engines, repeat by repeat, so that load from other users of
 # the machine hits both alike.
 for rep in $(seq 1 "$REPEATS"); do
-    for h in $HLIST; do
+    for h in "${CASES[@]}"; do
         for p in $PLIST; do
             for engine in lammps rlmp; do
                 key="$engine:$h:$p"
@@ -194,11 +225,11 @@ for rep in $(seq 1 "$REPEATS"); do
                     continue
                 fi
                 [ -n "${FAILED[$key]:-}" ] && continue
-                echo "   run $rep/$REPEATS: $engine h=$h P=$p" >&2
+                echo "   run $rep/$REPEATS: $engine $h P=$p" >&2
                 if out="$(run_one "$engine" "$h" "$p" "$rep")"; then
                     best_of "$key" $out
                 else
-                    FAILED[$key]="$(tr '\n' ' ' < "$SCRATCH/$engine-h$h-p$p-$rep/why.txt")"
+                    FAILED[$key]="$(tr '\n' ' ' < "$SCRATCH/$engine-${h%%:*}-h${h#*:}-p$p-$rep/why.txt")"
                     echo "   ... FAILED: ${FAILED[$key]}" >&2
                 fi
             done
@@ -215,16 +246,19 @@ spread() {    # (worst - best) / best over the repeats, in %
 }
 
 echo
-echo "SPH benchmark (tools/bench/sph_bench.in): $NPART particles, $STEPS steps, best of $REPEATS"
+echo "SPH benchmark: $CELLS^3 lattice sites, $STEPS steps, best of $REPEATS"
+echo "cases: lat = tools/bench/sph_bench.in (perfect lattice), dis = the same with"
+echo "-var disorder $DISORDER, tube = tools/bench/tube_bench.in (membrane tube in fluid); h in spacings"
 echo "rates in million particle-steps per second; P = MPI ranks (LAMMPS) = threads (rlmp)"
 echo
-printf '%-4s %-2s | %-30s | %-30s | %s\n' "" "" "LAMMPS" "rlmp" ""
-printf '%-4s %-2s | %8s %8s %6s %5s | %8s %8s %6s %5s | %s\n' \
-    h P rate "/core" loop_s sprd rate "/core" loop_s sprd rlmp/LAMMPS
+printf '%-9s %-2s | %-30s | %-30s | %s\n' "" "" "LAMMPS" "rlmp" ""
+printf '%-9s %-2s | %8s %8s %6s %5s | %8s %8s %6s %5s | %s\n' \
+    case P rate "/core" loop_s sprd rate "/core" loop_s sprd rlmp/LAMMPS
 status=0
 notes=()
 gate=PASS
-for h in $HLIST; do
+goal=PASS
+for h in "${CASES[@]}"; do
     for p in $PLIST; do
         cols=()
         for engine in lammps rlmp; do
@@ -243,8 +277,9 @@ for h in $HLIST; do
         if [ -n "${BEST[$lk]:-}" ] && [ -n "${BEST[$rk]:-}" ]; then
             ratio="$(awk -v a="${BEST[$lk]}" -v b="${BEST[$rk]}" 'BEGIN { printf "%.2fx", a / b }')"
             awk -v a="${BEST[$lk]}" -v b="${BEST[$rk]}" 'BEGIN { exit !(a / b >= 2) }' || gate=FAIL
+            awk -v a="${BEST[$lk]}" -v b="${BEST[$rk]}" 'BEGIN { exit !(a / b >= 5) }' || goal=FAIL
             if [ "${NATOMS[$lk]}" != "${NATOMS[$rk]}" ]; then
-                notes+=("h=$h P=$p: atom counts differ (LAMMPS ${NATOMS[$lk]}, rlmp ${NATOMS[$rk]})")
+                notes+=("$h P=$p: atom counts differ (LAMMPS ${NATOMS[$lk]}, rlmp ${NATOMS[$rk]})")
             fi
             # Same deck, same seed: the final temperatures must agree closely
             # (they differ only by summation order; ~1e-5 relative after 200 steps).
@@ -252,16 +287,17 @@ for h in $HLIST; do
                 d = a - b; if (d < 0) d = -d; m = (a < 0 ? -a : a);
                 print (a == "nan" || b == "nan" || m == 0 || d / m > 1e-3) ? 1 : 0 }')"
             if [ "$bad" = 1 ]; then
-                notes+=("h=$h P=$p: final Temp differs: LAMMPS ${TEMP[$lk]}, rlmp ${TEMP[$rk]} (rlmp result suspect)")
+                notes+=("$h P=$p: final Temp differs: LAMMPS ${TEMP[$lk]}, rlmp ${TEMP[$rk]} (rlmp result suspect)")
             fi
         else
             [ "$gate" = FAIL ] || gate="n/a (not every case ran)"
+            [ "$goal" = FAIL ] || goal="n/a (not every case ran)"
         fi
-        printf '%-4s %-2s | %8s %8s %6s %5s | %8s %8s %6s %5s | %s\n' \
+        printf '%-9s %-2s | %8s %8s %6s %5s | %8s %8s %6s %5s | %s\n' \
             "$h" "$p" "${cols[@]}" "$ratio"
-        [ -n "${FAILED[$lk]:-}" ] && { notes+=("LAMMPS h=$h P=$p FAILED: ${FAILED[$lk]}"); status=1; }
+        [ -n "${FAILED[$lk]:-}" ] && { notes+=("LAMMPS $h P=$p FAILED: ${FAILED[$lk]}"); status=1; }
         if [ -n "${FAILED[$rk]:-}" ]; then
-            notes+=("rlmp h=$h P=$p FAILED: ${FAILED[$rk]}")
+            notes+=("rlmp $h P=$p FAILED: ${FAILED[$rk]}")
             [ "$status" = 0 ] && status=2
         fi
     done
@@ -271,7 +307,20 @@ if [ -n "$RLMP_PROBLEM" ]; then
     [ "$status" = 0 ] && status=2
 fi
 echo
-echo "gate (rlmp >= 2x LAMMPS in every row): $gate"
+echo "gate (issue 3: rlmp >= 2x LAMMPS in every row): $gate"
+echo "goal (issue 10: rlmp >= 5x LAMMPS in every row): $goal"
+# Thread scaling of rlmp: the rate at the widest P over the rate at P = 1.
+pmax="$(echo $PLIST | tr ' ' '\n' | sort -n | tail -n 1)"
+if [ "$pmax" != 1 ] && echo " $PLIST " | grep -q ' 1 '; then
+    line=""
+    for h in "${CASES[@]}"; do
+        a="${BEST[rlmp:$h:1]:-}"; b="${BEST[rlmp:$h:$pmax]:-}"
+        if [ -n "$a" ] && [ -n "$b" ]; then
+            line="$line $h $(awk -v a="$a" -v b="$b" 'BEGIN { printf "%.2fx", a / b }');"
+        fi
+    done
+    [ -n "$line" ] && echo "rlmp $pmax threads / 1 thread:$line"
+fi
 [ "$gate" = FAIL ] && echo "(profile rlmp with tools/bench/profile_sph.sh; see tools/bench/README.md)"
 if [ "${#notes[@]}" -gt 0 ]; then
     echo
