@@ -54,7 +54,9 @@ Usage: $0 [options]
   -h        this help
 Environment: LMP (lmp executable; default .venv/bin/lmp from
 tools/install_lammps.sh), MPIRUN (default: mpirun next to lmp), RLMP (rlmp
-executable; default target/release/rlmp after cargo build --release).
+executable; default target/release/rlmp after cargo build --release),
+RLMP_BASE (a second rlmp executable, e.g. a build of an earlier commit: run
+interleaved with the others, and a before/after table rlmp vs RLMP_BASE added).
 Exit status: 0 all ran; 2 LAMMPS ran but rlmp failed or is missing; 1 LAMMPS
 could not run (bad setup).
 EOF
@@ -160,7 +162,9 @@ run_one() {
         fi
         rc=$?
     else
-        (cd "$dir" && RAYON_NUM_THREADS="$p" OMP_NUM_THREADS="$p" "$RLMP" "${args[@]}") \
+        local exe="$RLMP"
+        [ "$engine" = base ] && exe="$RLMP_BASE"
+        (cd "$dir" && RAYON_NUM_THREADS="$p" OMP_NUM_THREADS="$p" "$exe" "${args[@]}") \
             > "$dir/screen.txt" 2>&1
         rc=$?
     fi
@@ -206,6 +210,13 @@ if [ -n "$RLMP_PROBLEM" ]; then
 else
     echo "   rlmp: $RLMP" >&2
 fi
+ENGINES="lammps rlmp"
+if [ -n "${RLMP_BASE:-}" ]; then
+    [ -x "$RLMP_BASE" ] || die "RLMP_BASE '$RLMP_BASE' is not an executable"
+    RLMP_BASE="$(cd "$(dirname "$RLMP_BASE")" && pwd)/$(basename "$RLMP_BASE")"
+    ENGINES="lammps rlmp base"
+    echo "   base: $RLMP_BASE" >&2
+fi
 echo "   scratch: $SCRATCH" >&2
 
 for p in $PLIST; do
@@ -219,7 +230,7 @@ done
 for rep in $(seq 1 "$REPEATS"); do
     for h in "${CASES[@]}"; do
         for p in $PLIST; do
-            for engine in lammps rlmp; do
+            for engine in $ENGINES; do
                 key="$engine:$h:$p"
                 if [ "$engine" = rlmp ] && [ -n "$RLMP_PROBLEM" ]; then
                     continue
@@ -302,6 +313,26 @@ for h in "${CASES[@]}"; do
         fi
     done
 done
+if [ -n "${RLMP_BASE:-}" ]; then
+    echo
+    echo "before/after: rlmp ($RLMP) against RLMP_BASE ($RLMP_BASE), best loop times"
+    printf '%-9s %-2s | %8s %8s | %s\n' case P base_s rlmp_s rlmp/base
+    for h in "${CASES[@]}"; do
+        for p in $PLIST; do
+            a="${BEST[base:$h:$p]:-}"; b="${BEST[rlmp:$h:$p]:-}"
+            if [ -n "$a" ] && [ -n "$b" ]; then
+                printf '%-9s %-2s | %8.3f %8.3f | %s\n' "$h" "$p" "$a" "$b" \
+                    "$(awk -v a="$a" -v b="$b" 'BEGIN { printf "%.2fx", a / b }')"
+                bad="$(awk -v a="${TEMP[base:$h:$p]}" -v b="${TEMP[rlmp:$h:$p]}" 'BEGIN {
+                    d = a - b; if (d < 0) d = -d; m = (a < 0 ? -a : a);
+                    print (a == "nan" || b == "nan" || m == 0 || d / m > 1e-3) ? 1 : 0 }')"
+                [ "$bad" = 1 ] && notes+=("$h P=$p: final Temp differs: base ${TEMP[base:$h:$p]}, rlmp ${TEMP[rlmp:$h:$p]}")
+            else
+                printf '%-9s %-2s | %8s %8s | n/a\n' "$h" "$p" "${a:--}" "${b:--}"
+            fi
+        done
+    done
+fi
 if [ -n "$RLMP_PROBLEM" ]; then
     notes+=("rlmp not run: $RLMP_PROBLEM")
     [ "$status" = 0 ] && status=2

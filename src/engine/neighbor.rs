@@ -40,6 +40,10 @@ pub struct NeighList {
     pub entries: Vec<NeighEntry>,
     /// Periodic shift vectors (box lengths times image offsets); index 0 is zero.
     pub shifts: Vec<Vec3>,
+    /// Which build made the list: a number unique to each [`crate::engine::nlist::build_half`]
+    /// call (0: not made by a build), so a style can keep what it derives from the
+    /// list (a sub-style's skip list) until the next build.
+    pub stamp: u64,
 }
 
 impl NeighList {

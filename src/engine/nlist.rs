@@ -158,6 +158,8 @@ pub fn build_half(
     let nlocal = atoms.len();
     // the previous list's buffers are refilled (no fresh allocation per build)
     let mut list = reuse;
+    static BUILDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+    list.stamp = BUILDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     list.offsets.clear();
     list.entries.clear();
     list.shifts.clear();
@@ -189,11 +191,37 @@ pub fn build_half(
     let excluding = exclude.any();
     // the one list cutoff when every type pair has the same
     let ntypes = cutneighsq.len().saturating_sub(1);
-    let uniform = (ntypes >= 1)
-        .then(|| cutneighsq[1].get(1).copied())
-        .flatten()
-        .filter(|&c| (1..=ntypes).all(|a| (1..=ntypes).all(|b| cutneighsq[a].get(b) == Some(&c))));
+    // per type ti: the one list cutoff of ti with every type, when the row has one
+    // (a fluid type beside a solid type of shorter reach still scans the plain way)
+    let uniform: Vec<Option<f64>> = (0..=ntypes)
+        .map(|a| {
+            let row = cutneighsq.get(a)?;
+            let c = *row.get(1)?;
+            (a >= 1 && (1..=ntypes).all(|b| row.get(b) == Some(&c))).then_some(c)
+        })
+        .collect();
     let (nb, sten) = (grid.nb, grid.sten);
+    // Stencil pruning by bin-to-bin distance (as LAMMPS's stencils): for the row at
+    // bin offsets (dy, dz), how many bins along x can hold a point within the cutoff
+    // (-1: none). Only candidates that cannot be listed are left out, so the list and
+    // its order are the same as with the whole stencil.
+    let reach: Vec<i64> = {
+        let cutsq = cutneighmax * cutneighmax * (1.0 + 1e-9);
+        let gap = |k: i64, b: f64| (k.abs() - 1).max(0) as f64 * b;
+        let mut v = Vec::with_capacity(((2 * sten[1] + 1) * (2 * sten[2] + 1)) as usize);
+        for dz in -sten[2]..=sten[2] {
+            for dy in -sten[1]..=sten[1] {
+                let (gy, gz) = (gap(dy, grid.bsz[1]), gap(dz, grid.bsz[2]));
+                let r2 = gy * gy + gz * gz;
+                v.push(if r2 > cutsq {
+                    -1
+                } else {
+                    (((cutsq - r2).sqrt() / grid.bsz[0]).floor() as i64 + 1).min(sten[0])
+                });
+            }
+        }
+        v
+    };
     let periodic = [
         domain.periodic(0),
         domain.periodic(1),
@@ -258,19 +286,33 @@ pub fn build_half(
         // the plain scan also serves an atom without special neighbours when others
         // have some (a fluid around a bonded solid): the special lists are
         // symmetric, so none of its pairs is special
-        let fast = uniform.filter(|_| !excluding && (!any_special || atoms.special[i].is_empty()));
+        let fast = uniform
+            .get(typ[i] as usize)
+            .copied()
+            .flatten()
+            .filter(|_| !excluding && (!any_special || atoms.special[i].is_empty()));
         let xi = atoms.x[i];
         let c = grid.coord(&xi);
         let z0 = (c[2] as i64 - sten[2]).max(0) as usize;
         let z1 = (c[2] as i64 + sten[2]).min(nb[2] as i64 - 1) as usize;
         let y0 = (c[1] as i64 - sten[1]).max(0) as usize;
         let y1 = (c[1] as i64 + sten[1]).min(nb[1] as i64 - 1) as usize;
-        let x0 = (c[0] as i64 - sten[0]).max(0) as usize;
-        let x1 = (c[0] as i64 + sten[0]).min(nb[0] as i64 - 1) as usize;
+        // the x bins of row (by, bz) that can hold a point within the cutoff
+        let xs = |by: usize, bz: usize| {
+            let dy = by as i64 - c[1] as i64 + sten[1];
+            let dz = bz as i64 - c[2] as i64 + sten[2];
+            let r = reach[(dz * (2 * sten[1] + 1) + dy) as usize];
+            (r >= 0).then(|| {
+                let x0 = (c[0] as i64 - r).max(0) as usize;
+                let x1 = (c[0] as i64 + r).min(nb[0] as i64 - 1) as usize;
+                (x0, x1)
+            })
+        };
         // owned atoms: i's row after i, then the rows after i's row
         for bz in c[2]..=z1 {
             let ylo = if bz == c[2] { c[1] } else { y0 };
             for by in ylo..=y1 {
+                let Some((x0, x1)) = xs(by, bz) else { continue };
                 let row = (bz * nb[1] + by) * nb[0];
                 let from = if (bz, by) == (c[2], c[1]) {
                     slot[i] + 1
@@ -296,6 +338,7 @@ pub fn build_half(
         }
         for bz in z0..=z1 {
             for by in y0..=y1 {
+                let Some((x0, x1)) = xs(by, bz) else { continue };
                 let row = (bz * nb[1] + by) * nb[0];
                 let (from, to) = (gho.start[row + x0], gho.start[row + x1 + 1]);
                 match fast {
@@ -356,6 +399,23 @@ pub fn build_half(
     Ok(list)
 }
 
+/// Bins per cutoff length: the bin size is the list cutoff over this (measured on
+/// tools/bench/: see tools/bench/README.md); `RLMP_NEIGH_BINS` overrides it (a
+/// benchmark knob, 1 to 4).
+fn bin_factor() -> f64 {
+    static F: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
+    *F.get_or_init(|| {
+        std::env::var("RLMP_NEIGH_BINS")
+            .ok()
+            .and_then(|v| v.parse::<f64>().ok())
+            .filter(|f| (1.0..=4.0).contains(f))
+            .unwrap_or(DEFAULT_BINS)
+    })
+}
+
+/// The default of [`bin_factor`].
+const DEFAULT_BINS: f64 = 1.0;
+
 /// The bin grid: the box extended by the cutoff (and by any atom outside it), bins
 /// of at least the cutoff, and the stencil reach in bins.
 struct Grid {
@@ -390,7 +450,7 @@ impl Grid {
             hi = hi.sup(&b);
         }
         let nall = x.len() + xg.len();
-        let mut binsize = cutneighmax;
+        let mut binsize = cutneighmax / bin_factor();
         if !(binsize > 0.0) {
             // no cutoff: one bin (the loop below would never grow a zero bin size)
             binsize = (0..3).map(|d| hi[d] - lo[d]).fold(1.0, f64::max);

@@ -338,6 +338,7 @@ mod tests {
             offsets: vec![0],
             entries: Vec::new(),
             shifts: vec![Vec3::zeros()],
+            stamp: 0,
         };
         for i in 0..n {
             for d in 1..12 {

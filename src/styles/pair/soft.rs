@@ -22,6 +22,13 @@ pub struct PairSoft {
     assigned: Option<Vec<Vec<bool>>>,
     /// Flattened `(cutsq, prefactor, cut)` per type pair, built at init.
     tab: Vec<(f64, f64, f64)>,
+    /// Some type pair has no soft interaction (cutoff 0: a hybrid sub-style's skip
+    /// list, LAMMPS's `skip` request): the loop then runs over [`PairSoft::sub`].
+    skipping: bool,
+    /// The pairs of the neighbour list whose types interact, in list order; rebuilt
+    /// when the list's [`crate::engine::neighbor::NeighList::stamp`] changes (a
+    /// fluid around a small solid: a few % of the pairs).
+    sub: crate::engine::neighbor::NeighList,
 }
 
 /// Factory for the registry.
@@ -70,6 +77,35 @@ impl PairKernel for SoftKernel<'_> {
 }
 
 impl PairSoft {
+    /// The skip list: the entries of `list` whose type pair interacts (cutoff > 0),
+    /// in list order, so the forces are summed as over the whole list.
+    fn update_sub(&mut self, list: &crate::engine::neighbor::NeighList, typ: &[i32]) {
+        if list.stamp != 0 && self.sub.stamp == list.stamp && self.sub.offsets.len() == list.offsets.len() {
+            return;
+        }
+        let n1 = self.n + 1;
+        let tab = &self.tab;
+        let sub = &mut self.sub;
+        sub.offsets.clear();
+        sub.entries.clear();
+        sub.shifts.clear();
+        sub.shifts.extend_from_slice(&list.shifts);
+        sub.offsets.push(0);
+        let interacts = |ti: usize, tj: usize| tab.get(ti * n1 + tj).is_some_and(|t| t.0 > 0.0);
+        for i in 0..list.inum() {
+            let ti = typ[i] as usize;
+            if (1..n1).any(|tj| interacts(ti, tj)) {
+                sub.entries.extend(
+                    list.neighbors(i)
+                        .iter()
+                        .filter(|e| interacts(ti, typ[e.j as usize] as usize)),
+                );
+            }
+            sub.offsets.push(sub.entries.len());
+        }
+        sub.stamp = list.stamp;
+    }
+
     fn allocate(&mut self, n: usize) {
         if self.n != n || self.setflag.len() != n + 1 {
             self.n = n;
@@ -90,6 +126,8 @@ impl PairSoft {
         let mut out = vec![vec![0.0; n + 1]; n + 1];
         let mut mixed = 0;
         self.tab = vec![(0.0, 0.0, 0.0); (n + 1) * (n + 1)];
+        // the coefficients may change what interacts: derive the skip list anew
+        self.sub.stamp = 0;
         for i in 1..=n {
             for j in i..=n {
                 if !self.is_assigned(i, j) {
@@ -112,6 +150,7 @@ impl PairSoft {
                 self.tab[j * (n + 1) + i] = t;
             }
         }
+        self.skipping = (1..=n).any(|i| (1..=n).any(|j| !(self.tab[i * (n + 1) + j].0 > 0.0)));
         Ok(PairInit {
             cut: out,
             mixed: Some((mixed, n * n.saturating_sub(1) / 2)),
@@ -176,6 +215,14 @@ impl Pair for PairSoft {
         Ok(r)
     }
     fn compute(&mut self, sim: &mut Sim) -> Result<()> {
+        if self.skipping {
+            self.update_sub(&sim.neighbor.list, &sim.atoms.typ);
+        }
+        let list = if self.skipping {
+            &self.sub
+        } else {
+            &sim.neighbor.list
+        };
         let mut f = std::mem::take(&mut sim.atoms.f);
         let t = {
             let k = SoftKernel {
@@ -186,7 +233,7 @@ impl Pair for PairSoft {
             };
             half_loop(
                 &sim.atoms.x,
-                &sim.neighbor.list,
+                list,
                 None,
                 &k,
                 Outputs {
@@ -200,6 +247,11 @@ impl Pair for PairSoft {
         sim.atoms.f = f;
         super::sph_common::add_tallies(sim, &t);
         if sim.force.vflag_atom {
+            let list = if self.skipping {
+                &self.sub
+            } else {
+                &sim.neighbor.list
+            };
             let mut va = std::mem::take(&mut sim.force.vatom_pair);
             let k = SoftKernel {
                 n: self.n,
@@ -207,7 +259,7 @@ impl Pair for PairSoft {
                 typ: &sim.atoms.typ,
                 special_lj: sim.force.special_lj,
             };
-            crate::engine::pairloop::vatom_loop(&sim.atoms.x, &sim.neighbor.list, &k, &mut va);
+            crate::engine::pairloop::vatom_loop(&sim.atoms.x, list, &k, &mut va);
             sim.force.vatom_pair = va;
         }
         Ok(())

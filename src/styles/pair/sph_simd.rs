@@ -354,6 +354,22 @@ mod x86 {
         let nmm = _mm256_set1_pd(-mm);
         let vm = _mm256_set1_pd(k.m);
         let half = _mm256_set1_pd(-0.5);
+        // per type ti: the one row of constants and the one mass of every type j, when
+        // they are all the same (a fluid type beside a wall type whose own pairs
+        // differ): an i of that type needs no per-lane gathers
+        let uni: Vec<Option<([f64; 4], f64)>> = if TYPED {
+            (0..ty.n1)
+                .map(|ti| {
+                    let r = &ty.tab[ti * ty.n1..(ti + 1) * ty.n1];
+                    (ti >= 1
+                        && ty.n1 >= 2
+                        && (1..ty.n1).all(|tj| r[tj] == r[1] && ty.mass[tj] == ty.mass[1]))
+                    .then(|| (r[1], ty.mass[1]))
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         for i in lo..hi.min(nall) {
             let pi = ps[i];
             let (xi, yi, zi) = splat3(&pi.x);
@@ -363,25 +379,49 @@ mod x86 {
             let ci = _mm256_set1_pd(2.0 * k.visc * pi.s1);
             let s1i = _mm256_set1_pd(pi.s1);
             // with several types: i's row of the table and i's mass
-            let (row, mi) = if TYPED {
+            let (row, mi, u) = if TYPED {
                 let ti = (*ty.typ.get_unchecked(i) as usize).min(ty.n1 - 1);
-                (ty.tab.as_ptr().add(ti * ty.n1), *ty.mass.get_unchecked(ti))
+                (
+                    ty.tab.as_ptr().add(ti * ty.n1),
+                    *ty.mass.get_unchecked(ti),
+                    *uni.get_unchecked(ti),
+                )
             } else {
-                (std::ptr::null(), k.m)
+                (std::ptr::null(), k.m, None)
             };
             let vmi = _mm256_set1_pd(mi);
+            // i's constants when they do not vary by lane (the typed formulas, so
+            // the result is the same as with the gathers)
+            let (cut_i, h_i, kw_i, ci_i, vmm_i, nmm_i, vmj_i) = match u {
+                Some(([c, hh, kk, visc], mj)) => {
+                    let vmj = _mm256_set1_pd(mj);
+                    let vmm = _mm256_mul_pd(vmi, vmj);
+                    let ci = _mm256_mul_pd(_mm256_mul_pd(two, _mm256_set1_pd(visc)), s1i);
+                    (
+                        _mm256_set1_pd(c),
+                        _mm256_set1_pd(hh),
+                        _mm256_set1_pd(kk),
+                        ci,
+                        vmm,
+                        _mm256_xor_pd(vmm, sign),
+                        vmj,
+                    )
+                }
+                None => (cutsq, h, kw, ci, vmm, nmm, vm),
+            };
+            let gather = TYPED && u.is_none();
             let mut own = Own::new();
             let nbrs = list.pairs(TIGHT.then_some(tight), i);
             for g in groups(nbrs, nall, shifts.len()) {
                 let ([xj, yj, zj, vxj], [vyj, vzj, s0j, s1j]) = load_particles(pp, shifts, &g);
                 // per lane constants of the type pair, and the masses
-                let (cutsq, h, kw, ci, vmm, nmm, vmj) = if TYPED {
+                let (cutsq, h, kw, ci, vmm, nmm, vmj) = if gather {
                     let ([cutsq, h, kw, visc], vmj) = lane_table(ty.typ, row, ty.mass, ty.n1, &g);
                     let vmm = _mm256_mul_pd(vmi, vmj);
                     let ci = _mm256_mul_pd(_mm256_mul_pd(two, visc), s1i);
                     (cutsq, h, kw, ci, vmm, _mm256_xor_pd(vmm, sign), vmj)
                 } else {
-                    (cutsq, h, kw, ci, vmm, nmm, vm)
+                    (cut_i, h_i, kw_i, ci_i, vmm_i, nmm_i, vmj_i)
                 };
                 let (dx, dy, dz, rsq, inside) = separation((xi, yi, zi), (xj, yj, zj), cutsq, g.n);
                 let wfd = lucy(h, kw, rsq);
@@ -1030,6 +1070,7 @@ mod tests {
             offsets: vec![0],
             entries: Vec::new(),
             shifts: Vec::new(),
+            stamp: 0,
         };
         let mut offs = vec![[0i32; 3]];
         for sx in -1..=1 {
