@@ -66,6 +66,11 @@ pub struct FullNeighbor {
 
 /// The full list in LAMMPS order for every local atom. Pairs are kept when
 /// `rsq <= cutneighsq[ti][tj]` and not excluded by special_bonds weights of 0.
+/// Only the atoms with `keep(i)` get their neighbours stored (the others an empty
+/// list: `create_bonds` needs those of its groups only, so a solid in a large fluid
+/// does not hold a full list of the whole box); every atom's count is still checked
+/// against `one` (LAMMPS's overflow error).
+#[allow(clippy::too_many_arguments)]
 pub fn full_list(
     atoms: &Atoms,
     domain: &Domain,
@@ -74,6 +79,7 @@ pub fn full_list(
     cutneighmax: f64,
     cutghost: f64,
     one: usize,
+    keep: impl Fn(usize) -> bool,
 ) -> crate::error::Result<Vec<Vec<FullNeighbor>>> {
     let nlocal = atoms.len();
     let g = super::comm::Comm::borders(atoms, domain, cutghost, false);
@@ -129,6 +135,8 @@ pub fn full_list(
         let ti = atoms.typ[i] as usize;
         let c = coords[i];
         let mut list = Vec::new();
+        let store = keep(i);
+        let mut counted = 0usize;
         for dz in -sten[2]..=sten[2] {
             for dy in -sten[1]..=sten[1] {
                 for dx in -sten[0]..=sten[0] {
@@ -155,11 +163,15 @@ pub fn full_list(
                         if flags[lvl] == 0 {
                             continue;
                         }
-                        list.push(FullNeighbor { j, x: xj });
+                        if store {
+                            list.push(FullNeighbor { j, x: xj });
+                        } else {
+                            counted += 1;
+                        }
                     }
                 }
             }
-            if list.len() > one {
+            if list.len() + counted > one {
                 crate::bail!("{OVERFLOW}");
             }
         }

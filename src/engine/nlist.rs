@@ -399,22 +399,34 @@ pub fn build_half(
     Ok(list)
 }
 
-/// Bins per cutoff length: the bin size is the list cutoff over this (measured on
-/// tools/bench/: see tools/bench/README.md); `RLMP_NEIGH_BINS` overrides it (a
-/// benchmark knob, 1 to 4).
-fn bin_factor() -> f64 {
-    static F: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
-    *F.get_or_init(|| {
+/// Bins per cutoff length: bins of half the list cutoff (a stencil of 5 bins a side,
+/// its rows pruned by distance, ~40 % fewer candidates than bins of the cutoff) when
+/// such a bin holds at least 1.5 atoms on average, else bins of the cutoff (then the
+/// per-bin overhead outweighs the candidates saved). Measured with callgrind on
+/// tools/bench/ (tools/bench/README.md): -19 % neighbour-build instructions at
+/// h = 2.4-2.5 spacings, -4 % at h = 2.0, +19 % at h = 1.5 had it used half bins.
+/// `RLMP_NEIGH_BINS` (1 to 4) forces a factor (a benchmark knob).
+fn bin_factor(domain: &Domain, natoms: usize, cutneighmax: f64) -> f64 {
+    static F: std::sync::OnceLock<Option<f64>> = std::sync::OnceLock::new();
+    let forced = *F.get_or_init(|| {
         std::env::var("RLMP_NEIGH_BINS")
             .ok()
             .and_then(|v| v.parse::<f64>().ok())
             .filter(|f| (1.0..=4.0).contains(f))
-            .unwrap_or(DEFAULT_BINS)
-    })
+    });
+    if let Some(f) = forced {
+        return f;
+    }
+    let prd = domain.prd();
+    let dim = if domain.dimension == 2 { 2 } else { 3 };
+    let vol: f64 = (0..dim).map(|d| prd[d]).product();
+    let per_bin = natoms as f64 / vol * (0.5 * cutneighmax).powi(dim as i32);
+    if per_bin.is_finite() && per_bin >= 1.5 {
+        2.0
+    } else {
+        1.0
+    }
 }
-
-/// The default of [`bin_factor`].
-const DEFAULT_BINS: f64 = 1.0;
 
 /// The bin grid: the box extended by the cutoff (and by any atom outside it), bins
 /// of at least the cutoff, and the stencil reach in bins.
@@ -450,7 +462,7 @@ impl Grid {
             hi = hi.sup(&b);
         }
         let nall = x.len() + xg.len();
-        let mut binsize = cutneighmax / bin_factor();
+        let mut binsize = cutneighmax / bin_factor(domain, x.len(), cutneighmax);
         if !(binsize > 0.0) {
             // no cutoff: one bin (the loop below would never grow a zero bin size)
             binsize = (0..3).map(|d| hi[d] - lo[d]).fold(1.0, f64::max);

@@ -107,6 +107,7 @@ fn many(sim: &mut Sim, args: &[String]) -> Result<()> {
         sim.neighbor.cutneighmax,
         sim.neighbor.cutghost,
         sim.neighbor.one.max(0) as usize,
+        |i| sim.atoms.mask[i] & (bit1 | bit2) != 0,
     )?;
     let (rminsq, rmaxsq) = (rmin * rmin, rmax * rmax);
     let newton = sim.force.newton_bond;
