@@ -41,3 +41,143 @@ fn check(path: &str) {
 }
 
 thesis_deck_tests!(check, "tests/thesis.rs");
+
+// colon_tablet
+//
+// The chapter-5 deck's motility schedules (inputs/colon_tablet.in, written by
+// tools/thesis/colon_tablet_schedule.py): per pattern, between `label pat_NAME` and the
+// next `jump SELF pat_done`, `variable nsec equal N` and per section K the lines
+// `variable odK equal OD*(v_tt>=START)*(v_tt<END)+...` and `variable voK equal
+// V*(v_tt>=START)*(v_tt<END)+...` (same windows). The motility index is
+// MI = sum over windows of (END - START) x 1 section (eq. 5.13 with t_iv -> 0), the
+// specific motility index SMI = MI / N; both must be Table 5.5's.
+
+/// One pattern's schedule: number of sections and, per section, its windows
+/// (start, end, occlusion degree, occlusion velocity).
+struct Schedule {
+    nsec: usize,
+    windows: Vec<Vec<(f64, f64, f64, f64)>>,
+}
+
+/// `OD*(v_tt>=S)*(v_tt<E)+...` -> [(S, E, OD)]; `0` -> [].
+fn parse_windows(formula: &str) -> Vec<(f64, f64, f64)> {
+    let f = formula.trim().trim_matches('"');
+    if f == "0" {
+        return Vec::new();
+    }
+    f.split('+')
+        .map(|term| {
+            let parts: Vec<&str> = term.split('*').collect();
+            assert_eq!(parts.len(), 3, "schedule term {term:?}");
+            let w: f64 = parts[0].parse().unwrap_or_else(|_| panic!("weight in {term:?}"));
+            let s = parts[1]
+                .strip_prefix("(v_tt>=")
+                .and_then(|x| x.strip_suffix(')'))
+                .unwrap_or_else(|| panic!("start in {term:?}"));
+            let e = parts[2]
+                .strip_prefix("(v_tt<")
+                .and_then(|x| x.strip_suffix(')'))
+                .unwrap_or_else(|| panic!("end in {term:?}"));
+            (s.parse().unwrap(), e.parse().unwrap(), w)
+        })
+        .collect()
+}
+
+fn colon_tablet_schedule(pattern: &str) -> Schedule {
+    let path = common::repo_root().join("inputs/colon_tablet.in");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text
+        .lines()
+        .skip_while(|l| l.split_whitespace().collect::<Vec<_>>() != ["label", &format!("pat_{pattern}")])
+        .skip(1)
+        .take_while(|l| !l.starts_with("jump"));
+    let mut nsec = 0;
+    let mut od: Vec<Vec<(f64, f64, f64)>> = vec![Vec::new(); 10];
+    let mut vo: Vec<Vec<(f64, f64, f64)>> = vec![Vec::new(); 10];
+    for l in lines.by_ref() {
+        let w: Vec<&str> = l.split_whitespace().collect();
+        assert!(w.len() == 4 && w[0] == "variable" && w[2] == "equal", "pat_{pattern}: unexpected line {l:?}");
+        if w[1] == "nsec" {
+            nsec = w[3].parse().unwrap();
+        } else if let Some(k) = w[1].strip_prefix("od") {
+            od[k.parse::<usize>().unwrap()] = parse_windows(w[3]);
+        } else if let Some(k) = w[1].strip_prefix("vo") {
+            vo[k.parse::<usize>().unwrap()] = parse_windows(w[3]);
+        } else {
+            panic!("pat_{pattern}: unexpected variable {l:?}");
+        }
+    }
+    assert!(nsec > 0, "pattern {pattern}: no schedule in {}", path.display());
+    let mut windows = Vec::new();
+    for k in 1..=9 {
+        assert_eq!(od[k].len(), vo[k].len(), "{pattern} section {k}: od/vo windows differ");
+        if k > nsec {
+            assert!(od[k].is_empty(), "{pattern}: section {k} > {nsec} is scheduled");
+            continue;
+        }
+        let mut w: Vec<(f64, f64, f64, f64)> = od[k]
+            .iter()
+            .zip(&vo[k])
+            .map(|(&(s, e, d), &(s2, e2, v))| {
+                assert!(s == s2 && e == e2, "{pattern} section {k}: od/vo windows differ");
+                assert!(0.0 <= s && s < e && e <= 120.0, "{pattern} section {k}: window {s}-{e}");
+                (s, e, d, v)
+            })
+            .collect();
+        w.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap());
+        for p in w.windows(2) {
+            assert!(p[0].1 <= p[1].0 + 1e-9, "{pattern} section {k}: windows overlap");
+        }
+        windows.push(w);
+    }
+    Schedule { nsec, windows }
+}
+
+/// Table 5.5 per pattern: sections, MI, SMI, the occlusion degrees of its actions
+/// and its occlusion velocities (cm/s -> m/s).
+const TABLE_5_5: &[(&str, usize, f64, f64, &[f64], &[f64])] = &[
+    ("baseline", 9, 140.0, 16.0, &[0.25, 0.20], &[0.001]),
+    ("peg", 7, 460.0, 66.0, &[0.60, 0.75, 0.55, 0.40], &[0.023, 0.001]),
+    ("maltose", 6, 380.0, 63.0, &[0.60, 0.75, 0.55, 0.40], &[0.023, 0.001]),
+    ("comparison", 7, 300.0, 43.0, &[0.30, 0.50, 0.60, 0.40, 0.55, 0.75], &[0.008, 0.0025]),
+    ("cppw", 7, 280.0, 40.0, &[0.40], &[0.001]),
+];
+
+#[test]
+fn colon_tablet_motility_index() {
+    for &(pattern, nsec, mi_table, smi_table, ods, vos) in TABLE_5_5 {
+        let s = colon_tablet_schedule(pattern);
+        assert_eq!(s.nsec, nsec, "{pattern}: sections");
+        let mi: f64 = s.windows.iter().flatten().map(|w| w.1 - w.0).sum();
+        let smi = mi / nsec as f64;
+        // the 20-s interval count of the thesis' example (L1163), for information
+        let mut cells = 0;
+        for n in 0..6 {
+            let (a, b) = (20.0 * n as f64, 20.0 * (n + 1) as f64);
+            cells += s.windows.iter().filter(|w| w.iter().any(|x| x.0 < b && x.1 > a)).count();
+        }
+        common::say(&format!(
+            "colon_tablet {pattern}: MI {mi:.6} (Table 5.5 {mi_table}), SMI {smi:.3} (Table {smi_table}); 20-s intervals would give {}",
+            20 * cells
+        ));
+        assert!((mi - mi_table).abs() < 1e-6, "{pattern}: MI {mi} != Table 5.5's {mi_table}");
+        assert_eq!(smi.round(), smi_table, "{pattern}: SMI {smi} does not round to {smi_table}");
+        let mut seen_od: Vec<f64> = Vec::new();
+        let mut seen_vo: Vec<f64> = Vec::new();
+        for w in s.windows.iter().flatten() {
+            assert!(ods.iter().any(|&o| (o - w.2).abs() < 1e-12), "{pattern}: OD {} not in Table 5.5", w.2);
+            assert!(vos.iter().any(|&v| (v - w.3).abs() < 1e-12), "{pattern}: occlusion velocity {} not in Table 5.5", w.3);
+            if !seen_od.iter().any(|&o| o == w.2) {
+                seen_od.push(w.2);
+            }
+            if !seen_vo.iter().any(|&v| v == w.3) {
+                seen_vo.push(w.3);
+            }
+        }
+        assert_eq!(seen_od.len(), ods.len(), "{pattern}: every OD of Table 5.5 is used");
+        assert_eq!(seen_vo.len(), vos.len(), "{pattern}: every occlusion velocity is used");
+    }
+    // the static model moves nothing
+    let s = colon_tablet_schedule("static");
+    assert!(s.windows.iter().all(|w| w.is_empty()), "static: no motility");
+}
