@@ -214,7 +214,7 @@ if [ "$OUT" != "-" ]; then
         echo "# deck file column dev_skin_x1.3 dev_skin_x2"
         # decks named on the command line replace their own lines; the others stay
         if [ ${#selected[@]} -gt 0 ] && [ -f "$OUT" ]; then
-            grep -v '^#' "$OUT" | awk -v sel="${selected[*]}" \
+            { grep -v '^#' "$OUT" || true; } | awk -v sel="${selected[*]}" \
                 'BEGIN { n = split(sel, s, " "); for (i = 1; i <= n; i++) skip[s[i]] = 1 } !($1 in skip)'
         fi
         cat "$results"
