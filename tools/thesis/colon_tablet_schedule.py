@@ -17,6 +17,17 @@ MI = sum over blocks of duration x sections (the limit t_iv -> 0 of eq. 5.13: th
 integral of the number of active sections); single-contraction durations absorb the
 fraction so that MI equals Table 5.5 exactly.
 
+Why not the thesis' 20-s intervals: its worked example (L1163) counts the sections active
+in each 20-s interval, and every MI of Table 5.5 is a multiple of 20. With the table's
+wave speeds that count cannot be met: the Comparison pattern's seven waves (0.85 cm/s,
+8.57 cm sections: 10.08 s per section) touch at least three section-intervals each, 21
+cells or 420 segment s > 300, and a one-section wave is no wave. The continuous form is
+the same sum (eq. 5.13) with t_iv -> 0; tests/thesis.rs prints the 20-s count beside it.
+Choices the thesis leaves open, made here: sections touched by each single contraction
+and the start of every action; a wave's band is one section (hold = dwell), except
+CPPW, a single wave over the whole tube per two minutes ("only one wave is travelling
+from one end of the colon to the other", L1294) whose sections stay contracted 40 s.
+
 Usage: python3 tools/thesis/colon_tablet_schedule.py   (prints the lines and MI/SMI)
 """
 
