@@ -184,6 +184,7 @@ macro_rules! thesis_deck_tests {
             mini_usp2 => "inputs/mini_usp2.in",
             colon_usp2 => "inputs/colon_usp2.in",
             dcm => "inputs/dcm.in",
+            colon_tablet => "inputs/colon_tablet.in",
         }
     };
 }
