@@ -89,6 +89,9 @@ fn dcm_short_wall_follows_the_schedule() {
             assert!(*n > 10.0, "bottom-wall layer nearly empty: {n} particles");
         }
     }
+}
+
+// ---------------------------------------------------------------------------
 // colon_tablet
 //
 // The chapter-5 deck's motility schedules (inputs/colon_tablet.in, written by
