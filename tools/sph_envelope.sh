@@ -207,17 +207,21 @@ while read -r deck status needs writes rest; do
 done < "$MANIFEST"
 
 if [ "$OUT" != "-" ]; then
+    # the other decks' lines, read before the redirection below truncates $OUT
+    # (grep finding none must not stop the script)
+    kept="$SCRATCH/kept.txt"
+    : > "$kept"
+    if [ ${#selected[@]} -gt 0 ] && [ -f "$OUT" ]; then
+        { grep -v '^#' "$OUT" || true; } | awk -v sel="${selected[*]}" \
+            'BEGIN { n = split(sel, s, " "); for (i = 1; i <= n; i++) skip[s[i]] = 1 } !($1 in skip)' > "$kept"
+    fi
     {
         echo "# LAMMPS's own envelope (tools/sph_envelope.sh): largest deviation of each dump"
         echo "# column between a run with the deck's skin and runs with a 30 % larger and a"
         echo "# 2x larger skin. Metric as in tests/common/sph.rs."
         echo "# deck file column dev_skin_x1.3 dev_skin_x2"
         # decks named on the command line replace their own lines; the others stay
-        if [ ${#selected[@]} -gt 0 ] && [ -f "$OUT" ]; then
-            grep -v '^#' "$OUT" | awk -v sel="${selected[*]}" \
-                'BEGIN { n = split(sel, s, " "); for (i = 1; i <= n; i++) skip[s[i]] = 1 } !($1 in skip)'
-        fi
-        cat "$results"
+        cat "$kept" "$results"
     } > "$OUT"
     echo "wrote $OUT"
 fi

@@ -181,6 +181,7 @@ macro_rules! thesis_deck_tests {
     ($check:path, $file:literal) => {
         deck_tests! {
             $check, sph::thesis_manifest, sph::thesis_deck, $file;
+            colon_peristalsis => "inputs/colon_peristalsis.in",
         }
     };
 }
