@@ -2,7 +2,7 @@
 """Thesis chapter 4 measures from runs of inputs/colon_peristalsis.in.
 
 Usage:
-  colon_peristalsis_analysis.py FULL_DIR [PARTIAL_DIR] [--out results.md] [--png fig.png]
+  colon_peristalsis_analysis.py FULL_DIR [PARTIAL_DIR] [--out results.md] [--png fig.png] [--tmax T]
 
 FULL_DIR is the directory a `-var fill full` run wrote its files into, PARTIAL_DIR
 (optional) that of a `-var fill partial` run. Reads colon_peristalsis_probe.txt
@@ -30,6 +30,7 @@ import sys
 import numpy as np
 
 DT = 5.0e-4  # the deck's time step (s)
+TMAX = float("inf")  # --tmax: the filled run's records after it are left out (a blown-up last step)
 L = 0.60  # tube length (m)
 
 
@@ -78,6 +79,8 @@ def read_dump(path):
 
 def probe_measures(d):
     steps, a = read_chunks(os.path.join(d, "colon_peristalsis_probe.txt"))
+    keep = steps * DT <= TMAX + 1e-9
+    steps, a = steps[keep], a[keep]
     t = steps * DT
     x = a[0, :, 1]
     p = a[:, :, 3]
@@ -97,10 +100,11 @@ def probe_measures(d):
     return dict(t=t, x=x, p=p, pmax=pmax, tmax=t[k[0]], xmax=x[k[1]], sensors=sensors)
 
 
-def tracer_measures(d, times=(1.0, 2.0, 5.0, 8.0, 10.0, 15.0)):
+def tracer_measures(d, times=(1.0, 2.0, 4.0, 5.0, 8.0, 10.0, 15.0)):
     snaps = read_dump(os.path.join(d, "colon_peristalsis_tracer.dump"))
     res = []
     x0 = None
+    snaps = [sc for sc in snaps if sc[0] * DT <= TMAX + 1e-9]
     for step, c in snaps:
         tt = step * DT
         xu = c["xu"]
@@ -113,17 +117,45 @@ def tracer_measures(d, times=(1.0, 2.0, 5.0, 8.0, 10.0, 15.0)):
         frac = counts / len(xw)
         occ = frac >= 0.02
         cv = np.std(counts[occ]) / np.mean(counts[occ]) if occ.any() else float("nan")
-        res.append(dict(t=tt, sx=np.std(xu), mean=np.mean(xu - x0), sections=int(occ.sum()),
+        res.append(dict(t=tt, sx=np.std(xu), mean=np.mean(xu) - np.mean(x0), n=len(xu), sections=int(occ.sum()),
                         cv=cv, sy=np.std(c["y"]), sz=np.std(c["z"])))
     return res, (snaps[-1][0] * DT if snaps else 0.0)
 
 
+def leak_measures(d):
+    """Per snapshot of colon_peristalsis.dump: atoms, liquid particles farther from the
+    axis than their ring's outermost membrane particle + 1 mm (leaked through the
+    membrane network), and the mean y of the membrane (sag)."""
+    path = os.path.join(d, "colon_peristalsis.dump")
+    if not os.path.exists(path):
+        return []
+    out = []
+    for step, c in read_dump(path):
+        if step * DT > TMAX + 1e-9:
+            continue
+        typ = c["type"]
+        r = np.hypot(c["y"], c["z"])
+        mem = typ == 2
+        ring = c["mol"][mem].astype(int)
+        rmax = np.zeros(ring.max() + 2)
+        np.maximum.at(rmax, ring, r[mem])
+        liq = typ == 1
+        k = (np.floor((c["x"][liq] % L) / (L / 100)) + 1).astype(int).clip(1, 100)
+        leaked = int((r[liq] > rmax[k] + 1e-3).sum())
+        out.append(dict(t=step * DT, natoms=len(typ), nliq=int(liq.sum()), leaked=leaked,
+                        sag=float(np.mean(c["y"][mem]))))
+    return out
+
+
 def velocity_measures(d):
     v = read_table(os.path.join(d, "colon_peristalsis_vel.txt"))
+    v = v[v[:, 0] * DT <= TMAX + 1e-9]
     t = v[:, 0] * DT
     k = np.argmax(np.abs(v[:, 1:3]).max(axis=1))
     peak = max(v[:, 1].max(), -v[:, 2].min())
     steps, a = read_chunks(os.path.join(d, "colon_peristalsis_axial.txt"))
+    keep = steps * DT <= TMAX + 1e-9
+    steps, a = steps[keep], a[keep]
     ta = steps * DT
     meanabs = np.abs(a[:, :, 3]).mean(axis=1)
     return dict(t=t, peak=peak, tpeak=t[k], vmax=v[:, 1], vmin=v[:, 2], rmin=v[:, 5],
@@ -141,11 +173,17 @@ def main():
     ap.add_argument("partial", nargs="?")
     ap.add_argument("--out")
     ap.add_argument("--png")
+    ap.add_argument("--tmax", type=float, default=float("inf"),
+                    help="leave out the filled run's records after this time (s)")
     a = ap.parse_args()
+    global TMAX
+    TMAX = a.tmax
 
     pf = probe_measures(a.full)
     vf = velocity_measures(a.full)
     tf, tend_tr = tracer_measures(a.full)
+    lf = leak_measures(a.full)
+    TMAX = float("inf")  # --tmax is the filled run's limit only
     vp = velocity_measures(a.partial) if a.partial else None
     tp = tracer_measures(a.partial)[0] if a.partial else []
 
@@ -153,7 +191,7 @@ def main():
     w = out.append
     w("## colon_peristalsis: thesis chapter 4 measures (tools/thesis/colon_peristalsis_analysis.py)")
     w("")
-    w(f"Completely filled run: {vf['tend']:.2f} s simulated" +
+    w(f"Completely filled run: {vf['tend']:.2f} s simulated (analysed)" +
       (f"; 40 % run: {vp['tend']:.2f} s" if vp else "") + ".")
     w("")
     w("| measure | thesis | this run | verdict |")
@@ -184,6 +222,12 @@ def main():
     t0 = [r for r in tf if r["t"] == 0]
     if t0:
         w(f"| tracers at 0 s: axial std (cm), sections | - | {100 * t0[0]['sx']:.2f}, {t0[0]['sections']} | - |")
+    for r in lf:
+        if r["t"] == 0:
+            continue
+        w(f"| filled at {r['t']:.1f} s: liquid outside the membrane / liquid, atoms left, membrane mean y (mm) "
+          f"| - (a closed wall) | {r['leaked']} / {r['nliq']}, {r['natoms']}, {1e3 * r['sag']:.2f} | "
+          + ("leaks" if r["leaked"] > 0 else "closed") + " |")
     w(f"| peak axial velocity of the liquid, filled (m/s) | - | {vf['peak']:.4g} at {vf['tpeak']:.2f} s | - |")
     if vp:
         ratio = vf["peak"] / vp["peak"]
