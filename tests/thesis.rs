@@ -20,7 +20,12 @@ const PENDING: &[&str] = &[];
 fn check(path: &str) {
     let deck = sph::thesis_deck(path);
     let got = common::run_deck(&common::rlmp_exe(), &deck, "rlmp");
-    let out = sph::compare(&deck, &format!("{path} (stored)"), &deck.reference_dir(), &got);
+    let out = sph::compare(
+        &deck,
+        &format!("{path} (stored)"),
+        &deck.reference_dir(),
+        &got,
+    );
     sph::report(path, &out, PENDING);
     let Some(lmp) = common::lammps_exe() else {
         common::say(&format!(
@@ -68,13 +73,19 @@ fn colon_rows(text: &str) -> Vec<Vec<f64>> {
 #[test]
 fn colon_peristalsis_gas_tablet() {
     let mut deck = sph::thesis_deck("inputs/colon_peristalsis.in");
-    deck.args.extend(["-var", "fill", "gas", "-var", "tablet", "1"].map(String::from));
+    deck.args
+        .extend(["-var", "fill", "gas", "-var", "tablet", "1"].map(String::from));
     deck.writes.push("colon_peristalsis_tablet.txt".into());
     let read = |dir: &std::path::Path, f: &str| {
         std::fs::read_to_string(dir.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"))
     };
     let got = common::run_deck(&common::rlmp_exe(), &deck, "rlmp-gas");
-    assert_eq!(got.status, Some(0), "rlmp failed:\n{}", sph::tail(&got.screen(), 10));
+    assert_eq!(
+        got.status,
+        Some(0),
+        "rlmp failed:\n{}",
+        sph::tail(&got.screen(), 10)
+    );
     assert!(
         got.screen().contains("for 200 steps with 11346 atoms"),
         "atoms lost or miscounted:\n{}",
@@ -91,14 +102,26 @@ fn colon_peristalsis_gas_tablet() {
     // the wave has moved the membrane (at 0.1 s the descending inhibition, which starts at
     // full strength, has pushed every ring out), the tablet sinks
     let rmin = vel.last().unwrap()[5];
-    assert!(rmin > 0.025 + 1e-6 && rmin < 0.026, "membrane radius {rmin}");
-    assert!(tab.last().unwrap()[5].abs() > 1e-4, "tablet vy {:?}", tab.last());
+    assert!(
+        rmin > 0.025 + 1e-6 && rmin < 0.026,
+        "membrane radius {rmin}"
+    );
+    assert!(
+        tab.last().unwrap()[5].abs() > 1e-4,
+        "tablet vy {:?}",
+        tab.last()
+    );
     let Some(lmp) = common::lammps_exe() else {
         common::say("LAMMPS not installed: colon_peristalsis gas variant checked in rlmp only");
         return;
     };
     let reference = common::run_deck(&lmp, &deck, "lmp-gas");
-    assert_eq!(reference.status, Some(0), "LAMMPS failed:\n{}", sph::tail(&reference.screen(), 10));
+    assert_eq!(
+        reference.status,
+        Some(0),
+        "LAMMPS failed:\n{}",
+        sph::tail(&reference.screen(), 10)
+    );
     let lvel = colon_rows(&read(&reference.dir.path, "colon_peristalsis_vel.txt"));
     let ltab = colon_rows(&read(&reference.dir.path, "colon_peristalsis_tablet.txt"));
     let rel = |a: f64, b: f64| (a - b).abs() / a.abs().max(b.abs()).max(1e-300);
@@ -107,7 +130,12 @@ fn colon_peristalsis_gas_tablet() {
     }
     for (a, b) in tab.iter().zip(&ltab) {
         for k in 1..=2 {
-            assert!(rel(a[k], b[k]) < 1e-6, "tablet xcm[{k}] rlmp {} LAMMPS {}", a[k], b[k]);
+            assert!(
+                rel(a[k], b[k]) < 1e-6,
+                "tablet xcm[{k}] rlmp {} LAMMPS {}",
+                a[k],
+                b[k]
+            );
         }
     }
 }
