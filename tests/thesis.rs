@@ -65,7 +65,7 @@ fn colon_rows(text: &str) -> Vec<Vec<f64>> {
 }
 
 /// The short gas-liquid variant with the tablet (`-var fill gas -var tablet 1`): rlmp
-/// runs it cleanly with every atom kept (2,500 membrane + 134 probe + 8,160 liquid +
+/// runs it cleanly with every atom kept (2,500 membrane + 134 probe + 5,780 liquid +
 /// 552 gas), probe pressures, velocities and the tablet's path are finite, and, where
 /// LAMMPS is installed, the membrane's smallest radius and the tablet's centre of mass
 /// agree with LAMMPS's to 1e-6 (the gas rebuilds its neighbour list nearly every step,
@@ -87,7 +87,7 @@ fn colon_peristalsis_gas_tablet() {
         sph::tail(&got.screen(), 10)
     );
     assert!(
-        got.screen().contains("for 200 steps with 11346 atoms"),
+        got.screen().contains("for 200 steps with 8966 atoms"),
         "atoms lost or miscounted:\n{}",
         sph::tail(&got.screen(), 30)
     );
@@ -142,7 +142,7 @@ fn colon_peristalsis_gas_tablet() {
 
 /// The stored reference of the completely-filled short variant has the thesis'
 /// geometry: 134 probe particles in 24 bins of 2.5 cm, and the liquid in 60 bins of
-/// 1 cm (29,796 particles).
+/// 1 cm (22,920 particles: the default `seal 1` fills r < 0.019 m).
 #[test]
 fn colon_peristalsis_geometry() {
     let dir = sph::thesis_deck("inputs/colon_peristalsis.in").reference_dir();
@@ -151,7 +151,7 @@ fn colon_peristalsis_geometry() {
     assert_eq!(head, vec![0.0, 24.0, 134.0]);
     let text = std::fs::read_to_string(dir.join("colon_peristalsis_axial.txt")).unwrap();
     let head: Vec<f64> = colon_rows(&text)[0].clone();
-    assert_eq!(head[1..], [60.0, 29796.0]);
+    assert_eq!(head[1..], [60.0, 22920.0]);
     let log = std::fs::read_to_string(dir.join("log.lammps")).unwrap();
-    assert!(log.contains("Loop time of") && log.contains("with 32430 atoms"));
+    assert!(log.contains("Loop time of") && log.contains("with 25554 atoms"));
 }
