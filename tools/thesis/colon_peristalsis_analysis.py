@@ -238,7 +238,7 @@ def main():
         pk = lambda v: max(v["vmax"][v["t"] <= tc + 1e-9].max(), -v["vmin"][v["t"] <= tc + 1e-9].min())
         r2 = pk(vf) / pk(vp)
         w(f"| peak axial velocity ratio filled / 40 % over the common 0-{tc:.2f} s | ~2 | {r2:.2f} "
-          f"({pk(vf):.3g} / {pk(vp):.3g} m/s) | " + ("same trend (early times only)" if 1.5 <= r2 <= 2.5 else "differs") + " |")
+          f"({pk(vf):.3g} / {pk(vp):.3g} m/s) | " + ("matches" if 1.5 <= r2 <= 2.5 else "differs") + " |")
         for tt in (1.0, 2.0, 5.0, 10.0):
             a1, a2 = at(vf["ta"], vf["meanabs"], tt), at(vp["ta"], vp["meanabs"], tt)
             if not (np.isfinite(a1) and np.isfinite(a2)):
