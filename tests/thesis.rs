@@ -20,7 +20,12 @@ const PENDING: &[&str] = &[];
 fn check(path: &str) {
     let deck = sph::thesis_deck(path);
     let got = common::run_deck(&common::rlmp_exe(), &deck, "rlmp");
-    let out = sph::compare(&deck, &format!("{path} (stored)"), &deck.reference_dir(), &got);
+    let out = sph::compare(
+        &deck,
+        &format!("{path} (stored)"),
+        &deck.reference_dir(),
+        &got,
+    );
     sph::report(path, &out, PENDING);
     let Some(lmp) = common::lammps_exe() else {
         common::say(&format!(
@@ -119,7 +124,9 @@ fn parse_windows(formula: &str) -> Vec<(f64, f64, f64)> {
         .map(|term| {
             let parts: Vec<&str> = term.split('*').collect();
             assert_eq!(parts.len(), 3, "schedule term {term:?}");
-            let w: f64 = parts[0].parse().unwrap_or_else(|_| panic!("weight in {term:?}"));
+            let w: f64 = parts[0]
+                .parse()
+                .unwrap_or_else(|_| panic!("weight in {term:?}"));
             let s = parts[1]
                 .strip_prefix("(v_tt>=")
                 .and_then(|x| x.strip_suffix(')'))
@@ -138,7 +145,9 @@ fn colon_tablet_schedule(pattern: &str) -> Schedule {
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let mut lines = text
         .lines()
-        .skip_while(|l| l.split_whitespace().collect::<Vec<_>>() != ["label", &format!("pat_{pattern}")])
+        .skip_while(|l| {
+            l.split_whitespace().collect::<Vec<_>>() != ["label", &format!("pat_{pattern}")]
+        })
         .skip(1)
         .take_while(|l| !l.starts_with("jump"));
     let mut nsec = 0;
@@ -146,7 +155,10 @@ fn colon_tablet_schedule(pattern: &str) -> Schedule {
     let mut vo: Vec<Vec<(f64, f64, f64)>> = vec![Vec::new(); 10];
     for l in lines.by_ref() {
         let w: Vec<&str> = l.split_whitespace().collect();
-        assert!(w.len() == 4 && w[0] == "variable" && w[2] == "equal", "pat_{pattern}: unexpected line {l:?}");
+        assert!(
+            w.len() == 4 && w[0] == "variable" && w[2] == "equal",
+            "pat_{pattern}: unexpected line {l:?}"
+        );
         if w[1] == "nsec" {
             nsec = w[3].parse().unwrap();
         } else if let Some(k) = w[1].strip_prefix("od") {
@@ -157,26 +169,46 @@ fn colon_tablet_schedule(pattern: &str) -> Schedule {
             panic!("pat_{pattern}: unexpected variable {l:?}");
         }
     }
-    assert!(nsec > 0, "pattern {pattern}: no schedule in {}", path.display());
+    assert!(
+        nsec > 0,
+        "pattern {pattern}: no schedule in {}",
+        path.display()
+    );
     let mut windows = Vec::new();
     for k in 1..=9 {
-        assert_eq!(od[k].len(), vo[k].len(), "{pattern} section {k}: od/vo windows differ");
+        assert_eq!(
+            od[k].len(),
+            vo[k].len(),
+            "{pattern} section {k}: od/vo windows differ"
+        );
         if k > nsec {
-            assert!(od[k].is_empty(), "{pattern}: section {k} > {nsec} is scheduled");
+            assert!(
+                od[k].is_empty(),
+                "{pattern}: section {k} > {nsec} is scheduled"
+            );
             continue;
         }
         let mut w: Vec<(f64, f64, f64, f64)> = od[k]
             .iter()
             .zip(&vo[k])
             .map(|(&(s, e, d), &(s2, e2, v))| {
-                assert!(s == s2 && e == e2, "{pattern} section {k}: od/vo windows differ");
-                assert!(0.0 <= s && s < e && e <= 120.0, "{pattern} section {k}: window {s}-{e}");
+                assert!(
+                    s == s2 && e == e2,
+                    "{pattern} section {k}: od/vo windows differ"
+                );
+                assert!(
+                    0.0 <= s && s < e && e <= 120.0,
+                    "{pattern} section {k}: window {s}-{e}"
+                );
                 (s, e, d, v)
             })
             .collect();
         w.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap());
         for p in w.windows(2) {
-            assert!(p[0].1 <= p[1].0 + 1e-9, "{pattern} section {k}: windows overlap");
+            assert!(
+                p[0].1 <= p[1].0 + 1e-9,
+                "{pattern} section {k}: windows overlap"
+            );
         }
         windows.push(w);
     }
@@ -187,9 +219,30 @@ fn colon_tablet_schedule(pattern: &str) -> Schedule {
 /// and its occlusion velocities (cm/s -> m/s).
 const TABLE_5_5: &[(&str, usize, f64, f64, &[f64], &[f64])] = &[
     ("baseline", 9, 140.0, 16.0, &[0.25, 0.20], &[0.001]),
-    ("peg", 7, 460.0, 66.0, &[0.60, 0.75, 0.55, 0.40], &[0.023, 0.001]),
-    ("maltose", 6, 380.0, 63.0, &[0.60, 0.75, 0.55, 0.40], &[0.023, 0.001]),
-    ("comparison", 7, 300.0, 43.0, &[0.30, 0.50, 0.60, 0.40, 0.55, 0.75], &[0.008, 0.0025]),
+    (
+        "peg",
+        7,
+        460.0,
+        66.0,
+        &[0.60, 0.75, 0.55, 0.40],
+        &[0.023, 0.001],
+    ),
+    (
+        "maltose",
+        6,
+        380.0,
+        63.0,
+        &[0.60, 0.75, 0.55, 0.40],
+        &[0.023, 0.001],
+    ),
+    (
+        "comparison",
+        7,
+        300.0,
+        43.0,
+        &[0.30, 0.50, 0.60, 0.40, 0.55, 0.75],
+        &[0.008, 0.0025],
+    ),
     ("cppw", 7, 280.0, 40.0, &[0.40], &[0.001]),
 ];
 
@@ -204,19 +257,38 @@ fn colon_tablet_motility_index() {
         let mut cells = 0;
         for n in 0..6 {
             let (a, b) = (20.0 * n as f64, 20.0 * (n + 1) as f64);
-            cells += s.windows.iter().filter(|w| w.iter().any(|x| x.0 < b && x.1 > a)).count();
+            cells += s
+                .windows
+                .iter()
+                .filter(|w| w.iter().any(|x| x.0 < b && x.1 > a))
+                .count();
         }
         common::say(&format!(
             "colon_tablet {pattern}: MI {mi:.6} (Table 5.5 {mi_table}), SMI {smi:.3} (Table {smi_table}); 20-s intervals would give {}",
             20 * cells
         ));
-        assert!((mi - mi_table).abs() < 1e-6, "{pattern}: MI {mi} != Table 5.5's {mi_table}");
-        assert_eq!(smi.round(), smi_table, "{pattern}: SMI {smi} does not round to {smi_table}");
+        assert!(
+            (mi - mi_table).abs() < 1e-6,
+            "{pattern}: MI {mi} != Table 5.5's {mi_table}"
+        );
+        assert_eq!(
+            smi.round(),
+            smi_table,
+            "{pattern}: SMI {smi} does not round to {smi_table}"
+        );
         let mut seen_od: Vec<f64> = Vec::new();
         let mut seen_vo: Vec<f64> = Vec::new();
         for w in s.windows.iter().flatten() {
-            assert!(ods.iter().any(|&o| (o - w.2).abs() < 1e-12), "{pattern}: OD {} not in Table 5.5", w.2);
-            assert!(vos.iter().any(|&v| (v - w.3).abs() < 1e-12), "{pattern}: occlusion velocity {} not in Table 5.5", w.3);
+            assert!(
+                ods.iter().any(|&o| (o - w.2).abs() < 1e-12),
+                "{pattern}: OD {} not in Table 5.5",
+                w.2
+            );
+            assert!(
+                vos.iter().any(|&v| (v - w.3).abs() < 1e-12),
+                "{pattern}: occlusion velocity {} not in Table 5.5",
+                w.3
+            );
             if !seen_od.iter().any(|&o| o == w.2) {
                 seen_od.push(w.2);
             }
@@ -224,10 +296,130 @@ fn colon_tablet_motility_index() {
                 seen_vo.push(w.3);
             }
         }
-        assert_eq!(seen_od.len(), ods.len(), "{pattern}: every OD of Table 5.5 is used");
-        assert_eq!(seen_vo.len(), vos.len(), "{pattern}: every occlusion velocity is used");
+        assert_eq!(
+            seen_od.len(),
+            ods.len(),
+            "{pattern}: every OD of Table 5.5 is used"
+        );
+        assert_eq!(
+            seen_vo.len(),
+            vos.len(),
+            "{pattern}: every occlusion velocity is used"
+        );
     }
     // the static model moves nothing
     let s = colon_tablet_schedule("static");
-    assert!(s.windows.iter().all(|w| w.is_empty()), "static: no motility");
+    assert!(
+        s.windows.iter().all(|w| w.is_empty()),
+        "static: no motility"
+    );
+}
+
+// ---------------------------------------------------------------------------------
+// colon_peristalsis (thesis chapter 4): the gas-liquid variant with the rigid tablet,
+// which inputs/MANIFEST cannot list beside the completely-filled short variant (one
+// reference directory per deck), and the geometry of the stored reference.
+
+/// Numbers of the non-comment lines of a fix ave/time or ave/chunk file.
+fn colon_rows(text: &str) -> Vec<Vec<f64>> {
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|l| {
+            l.split_whitespace()
+                .map(|w| w.parse::<f64>().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect()
+}
+
+/// The short gas-liquid variant with the tablet (`-var fill gas -var tablet 1`): rlmp
+/// runs it cleanly with every atom kept (2,500 membrane + 134 probe + 5,780 liquid +
+/// 552 gas), probe pressures, velocities and the tablet's path are finite, and, where
+/// LAMMPS is installed, the membrane's smallest radius and the tablet's centre of mass
+/// agree with LAMMPS's to 1e-6 (the gas rebuilds its neighbour list nearly every step,
+/// so the mean velocities drift apart at round-off level sooner).
+#[test]
+fn colon_peristalsis_gas_tablet() {
+    let mut deck = sph::thesis_deck("inputs/colon_peristalsis.in");
+    deck.args
+        .extend(["-var", "fill", "gas", "-var", "tablet", "1"].map(String::from));
+    deck.writes.push("colon_peristalsis_tablet.txt".into());
+    let read = |dir: &std::path::Path, f: &str| {
+        std::fs::read_to_string(dir.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"))
+    };
+    let got = common::run_deck(&common::rlmp_exe(), &deck, "rlmp-gas");
+    assert_eq!(
+        got.status,
+        Some(0),
+        "rlmp failed:\n{}",
+        sph::tail(&got.screen(), 10)
+    );
+    assert!(
+        got.screen().contains("for 200 steps with 8966 atoms"),
+        "atoms lost or miscounted:\n{}",
+        sph::tail(&got.screen(), 30)
+    );
+    let vel = colon_rows(&read(&got.dir.path, "colon_peristalsis_vel.txt"));
+    let tab = colon_rows(&read(&got.dir.path, "colon_peristalsis_tablet.txt"));
+    let probe = colon_rows(&read(&got.dir.path, "colon_peristalsis_probe.txt"));
+    assert_eq!(vel.len(), 5, "vel rows");
+    assert_eq!(tab.len(), 5, "tablet rows");
+    for r in vel.iter().chain(&tab).chain(&probe) {
+        assert!(r.iter().all(|v| v.is_finite()), "non-finite value in {r:?}");
+    }
+    // the wave has moved the membrane (at 0.1 s the descending inhibition, which starts at
+    // full strength, has pushed every ring out), the tablet sinks
+    let rmin = vel.last().unwrap()[5];
+    assert!(
+        rmin > 0.025 + 1e-6 && rmin < 0.026,
+        "membrane radius {rmin}"
+    );
+    assert!(
+        tab.last().unwrap()[5].abs() > 1e-4,
+        "tablet vy {:?}",
+        tab.last()
+    );
+    let Some(lmp) = common::lammps_exe() else {
+        common::say("LAMMPS not installed: colon_peristalsis gas variant checked in rlmp only");
+        return;
+    };
+    let reference = common::run_deck(&lmp, &deck, "lmp-gas");
+    assert_eq!(
+        reference.status,
+        Some(0),
+        "LAMMPS failed:\n{}",
+        sph::tail(&reference.screen(), 10)
+    );
+    let lvel = colon_rows(&read(&reference.dir.path, "colon_peristalsis_vel.txt"));
+    let ltab = colon_rows(&read(&reference.dir.path, "colon_peristalsis_tablet.txt"));
+    let rel = |a: f64, b: f64| (a - b).abs() / a.abs().max(b.abs()).max(1e-300);
+    for (a, b) in vel.iter().zip(&lvel) {
+        assert!(rel(a[5], b[5]) < 1e-6, "rmin rlmp {} LAMMPS {}", a[5], b[5]);
+    }
+    for (a, b) in tab.iter().zip(&ltab) {
+        for k in 1..=2 {
+            assert!(
+                rel(a[k], b[k]) < 1e-6,
+                "tablet xcm[{k}] rlmp {} LAMMPS {}",
+                a[k],
+                b[k]
+            );
+        }
+    }
+}
+
+/// The stored reference of the completely-filled short variant has the thesis'
+/// geometry: 134 probe particles in 24 bins of 2.5 cm, and the liquid in 60 bins of
+/// 1 cm (22,920 particles: the default `seal 1` fills r < 0.019 m).
+#[test]
+fn colon_peristalsis_geometry() {
+    let dir = sph::thesis_deck("inputs/colon_peristalsis.in").reference_dir();
+    let text = std::fs::read_to_string(dir.join("colon_peristalsis_probe.txt")).unwrap();
+    let head: Vec<f64> = colon_rows(&text)[0].clone();
+    assert_eq!(head, vec![0.0, 24.0, 134.0]);
+    let text = std::fs::read_to_string(dir.join("colon_peristalsis_axial.txt")).unwrap();
+    let head: Vec<f64> = colon_rows(&text)[0].clone();
+    assert_eq!(head[1..], [60.0, 22920.0]);
+    let log = std::fs::read_to_string(dir.join("log.lammps")).unwrap();
+    assert!(log.contains("Loop time of") && log.contains("with 25554 atoms"));
 }

@@ -185,6 +185,7 @@ macro_rules! thesis_deck_tests {
             colon_usp2 => "inputs/colon_usp2.in",
             dcm => "inputs/dcm.in",
             colon_tablet => "inputs/colon_tablet.in",
+            colon_peristalsis => "inputs/colon_peristalsis.in",
         }
     };
 }
