@@ -18,21 +18,10 @@ mod sph;
 const PENDING: &[&str] = &[];
 
 fn check(path: &str) {
-    let Some(lmp) = common::lammps_exe() else {
-        common::say(&format!(
-            "LAMMPS not installed: live comparison skipped ({path}; run tools/install_lammps.sh or set LMP)"
-        ));
+    let deck = sph::deck(path);
+    let Some(reference) = sph::live_lammps(&deck, "lmp") else {
         return;
     };
-    let deck = sph::deck(path);
-    let reference = common::run_deck(&lmp, &deck, "lmp");
-    assert_eq!(
-        reference.status,
-        Some(0),
-        "LAMMPS ({}) failed on {path}:\n{}",
-        lmp.display(),
-        sph::tail(&reference.screen(), 10)
-    );
     let got = common::run_deck(&common::rlmp_exe(), &deck, "rlmp");
     let out = sph::compare(&deck, path, &reference.dir.path, &got);
     sph::report(path, &out, PENDING);

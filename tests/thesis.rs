@@ -27,20 +27,9 @@ fn check(path: &str) {
         &got,
     );
     sph::report(path, &out, PENDING);
-    let Some(lmp) = common::lammps_exe() else {
-        common::say(&format!(
-            "LAMMPS not installed: live comparison skipped ({path}; run tools/install_lammps.sh or set LMP)"
-        ));
+    let Some(reference) = sph::live_lammps(&deck, "lmp") else {
         return;
     };
-    let reference = common::run_deck(&lmp, &deck, "lmp");
-    assert_eq!(
-        reference.status,
-        Some(0),
-        "LAMMPS ({}) failed on {path}:\n{}",
-        lmp.display(),
-        sph::tail(&reference.screen(), 10)
-    );
     let live = sph::compare(&deck, &format!("{path} (live)"), &reference.dir.path, &got);
     sph::report(path, &live, PENDING);
 }
@@ -379,17 +368,9 @@ fn colon_peristalsis_gas_tablet() {
         "tablet vy {:?}",
         tab.last()
     );
-    let Some(lmp) = common::lammps_exe() else {
-        common::say("LAMMPS not installed: colon_peristalsis gas variant checked in rlmp only");
+    let Some(reference) = sph::live_lammps(&deck, "lmp-gas") else {
         return;
     };
-    let reference = common::run_deck(&lmp, &deck, "lmp-gas");
-    assert_eq!(
-        reference.status,
-        Some(0),
-        "LAMMPS failed:\n{}",
-        sph::tail(&reference.screen(), 10)
-    );
     let lvel = colon_rows(&read(&reference.dir.path, "colon_peristalsis_vel.txt"));
     let ltab = colon_rows(&read(&reference.dir.path, "colon_peristalsis_tablet.txt"));
     let rel = |a: f64, b: f64| (a - b).abs() / a.abs().max(b.abs()).max(1e-300);

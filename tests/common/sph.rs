@@ -752,6 +752,29 @@ pub fn compare(deck: &Deck, label: &str, ref_dir: &Path, got: &RunOutput) -> Out
     out
 }
 
+/// Run `deck` in the reference LAMMPS (tag `tag` names the scratch directory) and
+/// assert that it ends cleanly; `None`, after saying so, when no LAMMPS is installed
+/// (`$LMP` or `<repo>/.venv/bin/lmp`), so that the live half of a test is skipped.
+pub fn live_lammps(deck: &Deck, tag: &str) -> Option<RunOutput> {
+    let Some(lmp) = common::lammps_exe() else {
+        common::say(&format!(
+            "LAMMPS not installed: live comparison skipped ({}; run tools/install_lammps.sh or set LMP)",
+            deck.path
+        ));
+        return None;
+    };
+    let reference = common::run_deck(&lmp, deck, tag);
+    assert_eq!(
+        reference.status,
+        Some(0),
+        "LAMMPS ({}) failed on {}:\n{}",
+        lmp.display(),
+        deck.path,
+        tail(&reference.screen(), 10)
+    );
+    Some(reference)
+}
+
 /// Like [`common::run_deck`], with extra environment variables for the
 /// program (e.g. `RAYON_NUM_THREADS`).
 pub fn run_deck_env(exe: &Path, deck: &Deck, tag: &str, envs: &[(&str, &str)]) -> RunOutput {
