@@ -80,7 +80,10 @@ impl PairSoft {
     /// The skip list: the entries of `list` whose type pair interacts (cutoff > 0),
     /// in list order, so the forces are summed as over the whole list.
     fn update_sub(&mut self, list: &crate::engine::neighbor::NeighList, typ: &[i32]) {
-        if list.stamp != 0 && self.sub.stamp == list.stamp && self.sub.offsets.len() == list.offsets.len() {
+        if list.stamp != 0
+            && self.sub.stamp == list.stamp
+            && self.sub.offsets.len() == list.offsets.len()
+        {
             return;
         }
         let n1 = self.n + 1;
