@@ -1,15 +1,49 @@
 //! 1-2, 1-3 and 1-4 special neighbour lists from the bond topology (LAMMPS's
 //! `Special::build`, serial), with its screen/log report.
+//!
+//! The lists are built on dense slot numbers (one per distinct atom ID: local atoms
+//! by index, IDs of missing partners after them) in flat arrays, and deduplicated
+//! with a stamp array, so that a loop of `delete_bonds ... special` between short
+//! runs costs milliseconds; the result (order included) is that of LAMMPS's
+//! per-level dedup and combine.
 
 use crate::sim::Sim;
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 use std::time::Instant;
 
-/// Remove duplicates (and `me`) from a list, keeping first occurrences in order.
-fn dedup(list: &mut Vec<i64>, me: i64) {
-    let mut seen = HashSet::with_capacity(list.len());
-    seen.insert(me);
-    list.retain(|t| seen.insert(*t));
+/// Lists of `u32` slots in one flat array (`off[i]..off[i + 1]` is list `i`).
+struct Flat {
+    off: Vec<usize>,
+    data: Vec<u32>,
+}
+
+impl Flat {
+    /// The lists with `count[i]` entries each, filled by `fill(push)` in the order
+    /// of its `push(i, v)` calls (a second pass over the same loop as the count).
+    fn build(count: &[usize], fill: impl FnOnce(&mut dyn FnMut(usize, u32))) -> Self {
+        let mut off = Vec::with_capacity(count.len() + 1);
+        let mut s = 0;
+        off.push(0);
+        for &c in count {
+            s += c;
+            off.push(s);
+        }
+        let mut data = vec![0u32; s];
+        let mut cur: Vec<usize> = off[..count.len()].to_vec();
+        fill(&mut |i, v| {
+            data[cur[i]] = v;
+            cur[i] += 1;
+        });
+        Flat { off, data }
+    }
+
+    fn get(&self, i: usize) -> &[u32] {
+        &self.data[self.off[i]..self.off[i + 1]]
+    }
+
+    fn max_len(&self) -> usize {
+        self.off.windows(2).map(|w| w[1] - w[0]).max().unwrap_or(0)
+    }
 }
 
 /// Rebuild `sim.atoms.special`/`nspecial` from the bonds (turned-off bonds count, as
@@ -23,82 +57,154 @@ pub fn build(sim: &mut Sim) {
         "Finding 1-2 1-3 1-4 neighbors ...\n  special bond factors lj:    {} {} {}\n  special bond factors coul:  {} {} {}",
         g(lj[1]), g(lj[2]), g(lj[3]), g(coul[1]), g(coul[2]), g(coul[3])
     ));
-    let n = sim.atoms.len();
-    let tag = sim.atoms.tag.clone();
-    let index: HashMap<i64, usize> = tag.iter().enumerate().map(|(i, &t)| (t, i)).collect();
+    let a = &sim.atoms;
+    let n = a.len();
+    // slots: an ID's slot is the (last) local index holding it, the IDs of partners
+    // that are not local get slots n, n+1, ... (`local(s)` is `s < n`)
+    let mut slot_of: HashMap<i64, u32> = HashMap::with_capacity(n);
+    for (i, &t) in a.tag.iter().enumerate() {
+        slot_of.insert(t, i as u32);
+    }
+    let mut slot_tag: Vec<i64> = a.tag.clone();
+    let me: Vec<u32> = a.tag.iter().map(|t| slot_of[t]).collect();
+    let partner: Vec<Vec<u32>> = a
+        .bonds
+        .iter()
+        .map(|bl| {
+            bl.iter()
+                .map(|&(_, p)| {
+                    *slot_of.entry(p).or_insert_with(|| {
+                        slot_tag.push(p);
+                        (slot_tag.len() - 1) as u32
+                    })
+                })
+                .collect()
+        })
+        .collect();
+    let local = |s: u32| ((s as usize) < n).then_some(s as usize);
 
-    // 1-2
-    let mut onetwo: Vec<Vec<i64>> = vec![Vec::new(); n];
-    if sim.force.newton_bond {
-        for i in 0..n {
-            for &(_, partner) in &sim.atoms.bonds[i] {
-                onetwo[i].push(partner);
-                if let Some(&m) = index.get(&partner) {
-                    onetwo[m].push(tag[i]);
+    // 1-2: with newton_bond a bond is stored once, so each partner gets the owner too
+    let newton = sim.force.newton_bond;
+    let mut c12: Vec<usize> = partner.iter().map(|p| p.len()).collect();
+    if newton {
+        for p in &partner {
+            for &s in p {
+                if let Some(m) = local(s) {
+                    c12[m] += 1;
                 }
             }
         }
-    } else {
-        for i in 0..n {
-            onetwo[i] = sim.atoms.bonds[i].iter().map(|b| b.1).collect();
-        }
     }
-    let max12 = onetwo.iter().map(|l| l.len()).max().unwrap_or(0);
-    sim.message(&format!("{max12:>6} = max # of 1-2 neighbors"));
-
-    let mut onethree: Vec<Vec<i64>> = vec![Vec::new(); n];
-    let mut onefour: Vec<Vec<i64>> = vec![Vec::new(); n];
-    let all_one = |a: f64, b: f64| a == 1.0 && b == 1.0;
-    if !(all_one(lj[2], coul[2]) && all_one(lj[3], coul[3])) {
+    let onetwo = Flat::build(&c12, |push| {
         for i in 0..n {
-            let l = &onetwo[i];
-            for (j, &tj) in l.iter().enumerate() {
-                let Some(&m) = index.get(&tj) else { continue };
-                for (k, &tk) in l.iter().enumerate() {
-                    if j != k {
-                        onethree[m].push(tk);
+            for &s in &partner[i] {
+                push(i, s);
+                if newton {
+                    if let Some(m) = local(s) {
+                        push(m, me[i]);
                     }
                 }
             }
         }
-        let max13 = onethree.iter().map(|l| l.len()).max().unwrap_or(0);
-        sim.message(&format!("{max13:>6} = max # of 1-3 neighbors"));
-        if !all_one(lj[3], coul[3]) {
-            for i in 0..n {
-                for &tj in &onethree[i] {
-                    let Some(&m) = index.get(&tj) else { continue };
-                    onefour[m].extend_from_slice(&onetwo[i]);
+    });
+    sim.message(&format!("{:>6} = max # of 1-2 neighbors", onetwo.max_len()));
+
+    // 1-3: the other 1-2 partners of each 1-2 partner's atom
+    let all_one = |a: f64, b: f64| a == 1.0 && b == 1.0;
+    let want13 = !(all_one(lj[2], coul[2]) && all_one(lj[3], coul[3]));
+    let want14 = want13 && !all_one(lj[3], coul[3]);
+    let mut onethree = Flat {
+        off: vec![0; n + 1],
+        data: Vec::new(),
+    };
+    // for 1-4: for each atom m, the atoms i (in order, with repeats) whose 1-3 list
+    // holds m; m's 1-4 list is their 1-2 lists one after the other
+    let mut inv14 = Flat {
+        off: vec![0; n + 1],
+        data: Vec::new(),
+    };
+    if want13 {
+        let mut c13 = vec![0usize; n];
+        for i in 0..n {
+            let l = onetwo.get(i);
+            for &s in l {
+                if let Some(m) = local(s) {
+                    c13[m] += l.len() - 1;
                 }
             }
-            let max14 = onefour.iter().map(|l| l.len()).max().unwrap_or(0);
+        }
+        onethree = Flat::build(&c13, |push| {
+            for i in 0..n {
+                let l = onetwo.get(i);
+                for (j, &sj) in l.iter().enumerate() {
+                    let Some(m) = local(sj) else { continue };
+                    for (k, &sk) in l.iter().enumerate() {
+                        if j != k {
+                            push(m, sk);
+                        }
+                    }
+                }
+            }
+        });
+        sim.message(&format!(
+            "{:>6} = max # of 1-3 neighbors",
+            onethree.max_len()
+        ));
+        if want14 {
+            let mut cinv = vec![0usize; n];
+            let mut c14 = vec![0usize; n];
+            for i in 0..n {
+                for &s in onethree.get(i) {
+                    if let Some(m) = local(s) {
+                        cinv[m] += 1;
+                        c14[m] += onetwo.get(i).len();
+                    }
+                }
+            }
+            inv14 = Flat::build(&cinv, |push| {
+                for i in 0..n {
+                    for &s in onethree.get(i) {
+                        if let Some(m) = local(s) {
+                            push(m, i as u32);
+                        }
+                    }
+                }
+            });
+            let max14 = c14.iter().copied().max().unwrap_or(0);
             sim.message(&format!("{max14:>6} = max # of 1-4 neighbors"));
         }
     }
-    for i in 0..n {
-        dedup(&mut onetwo[i], tag[i]);
-        dedup(&mut onethree[i], tag[i]);
-        dedup(&mut onefour[i], tag[i]);
-    }
-    // combine
+
+    // dedup each level (first occurrences, without the atom itself) and combine the
+    // levels without repeats: one pass over the three levels with a stamp per slot
+    let mut stamp = vec![u32::MAX; slot_tag.len()];
     let mut maxunique = 0;
     let mut special = Vec::with_capacity(n);
     let mut nspecial = Vec::with_capacity(n);
-    for i in 0..n {
-        let mut seen: HashSet<i64> = HashSet::new();
-        seen.insert(tag[i]);
-        let mut s = Vec::new();
-        let mut ns = [0usize; 3];
-        for (lvl, l) in [&onetwo[i], &onethree[i], &onefour[i]].iter().enumerate() {
-            for &t in l.iter() {
-                if seen.insert(t) {
-                    s.push(t);
+    for m in 0..n {
+        let mark = m as u32;
+        stamp[me[m] as usize] = mark;
+        let mut s: Vec<i64> = Vec::new();
+        let mut add = |s: &mut Vec<i64>, l: &[u32]| {
+            for &t in l {
+                let st = &mut stamp[t as usize];
+                if *st != mark {
+                    *st = mark;
+                    s.push(slot_tag[t as usize]);
                 }
             }
-            ns[lvl] = s.len();
+        };
+        add(&mut s, onetwo.get(m));
+        let n1 = s.len();
+        add(&mut s, onethree.get(m));
+        let n2 = s.len();
+        for &i in inv14.get(m) {
+            add(&mut s, onetwo.get(i as usize));
         }
-        maxunique = maxunique.max(s.len());
+        let n3 = s.len();
+        maxunique = maxunique.max(n3);
         special.push(s);
-        nspecial.push(ns);
+        nspecial.push([n1, n2, n3]);
     }
     // LAMMPS: create_box/read_data already added the extra count to atom->maxspecial,
     // and the first build adds force->special_extra once more.
@@ -164,6 +270,94 @@ mod tests {
         assert_eq!(short(1.0), "1");
         assert_eq!(short(0.5), "0.5");
         assert_eq!(short(2e20), "2e+20");
+    }
+
+    /// LAMMPS's `Special::build` as written there: per-atom lists with repeats, then
+    /// dedup of each level and combine (the reference for [`build`]).
+    fn reference(sim: &Sim) -> (Vec<Vec<i64>>, Vec<[usize; 3]>) {
+        use std::collections::HashSet;
+        let a = &sim.atoms;
+        let n = a.len();
+        let index: HashMap<i64, usize> = a.tag.iter().enumerate().map(|(i, &t)| (t, i)).collect();
+        let mut onetwo: Vec<Vec<i64>> = vec![Vec::new(); n];
+        for i in 0..n {
+            for &(_, p) in &a.bonds[i] {
+                onetwo[i].push(p);
+                if let Some(&m) = index.get(&p) {
+                    onetwo[m].push(a.tag[i]);
+                }
+            }
+        }
+        let mut onethree: Vec<Vec<i64>> = vec![Vec::new(); n];
+        for l in &onetwo {
+            for (j, tj) in l.iter().enumerate() {
+                let Some(&m) = index.get(tj) else { continue };
+                for (k, &tk) in l.iter().enumerate() {
+                    if j != k {
+                        onethree[m].push(tk);
+                    }
+                }
+            }
+        }
+        let mut onefour: Vec<Vec<i64>> = vec![Vec::new(); n];
+        for i in 0..n {
+            for tj in &onethree[i] {
+                if let Some(&m) = index.get(tj) {
+                    onefour[m].extend_from_slice(&onetwo[i]);
+                }
+            }
+        }
+        let mut special = Vec::new();
+        let mut nspecial = Vec::new();
+        for i in 0..n {
+            let mut seen = HashSet::from([a.tag[i]]);
+            let mut s = Vec::new();
+            let mut ns = [0; 3];
+            for (lvl, l) in [&onetwo[i], &onethree[i], &onefour[i]].iter().enumerate() {
+                for &t in l.iter() {
+                    if seen.insert(t) {
+                        s.push(t);
+                    }
+                }
+                ns[lvl] = s.len();
+            }
+            special.push(s);
+            nspecial.push(ns);
+        }
+        (special, nspecial)
+    }
+
+    #[test]
+    fn network_matches_reference() {
+        // a dense random network on shuffled IDs, with partners that are not local
+        let mut sim = Sim::new(Output::new(Console::silent()));
+        sim.atoms.style.molecular = true;
+        sim.force.special_lj = [1.0, 0.0, 0.5, 0.5];
+        let n = 300usize;
+        let tag = |i: usize| ((i * 97) % n) as i64 + 1;
+        for i in 0..n {
+            sim.atoms.push(NewAtom {
+                tag: tag(i),
+                typ: 1,
+                ..Default::default()
+            });
+        }
+        let mut r: u64 = 12345;
+        for i in 0..n {
+            for _ in 0..4 {
+                r = r
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let p = (r >> 33) as usize % (n + 20) + 1;
+                if p as i64 != tag(i) {
+                    sim.atoms.bonds[i].push((1, p as i64));
+                }
+            }
+        }
+        let want = reference(&sim);
+        build(&mut sim);
+        assert_eq!(sim.atoms.special, want.0);
+        assert_eq!(sim.atoms.nspecial, want.1);
     }
 
     #[test]
