@@ -46,6 +46,62 @@ impl Flat {
     }
 }
 
+/// The special lists and the counts that `Special::build` prints, a function of the
+/// atom IDs (in storage order), each atom's bond partners, `newton_bond` and which of
+/// the 1-3/1-4 levels are wanted. [`build`] keeps the last result with these inputs
+/// (`Atoms::special_cache`): a loop of `delete_bonds ... special` that changed no
+/// bond and no atom order then costs one comparison.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SpecialCache {
+    tag: Vec<i64>,
+    /// Bond partners of all atoms, one after the other (`off[i]..off[i + 1]`).
+    partners: Vec<i64>,
+    off: Vec<usize>,
+    flags: [bool; 3],
+    lists: Lists,
+}
+
+/// The result of one build.
+#[derive(Debug, Clone, Default, PartialEq)]
+struct Lists {
+    special: Vec<Vec<i64>>,
+    nspecial: Vec<[usize; 3]>,
+    max12: usize,
+    max13: Option<usize>,
+    max14: Option<usize>,
+    maxunique: usize,
+}
+
+impl SpecialCache {
+    /// Whether the inputs of a build are those of this cache.
+    fn matches(&self, a: &crate::system::Atoms, flags: [bool; 3]) -> bool {
+        self.flags == flags
+            && self.tag == a.tag
+            && self.off.len() == a.bonds.len() + 1
+            && a.bonds.iter().enumerate().all(|(i, bl)| {
+                let p = &self.partners[self.off[i]..self.off[i + 1]];
+                p.len() == bl.len() && p.iter().zip(bl).all(|(&t, b)| t == b.1)
+            })
+    }
+
+    fn new(a: &crate::system::Atoms, flags: [bool; 3], lists: Lists) -> Self {
+        let mut off = Vec::with_capacity(a.bonds.len() + 1);
+        off.push(0);
+        let mut partners = Vec::new();
+        for bl in &a.bonds {
+            partners.extend(bl.iter().map(|b| b.1));
+            off.push(partners.len());
+        }
+        SpecialCache {
+            tag: a.tag.clone(),
+            partners,
+            off,
+            flags,
+            lists,
+        }
+    }
+}
+
 /// Rebuild `sim.atoms.special`/`nspecial` from the bonds (turned-off bonds count, as
 /// in LAMMPS) and print the `Finding 1-2 1-3 1-4 neighbors ...` block.
 pub fn build(sim: &mut Sim) {
@@ -57,7 +113,57 @@ pub fn build(sim: &mut Sim) {
         "Finding 1-2 1-3 1-4 neighbors ...\n  special bond factors lj:    {} {} {}\n  special bond factors coul:  {} {} {}",
         g(lj[1]), g(lj[2]), g(lj[3]), g(coul[1]), g(coul[2]), g(coul[3])
     ));
-    let a = &sim.atoms;
+    let all_one = |a: f64, b: f64| a == 1.0 && b == 1.0;
+    let want13 = !(all_one(lj[2], coul[2]) && all_one(lj[3], coul[3]));
+    let want14 = want13 && !all_one(lj[3], coul[3]);
+    let flags = [sim.force.newton_bond, want13, want14];
+    let cache = sim.atoms.special_cache.take();
+    let cache = match cache {
+        Some(c) if c.matches(&sim.atoms, flags) => c,
+        _ => Box::new(SpecialCache::new(
+            &sim.atoms,
+            flags,
+            lists(&sim.atoms, flags),
+        )),
+    };
+    let l = &cache.lists;
+    sim.message(&format!("{:>6} = max # of 1-2 neighbors", l.max12));
+    if let Some(m) = l.max13 {
+        sim.message(&format!("{m:>6} = max # of 1-3 neighbors"));
+    }
+    if let Some(m) = l.max14 {
+        sim.message(&format!("{m:>6} = max # of 1-4 neighbors"));
+    }
+    let maxunique = l.maxunique;
+    // LAMMPS: create_box/read_data already added the extra count to atom->maxspecial,
+    // and the first build adds force->special_extra once more.
+    let maxspecial = if sim.force.special_extra_used {
+        sim.force.maxspecial.max(maxunique)
+    } else {
+        let extra = sim.atoms.extra_special_per_atom;
+        sim.force.special_extra_used = true;
+        (sim.force.maxspecial + extra).max(maxunique) + extra
+    };
+    sim.force.maxspecial = maxspecial;
+    // fix bond/break and delete_atoms edit the lists in place: copy them back
+    // unless they are still those of the cache
+    if sim.atoms.special != l.special {
+        sim.atoms.special.clone_from(&l.special);
+    }
+    if sim.atoms.nspecial != l.nspecial {
+        sim.atoms.nspecial.clone_from(&l.nspecial);
+    }
+    sim.atoms.special_cache = Some(cache);
+    sim.message(&format!("{maxspecial:>6} = max # of special neighbors"));
+    sim.message(&format!(
+        "  special bonds CPU = {:.3} seconds",
+        t0.elapsed().as_secs_f64()
+    ));
+}
+
+/// One build of the lists (`flags`: newton_bond, 1-3 wanted, 1-4 wanted).
+fn lists(a: &crate::system::Atoms, flags: [bool; 3]) -> Lists {
+    let [newton, want13, want14] = flags;
     let n = a.len();
     // slots: an ID's slot is the (last) local index holding it, the IDs of partners
     // that are not local get slots n, n+1, ... (`local(s)` is `s < n`)
@@ -84,7 +190,6 @@ pub fn build(sim: &mut Sim) {
     let local = |s: u32| ((s as usize) < n).then_some(s as usize);
 
     // 1-2: with newton_bond a bond is stored once, so each partner gets the owner too
-    let newton = sim.force.newton_bond;
     let mut c12: Vec<usize> = partner.iter().map(|p| p.len()).collect();
     if newton {
         for p in &partner {
@@ -107,12 +212,10 @@ pub fn build(sim: &mut Sim) {
             }
         }
     });
-    sim.message(&format!("{:>6} = max # of 1-2 neighbors", onetwo.max_len()));
+    let max12 = onetwo.max_len();
+    let (mut max13, mut max14) = (None, None);
 
     // 1-3: the other 1-2 partners of each 1-2 partner's atom
-    let all_one = |a: f64, b: f64| a == 1.0 && b == 1.0;
-    let want13 = !(all_one(lj[2], coul[2]) && all_one(lj[3], coul[3]));
-    let want14 = want13 && !all_one(lj[3], coul[3]);
     let mut onethree = Flat {
         off: vec![0; n + 1],
         data: Vec::new(),
@@ -146,10 +249,7 @@ pub fn build(sim: &mut Sim) {
                 }
             }
         });
-        sim.message(&format!(
-            "{:>6} = max # of 1-3 neighbors",
-            onethree.max_len()
-        ));
+        max13 = Some(onethree.max_len());
         if want14 {
             let mut cinv = vec![0usize; n];
             let mut c14 = vec![0usize; n];
@@ -170,18 +270,17 @@ pub fn build(sim: &mut Sim) {
                     }
                 }
             });
-            let max14 = c14.iter().copied().max().unwrap_or(0);
-            sim.message(&format!("{max14:>6} = max # of 1-4 neighbors"));
+            max14 = Some(c14.iter().copied().max().unwrap_or(0));
         }
     }
 
     // dedup each level (first occurrences, without the atom itself) and combine the
     // levels without repeats: one pass over the three levels with a stamp per slot
-    let mut stamp = vec![u32::MAX; slot_tag.len()];
-    let mut maxunique = 0;
-    let mut special = Vec::with_capacity(n);
-    let mut nspecial = Vec::with_capacity(n);
-    for m in 0..n {
+    // (in parallel over atoms: each atom's list is its own, with a stamp array per
+    // thread, so the result does not depend on the thread count)
+    use rayon::prelude::*;
+    let nslots = slot_tag.len();
+    let one = |stamp: &mut Vec<u32>, m: usize| {
         let mark = m as u32;
         stamp[me[m] as usize] = mark;
         let mut s: Vec<i64> = Vec::new();
@@ -202,27 +301,22 @@ pub fn build(sim: &mut Sim) {
             add(&mut s, onetwo.get(i as usize));
         }
         let n3 = s.len();
-        maxunique = maxunique.max(n3);
-        special.push(s);
-        nspecial.push([n1, n2, n3]);
-    }
-    // LAMMPS: create_box/read_data already added the extra count to atom->maxspecial,
-    // and the first build adds force->special_extra once more.
-    let maxspecial = if sim.force.special_extra_used {
-        sim.force.maxspecial.max(maxunique)
-    } else {
-        let extra = sim.atoms.extra_special_per_atom;
-        sim.force.special_extra_used = true;
-        (sim.force.maxspecial + extra).max(maxunique) + extra
+        (s, [n1, n2, n3])
     };
-    sim.force.maxspecial = maxspecial;
-    sim.atoms.special = special;
-    sim.atoms.nspecial = nspecial;
-    sim.message(&format!("{maxspecial:>6} = max # of special neighbors"));
-    sim.message(&format!(
-        "  special bonds CPU = {:.3} seconds",
-        t0.elapsed().as_secs_f64()
-    ));
+    let (special, nspecial): (Vec<Vec<i64>>, Vec<[usize; 3]>) = (0..n)
+        .into_par_iter()
+        .with_min_len(1024)
+        .map_init(|| vec![u32::MAX; nslots], |stamp, m| one(stamp, m))
+        .unzip();
+    let maxunique = nspecial.iter().map(|c| c[2]).max().unwrap_or(0);
+    Lists {
+        special,
+        nspecial,
+        max12,
+        max13,
+        max14,
+        maxunique,
+    }
 }
 
 /// A number as {fmt}'s `{}` prints a double: shortest round-trip digits, exponent form
@@ -354,6 +448,24 @@ mod tests {
                 }
             }
         }
+        let want = reference(&sim);
+        build(&mut sim);
+        assert_eq!(sim.atoms.special, want.0);
+        assert_eq!(sim.atoms.nspecial, want.1);
+        // the cached result: lists edited in place come back
+        sim.atoms.special[3].clear();
+        sim.atoms.nspecial[3] = [0; 3];
+        build(&mut sim);
+        assert_eq!(sim.atoms.special, want.0);
+        assert_eq!(sim.atoms.nspecial, want.1);
+        // a removed bond, and a new atom order, are new inputs
+        let b = sim.atoms.bonds[7].pop();
+        assert!(b.is_some());
+        let want = reference(&sim);
+        build(&mut sim);
+        assert_eq!(sim.atoms.special, want.0);
+        let order: Vec<usize> = (0..n).rev().collect();
+        sim.atoms.permute(&order);
         let want = reference(&sim);
         build(&mut sim);
         assert_eq!(sim.atoms.special, want.0);

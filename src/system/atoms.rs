@@ -121,6 +121,9 @@ pub struct Atoms {
     /// cumulative counts.
     pub special: Vec<Vec<i64>>,
     pub nspecial: Vec<[usize; 3]>,
+    /// The inputs and result of the last special-list build (reused when the IDs and
+    /// bonds are unchanged, see [`crate::engine::special::SpecialCache`]).
+    pub special_cache: Option<Box<crate::engine::special::SpecialCache>>,
     // SPH fields (atom_style sph); empty unless `style.sph`.
     pub rho: Vec<f64>,
     pub drho: Vec<f64>,
@@ -219,14 +222,17 @@ impl Atoms {
         self.map.insert(a.tag, self.tag.len() - 1);
     }
 
-    /// Reorder all per-atom arrays: new index `k` takes old index `order[k]`.
+    /// Reorder all per-atom arrays: new index `k` takes old index `order[k]` (each
+    /// old index at most once: a permutation or a subset, as sort and exchange give).
     pub fn permute(&mut self, order: &[usize]) {
-        fn perm<T: Clone>(v: &mut Vec<T>, order: &[usize]) {
+        // the old values are moved, not cloned (the bond and special lists of each
+        // atom are vectors of their own): `order` holds each old index at most once
+        fn perm<T: Default>(v: &mut Vec<T>, order: &[usize]) {
             if v.is_empty() {
                 return;
             }
-            let old = std::mem::take(v);
-            *v = order.iter().map(|&i| old[i].clone()).collect();
+            let mut old = std::mem::take(v);
+            *v = order.iter().map(|&i| std::mem::take(&mut old[i])).collect();
         }
         perm(&mut self.tag, order);
         perm(&mut self.typ, order);
