@@ -388,9 +388,9 @@ pub fn check_finite(sim: &Sim) -> Result<()> {
             .fold(0.0, |acc, p| acc + (p.x * 0.0 + p.y * 0.0 + p.z * 0.0))
     };
     let finite = a.x[..n]
-        .par_chunks(8192)
-        .zip(a.v[..n].par_chunks(8192))
-        .zip(a.f[..n].par_chunks(8192))
+        .par_chunks(crate::system::PAR_STREAM)
+        .zip(a.v[..n].par_chunks(crate::system::PAR_STREAM))
+        .zip(a.f[..n].par_chunks(crate::system::PAR_STREAM))
         .all(|((x, v), f)| zero_sum(x) + zero_sum(v) + zero_sum(f) == 0.0);
     if finite {
         return Ok(());

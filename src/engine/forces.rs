@@ -2,9 +2,14 @@
 //! atom styles only). Forces are added to `sim.atoms.f` (cleared by the caller).
 
 use crate::bail;
+use crate::engine::neighbor::BondEntry;
 use crate::error::Result;
 use crate::sim::Sim;
 use crate::system::Vec3;
+
+/// Bonds from which the per-bond terms are computed in parallel (below, the work is
+/// smaller than the cost of sharing it).
+const PAR_BONDS: usize = 4096;
 
 /// Pair then bond forces, energies and virial of the current configuration.
 pub fn compute(sim: &mut Sim) -> Result<()> {
@@ -59,29 +64,42 @@ fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()>
             0
         }
     ];
-    let mut result = Ok(());
-    for b in &list {
-        let xi = sim.atoms.x[b.i];
-        // the partner is the image the bond list picked at the last build (LAMMPS's
-        // closest_image among owned + ghost atoms); as in LAMMPS, no minimum-image
-        // correction is applied between builds
+    // the partner of each bond (the image the bond list picked at the last build,
+    // LAMMPS's closest_image among owned + ghost atoms; as in LAMMPS, no minimum-image
+    // correction is applied between builds), its separation and force: in parallel,
+    // each bond on its own; then the sums below run serially in list order, so the
+    // result is that of one loop for any thread count
+    let mut terms = std::mem::take(&mut sim.neighbor.bond_terms);
+    terms.clear();
+    let (x, gx) = (&sim.atoms.x, &sim.neighbor.comm.x);
+    let term = |b: &BondEntry| -> Option<(Vec3, f64, f64)> {
         let xj = if b.j < nlocal {
-            sim.atoms.x[b.j]
+            x[b.j]
         } else {
-            match sim.neighbor.comm.x.get(b.j - nlocal) {
-                Some(p) => *p,
-                None => {
-                    result = Err(crate::err!(
-                        "Bond list is out of date at step {}",
-                        sim.update.ntimestep
-                    ));
-                    break;
-                }
-            }
+            *gx.get(b.j - nlocal)?
         };
-        let del = xi - xj;
-        let rsq = del.norm_squared();
-        let (e, fbond) = bond.single(b.btype, rsq);
+        let del = x[b.i] - xj;
+        let (e, fbond) = bond.single(b.btype, del.norm_squared());
+        Some((del, fbond, e))
+    };
+    if list.len() >= PAR_BONDS && rayon::current_num_threads() > 1 {
+        use rayon::prelude::*;
+        list.par_iter()
+            .with_min_len(PAR_BONDS / 4)
+            .map(term)
+            .collect_into_vec(&mut terms);
+    } else {
+        terms.extend(list.iter().map(term));
+    }
+    let mut result = Ok(());
+    for (b, t) in list.iter().zip(&terms) {
+        let Some((del, fbond, e)) = *t else {
+            result = Err(crate::err!(
+                "Bond list is out of date at step {}",
+                sim.update.ntimestep
+            ));
+            break;
+        };
         let f = del * fbond;
         sim.atoms.f[b.i] += f;
         if b.j < nlocal {
@@ -135,6 +153,7 @@ fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()>
         sim.neighbor.comm.reverse(&mut sim.atoms.f, &mut fg);
     }
     sim.neighbor.bondlist = list;
+    sim.neighbor.bond_terms = terms;
     sim.force.eng_bond = ebond;
     if result.is_err() {
         return result;

@@ -226,6 +226,9 @@ pub struct Neighbor {
     pub list: NeighList,
     /// The active bonds, rebuilt at every build.
     pub bondlist: Vec<BondEntry>,
+    /// Per-bond separation, force factor and energy of the last bond compute (kept
+    /// so that a step allocates nothing).
+    pub bond_terms: Vec<Option<(crate::system::Vec3, f64, f64)>>,
     /// A fix asked for a rebuild on this step (LAMMPS's `next_reneighbor` of a fix
     /// with `force_reneighbor`, e.g. fix bond/break after a break); -1: none.
     pub force_rebuild_at: i64,
@@ -297,6 +300,7 @@ impl Default for Neighbor {
             boxcheck: false,
             list: NeighList::default(),
             bondlist: Vec::new(),
+            bond_terms: Vec::new(),
             force_rebuild_at: -1,
             nghost: None,
             comm: Default::default(),
@@ -373,7 +377,7 @@ impl Neighbor {
         use rayon::prelude::*;
         let mut flag = x
             .par_iter()
-            .with_min_len(8192)
+            .with_min_len(crate::system::PAR_STREAM)
             .zip(self.xhold.par_iter())
             .any(|(xi, xh)| (xi - xh).norm_squared() > deltasq);
         // atoms added since the last build (no hold position) force a rebuild

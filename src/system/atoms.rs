@@ -281,22 +281,28 @@ impl Atoms {
         self.bonds.iter().map(|b| b.len()).sum()
     }
 
-    /// Zero forces (and drho/desph for SPH), LAMMPS's `force_clear`.
+    /// Zero forces (and drho/desph for SPH), LAMMPS's `force_clear`: one parallel
+    /// pass over [`super::PAR_STREAM`]-atom chunks of the three arrays.
     pub fn force_clear(&mut self) {
         use rayon::prelude::*;
-        self.f
-            .par_iter_mut()
-            .with_min_len(8192)
-            .for_each(|f| *f = Vec3::zeros());
-        if self.style.sph {
-            self.drho
-                .par_iter_mut()
-                .with_min_len(8192)
-                .for_each(|d| *d = 0.0);
-            self.desph
-                .par_iter_mut()
-                .with_min_len(8192)
-                .for_each(|d| *d = 0.0);
+        const C: usize = super::PAR_STREAM;
+        let n = self.f.len();
+        if !self.style.sph || self.drho.len() != n || self.desph.len() != n {
+            self.f.par_chunks_mut(C).for_each(|f| f.fill(Vec3::zeros()));
+            if self.style.sph {
+                self.drho.fill(0.0);
+                self.desph.fill(0.0);
+            }
+            return;
         }
+        self.f
+            .par_chunks_mut(C)
+            .zip(self.drho.par_chunks_mut(C))
+            .zip(self.desph.par_chunks_mut(C))
+            .for_each(|((f, d), e)| {
+                f.fill(Vec3::zeros());
+                d.fill(0.0);
+                e.fill(0.0);
+            });
     }
 }

@@ -11,7 +11,7 @@ pub mod zero;
 use crate::error::Result;
 
 /// A bond style.
-pub trait Bond: Send {
+pub trait Bond: Send + Sync {
     /// The style name as given to `bond_style`.
     fn style(&self) -> &str;
     /// The arguments of `bond_style` after the style name.

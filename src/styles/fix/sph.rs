@@ -176,8 +176,9 @@ fn per_type_dtfm(dtf: f64, mass: &[f64]) -> Vec<f64> {
     mass.iter().map(|m| dtf / m).collect()
 }
 
-/// Atoms per parallel chunk of the integration loops.
-const CHUNK: usize = 4096;
+/// Atoms per parallel chunk of the integration loops (some 5 ns an atom: half of
+/// [`crate::system::PAR_STREAM`], so that a chunk outweighs waking a thread for it).
+const CHUNK: usize = crate::system::PAR_STREAM / 2;
 
 #[cfg(test)]
 pub(crate) mod tests {
