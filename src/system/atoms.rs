@@ -121,6 +121,9 @@ pub struct Atoms {
     /// cumulative counts.
     pub special: Vec<Vec<i64>>,
     pub nspecial: Vec<[usize; 3]>,
+    /// The inputs and result of the last special-list build (reused when the IDs and
+    /// bonds are unchanged, see [`crate::engine::special::SpecialCache`]).
+    pub special_cache: Option<Box<crate::engine::special::SpecialCache>>,
     // SPH fields (atom_style sph); empty unless `style.sph`.
     pub rho: Vec<f64>,
     pub drho: Vec<f64>,
@@ -219,14 +222,17 @@ impl Atoms {
         self.map.insert(a.tag, self.tag.len() - 1);
     }
 
-    /// Reorder all per-atom arrays: new index `k` takes old index `order[k]`.
+    /// Reorder all per-atom arrays: new index `k` takes old index `order[k]` (each
+    /// old index at most once: a permutation or a subset, as sort and exchange give).
     pub fn permute(&mut self, order: &[usize]) {
-        fn perm<T: Clone>(v: &mut Vec<T>, order: &[usize]) {
+        // the old values are moved, not cloned (the bond and special lists of each
+        // atom are vectors of their own): `order` holds each old index at most once
+        fn perm<T: Default>(v: &mut Vec<T>, order: &[usize]) {
             if v.is_empty() {
                 return;
             }
-            let old = std::mem::take(v);
-            *v = order.iter().map(|&i| old[i].clone()).collect();
+            let mut old = std::mem::take(v);
+            *v = order.iter().map(|&i| std::mem::take(&mut old[i])).collect();
         }
         perm(&mut self.tag, order);
         perm(&mut self.typ, order);
@@ -275,22 +281,28 @@ impl Atoms {
         self.bonds.iter().map(|b| b.len()).sum()
     }
 
-    /// Zero forces (and drho/desph for SPH), LAMMPS's `force_clear`.
+    /// Zero forces (and drho/desph for SPH), LAMMPS's `force_clear`: one parallel
+    /// pass over [`super::PAR_STREAM`]-atom chunks of the three arrays.
     pub fn force_clear(&mut self) {
         use rayon::prelude::*;
-        self.f
-            .par_iter_mut()
-            .with_min_len(8192)
-            .for_each(|f| *f = Vec3::zeros());
-        if self.style.sph {
-            self.drho
-                .par_iter_mut()
-                .with_min_len(8192)
-                .for_each(|d| *d = 0.0);
-            self.desph
-                .par_iter_mut()
-                .with_min_len(8192)
-                .for_each(|d| *d = 0.0);
+        const C: usize = super::PAR_STREAM;
+        let n = self.f.len();
+        if !self.style.sph || self.drho.len() != n || self.desph.len() != n {
+            self.f.par_chunks_mut(C).for_each(|f| f.fill(Vec3::zeros()));
+            if self.style.sph {
+                self.drho.fill(0.0);
+                self.desph.fill(0.0);
+            }
+            return;
         }
+        self.f
+            .par_chunks_mut(C)
+            .zip(self.drho.par_chunks_mut(C))
+            .zip(self.desph.par_chunks_mut(C))
+            .for_each(|((f, d), e)| {
+                f.fill(Vec3::zeros());
+                d.fill(0.0);
+                e.fill(0.0);
+            });
     }
 }
