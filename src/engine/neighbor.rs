@@ -33,11 +33,22 @@ pub struct NeighEntry {
 
 /// A half neighbour list: each interacting pair (including pairs with periodic images
 /// and an atom with its own images) appears exactly once.
+///
+/// Storage: a list built by [`crate::engine::nlist::build_half`] keeps its entries in
+/// segments of [`NeighList::SEGMENT`] consecutive atoms, one per block of the parallel
+/// build (each block's buffer is the list: no copy into one array, so the build holds
+/// every entry once, and the buffers are refilled by the next build). A list made by
+/// pushing (tests, a sub-style's skip list) keeps them in the one array `entries`.
+/// Either way atom i's pairs are the global positions `offsets[i]..offsets[i+1]`.
 #[derive(Debug, Clone, Default)]
 pub struct NeighList {
-    /// `offsets[i]..offsets[i+1]` are atom i's entries in `entries`.
+    /// `offsets[i]..offsets[i+1]` are atom i's entries (global positions).
     pub offsets: Vec<usize>,
+    /// The entries of a list made by pushing (empty when `segments` holds them).
     pub entries: Vec<NeighEntry>,
+    /// The entries of a built list: segment `k` holds atoms
+    /// `k * SEGMENT .. (k + 1) * SEGMENT`, from global position `offsets[k * SEGMENT]`.
+    pub segments: Vec<Vec<NeighEntry>>,
     /// Periodic shift vectors (box lengths times image offsets); index 0 is zero.
     pub shifts: Vec<Vec3>,
     /// Which build made the list: a number unique to each [`crate::engine::nlist::build_half`]
@@ -47,13 +58,22 @@ pub struct NeighList {
 }
 
 impl NeighList {
+    /// Atoms per storage segment of a built list (a power of two).
+    pub const SEGMENT: usize = 1024;
+
     /// Neighbours of local atom `i`.
     #[inline]
     pub fn neighbors(&self, i: usize) -> &[NeighEntry] {
         if i + 1 >= self.offsets.len() {
             return &[];
         }
-        &self.entries[self.offsets[i]..self.offsets[i + 1]]
+        let (a, b) = (self.offsets[i], self.offsets[i + 1]);
+        if self.segments.is_empty() {
+            return &self.entries[a..b];
+        }
+        let k = i / Self::SEGMENT;
+        let base = self.offsets[k * Self::SEGMENT];
+        &self.segments[k][a - base..b - base]
     }
 
     /// Number of local atoms the list covers.
@@ -67,8 +87,10 @@ impl NeighList {
     pub fn pairs<'a>(&'a self, tight: Option<&'a TightList>, i: usize) -> &'a [NeighEntry] {
         match tight {
             Some(t) => {
-                let o = self.offsets[i];
-                &t.entries[o..o + t.count[i] as usize]
+                let (o, n) = (t.start[i], t.count[i] as usize);
+                let e = &t.entries[o..o + n];
+                // SAFETY: the scan that set start[i] and count[i] wrote these n entries
+                unsafe { std::slice::from_raw_parts(e.as_ptr() as *const NeighEntry, n) }
             }
             None => self.neighbors(i),
         }
@@ -76,7 +98,7 @@ impl NeighList {
 
     /// Total number of pairs in the list.
     pub fn total(&self) -> usize {
-        self.entries.len()
+        self.offsets.last().copied().unwrap_or(0)
     }
 }
 
@@ -85,9 +107,12 @@ impl NeighList {
 /// and reused by the next one with the same cutoff (sph/taitwater/morris under
 /// hybrid/overlay), so that it skips the skin's pairs.
 ///
-/// Atom i's pairs are `entries[list.offsets[i]..list.offsets[i] + count[i]]` (the
-/// half list's own layout, so each block of atoms writes its own region).
-#[derive(Debug, Clone, Default)]
+/// Atom i's pairs are `entries[start[i]..start[i] + count[i]]`. The array is sized
+/// like the half list, and each block of atoms `lo..hi` of the scan packs its atoms'
+/// pairs one after the other from `list.offsets[lo]`, so blocks running in parallel
+/// write disjoint ranges. The rest of the array (the skin's share, about half) is
+/// never written, so its memory pages are never touched (the array is not cleared).
+#[derive(Debug, Default)]
 pub struct TightList {
     /// Force evaluation the list belongs to (`Force::neval`); 0: none.
     pub neval: u64,
@@ -95,7 +120,16 @@ pub struct TightList {
     /// of the type pairs it was filtered with).
     pub cutsq: f64,
     pub count: Vec<u32>,
-    pub entries: Vec<NeighEntry>,
+    pub start: Vec<usize>,
+    /// Written only where `start`/`count` say (see the type's docs).
+    pub entries: Vec<std::mem::MaybeUninit<NeighEntry>>,
+}
+
+impl Clone for TightList {
+    /// A copy that covers nothing (its entries are not copied).
+    fn clone(&self) -> Self {
+        TightList::default()
+    }
 }
 
 impl TightList {

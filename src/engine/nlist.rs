@@ -166,6 +166,7 @@ pub fn build_half(
     list.shifts.extend_from_slice(&ghosts.shifts);
     list.offsets.push(0);
     if nlocal == 0 || cutneighmax <= 0.0 {
+        list.segments.clear();
         list.offsets.resize(nlocal + 1, 0);
         return Ok(list);
     }
@@ -348,54 +349,49 @@ pub fn build_half(
             }
         }
     };
-    // Parallel over contiguous blocks of atoms; blocks are concatenated in order, so the
-    // list is the same for any thread count.
+    // Parallel over contiguous blocks of atoms (the list's storage segments, refilled
+    // in place: each block's buffer from the last build is reused and becomes the
+    // segment, so every entry is held once); the order of the entries is the same for
+    // any thread count.
     use rayon::prelude::*;
-    const BLOCK: usize = 1024;
+    const BLOCK: usize = NeighList::SEGMENT;
+    let nblk = nlocal.div_ceil(BLOCK);
+    let mut segs = std::mem::take(&mut list.segments);
+    segs.resize_with(nblk, Vec::new);
+    segs.truncate(nblk);
     // An atom with more than `one` neighbours is LAMMPS's overflow error (and keeps a
     // huge cutoff from filling memory).
-    let parts: Vec<(Vec<usize>, Vec<NeighEntry>)> = (0..nlocal.div_ceil(BLOCK))
-        .into_par_iter()
-        .map(|blk| {
+    let counts: Vec<Vec<usize>> = segs
+        .par_iter_mut()
+        .enumerate()
+        .map(|(blk, ents)| {
             let lo_i = blk * BLOCK;
             let hi_i = (lo_i + BLOCK).min(nlocal);
             let mut counts = Vec::with_capacity(hi_i - lo_i);
-            let mut ents = Vec::new();
+            ents.clear();
             for i in lo_i..hi_i {
                 let before = ents.len();
-                neighbours_of(i, &mut ents);
+                neighbours_of(i, ents);
                 if ents.len() - before > one {
                     crate::bail!("{}", super::lmplist::OVERFLOW);
                 }
                 counts.push(ents.len());
             }
-            Ok((counts, ents))
+            // a buffer grown by doubling holds up to twice its entries: give back what
+            // is far beyond them (a reused buffer seldom grows again)
+            if ents.capacity() > ents.len() + ents.len() / 4 + 64 {
+                ents.shrink_to(ents.len() + ents.len() / 16);
+            }
+            Ok(counts)
         })
         .collect::<crate::error::Result<_>>()?;
-    let total: usize = parts.iter().map(|p| p.1.len()).sum();
     let mut base = 0;
-    for (counts, ents) in &parts {
-        list.offsets.extend(counts.iter().map(|c| base + c));
+    for (c, ents) in counts.iter().zip(&segs) {
+        list.offsets.extend(c.iter().map(|c| base + c));
         base += ents.len();
     }
-    // the blocks' entries copied into place in parallel
-    list.entries.reserve(total);
-    {
-        let mut rest = &mut list.entries.spare_capacity_mut()[..total];
-        let mut dst = Vec::with_capacity(parts.len());
-        for (_, ents) in &parts {
-            let (a, b) = rest.split_at_mut(ents.len());
-            dst.push(a);
-            rest = b;
-        }
-        dst.into_par_iter().zip(&parts).for_each(|(d, (_, ents))| {
-            for (slot, e) in d.iter_mut().zip(ents) {
-                slot.write(*e);
-            }
-        });
-    }
-    // SAFETY: the first `total` elements were all written just above
-    unsafe { list.entries.set_len(total) };
+    list.entries = Vec::new();
+    list.segments = segs;
     Ok(list)
 }
 

@@ -173,7 +173,8 @@ pub fn half_loop<K: PairKernel>(
     ev: bool,
 ) -> Tallies {
     let n = list.inum().min(x.len());
-    let tight = tight.filter(|t| t.count.len() >= n && t.entries.len() >= list.entries.len());
+    let tight = tight
+        .filter(|t| t.count.len() >= n && t.start.len() >= n && t.entries.len() >= list.total());
     let nthreads = rayon::current_num_threads();
     if nthreads <= 1 || n < PAR_MIN {
         return block(x, list, tight, k, 0, n, out.f, out.a, out.b, ev);
@@ -338,7 +339,7 @@ mod tests {
             offsets: vec![0],
             entries: Vec::new(),
             shifts: vec![Vec3::zeros()],
-            stamp: 0,
+            ..Default::default()
         };
         for i in 0..n {
             for d in 1..12 {

@@ -488,6 +488,8 @@ mod x86 {
         let vm = _mm256_set1_pd(k.m);
         let one = _mm256_set1_pd(1.0);
         let ap = acc.as_mut_ptr();
+        // this block's in-cutoff pairs are packed from the start of its list range
+        let mut cursor = list.offsets.get(lo).copied().unwrap_or(0);
         for i in lo..hi.min(nall) {
             let p = xs[i];
             let (xi, yi, zi) = (
@@ -496,7 +498,7 @@ mod x86 {
                 _mm256_set1_pd(p[2]),
             );
             let mut sai = _mm256_setzero_pd();
-            let base = list.offsets[i];
+            let base = cursor;
             let mut m = 0usize;
             // with several types: i's row of the table and i's mass
             let (row, vmi) = if TYPED {
@@ -552,6 +554,8 @@ mod x86 {
             }
             acc[i] += hsum(sai);
             *tight.count.add(i) = m as u32;
+            *tight.start.add(i) = base;
+            cursor += m;
         }
     }
 
@@ -834,6 +838,7 @@ mod x86 {
 /// parallel never touch the same element.
 pub struct TightOut {
     count: *mut u32,
+    start: *mut usize,
     entries: *mut NeighEntry,
 }
 
@@ -844,24 +849,21 @@ unsafe impl Sync for TightOut {}
 impl TightOut {
     /// Size `t` for `list` (n atoms) and point at its arrays.
     pub fn new(t: &mut TightList, list: &NeighList, n: usize) -> TightOut {
-        // every count is written by the loop, and entries past an atom's count are
-        // never read: only grow the arrays (no clearing, no allocation per step)
+        // every count and start is written by the loop, and entries past an atom's
+        // count are never read: only grow the arrays, and leave the entries
+        // uninitialised (no clearing: pages the scan never writes stay untouched)
         t.count.resize(n, 0);
-        let blank = NeighEntry {
-            j: 0,
-            shift: 0,
-            special: 0,
-        };
-        let need = list
-            .entries
-            .len()
-            .max(list.offsets.get(n).copied().unwrap_or(0));
+        t.start.resize(n, 0);
+        let need = list.total().max(list.offsets.get(n).copied().unwrap_or(0));
         if t.entries.len() < need {
-            t.entries.resize(need, blank);
+            t.entries.reserve_exact(need - t.entries.len());
+            // SAFETY: MaybeUninit needs no initialisation; the capacity was reserved
+            unsafe { t.entries.set_len(need) };
         }
         TightOut {
             count: t.count.as_mut_ptr(),
-            entries: t.entries.as_mut_ptr(),
+            start: t.start.as_mut_ptr(),
+            entries: t.entries.as_mut_ptr() as *mut NeighEntry,
         }
     }
 }
@@ -923,7 +925,7 @@ macro_rules! tight_dispatch {
             // tight list covers the atoms of the list (checked here)
             return unsafe {
                 match $inp.tight {
-                    Some(t) if t.count.len() >= hi && t.entries.len() >= list.entries.len() => {
+                    Some(t) if t.count.len() >= hi && t.start.len() >= hi && t.entries.len() >= list.total() => {
                         x86::$f::<$($g,)* true>($inp, t, $lo, hi, $acc)
                     }
                     _ => x86::$f::<$($g,)* false>($inp, &TightList::default(), $lo, hi, $acc),
@@ -1070,7 +1072,7 @@ mod tests {
             offsets: vec![0],
             entries: Vec::new(),
             shifts: Vec::new(),
-            stamp: 0,
+            ..Default::default()
         };
         let mut offs = vec![[0i32; 3]];
         for sx in -1..=1 {
@@ -1456,7 +1458,7 @@ mod tests {
                     assert!((a - b).abs() <= 1e-12 * a.abs().max(1.0), "{a} {b}");
                 }
                 let inside: usize = tight.count.iter().map(|&c| c as usize).sum();
-                assert!(inside < list.entries.len() && inside > 0);
+                assert!(inside < list.total() && inside > 0);
                 let inp = MorrisIn {
                     tight: Some(&tight),
                     ..inp
