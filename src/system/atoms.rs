@@ -137,7 +137,7 @@ pub struct Atoms {
     pub extra_bond_per_atom: usize,
     pub extra_special_per_atom: usize,
     /// Tag → storage index; rebuilt by [`Atoms::map_rebuild`].
-    map: HashMap<i64, usize>,
+    map: TagMap,
     /// `atom_modify map` was given (accepted for compatibility).
     pub map_style: Option<String>,
     /// `atom_modify sort Nfreq binsize`.
@@ -216,7 +216,7 @@ impl Atoms {
             self.cv.push(a.cv);
             self.vest.push(Vec3::zeros());
         }
-        self.map.insert(a.tag, self.tag.len() - 1);
+        self.map.insert(a.tag, self.tag.len() - 1, self.tag.len());
     }
 
     /// Reorder all per-atom arrays: new index `k` takes old index `order[k]`.
@@ -258,16 +258,13 @@ impl Atoms {
 
     /// Rebuild the tag → index map.
     pub fn map_rebuild(&mut self) {
-        self.map.clear();
-        for (i, &t) in self.tag.iter().enumerate() {
-            self.map.insert(t, i);
-        }
+        self.map.rebuild(&self.tag);
     }
 
     /// Storage index of atom ID `tag`.
     #[inline]
     pub fn index_of(&self, tag: i64) -> Option<usize> {
-        self.map.get(&tag).copied()
+        self.map.get(tag)
     }
 
     /// Total number of bonds (active or turned off) in the system.
@@ -292,5 +289,114 @@ impl Atoms {
                 .with_min_len(8192)
                 .for_each(|d| *d = 0.0);
         }
+    }
+}
+
+/// Tag → storage index (LAMMPS's atom map): an array indexed by tag (4 bytes a tag,
+/// LAMMPS's `map_style array`) while the tags are dense (the largest at most twice the
+/// atom count plus 1024), else a hash map. A tag listed twice maps to its last index.
+#[derive(Debug, Clone, Default)]
+struct TagMap {
+    /// `dense[tag]`: the index, `u32::MAX` for none (used when `hash` is `None`).
+    dense: Vec<u32>,
+    hash: Option<HashMap<i64, usize>>,
+}
+
+impl TagMap {
+    /// Largest tag the array form takes for `n` atoms.
+    fn dense_limit(n: usize) -> i64 {
+        (2 * n + 1024).min(u32::MAX as usize - 1) as i64
+    }
+
+    fn get(&self, tag: i64) -> Option<usize> {
+        match &self.hash {
+            Some(h) => h.get(&tag).copied(),
+            None => {
+                let k = usize::try_from(tag).ok()?;
+                match self.dense.get(k) {
+                    Some(&i) if i != u32::MAX => Some(i as usize),
+                    _ => None,
+                }
+            }
+        }
+    }
+
+    /// Map `tag` to index `i` (`n` atoms after it).
+    fn insert(&mut self, tag: i64, i: usize, n: usize) {
+        if self.hash.is_none() {
+            if (0..=Self::dense_limit(n)).contains(&tag) && i < u32::MAX as usize {
+                let k = tag as usize;
+                if self.dense.len() <= k {
+                    self.dense.resize(k + 1, u32::MAX);
+                }
+                self.dense[k] = i as u32;
+                return;
+            }
+            let h: HashMap<i64, usize> = self
+                .dense
+                .iter()
+                .enumerate()
+                .filter(|(_, &v)| v != u32::MAX)
+                .map(|(t, &v)| (t as i64, v as usize))
+                .collect();
+            self.dense = Vec::new();
+            self.hash = Some(h);
+        }
+        if let Some(h) = self.hash.as_mut() {
+            h.insert(tag, i);
+        }
+    }
+
+    fn rebuild(&mut self, tags: &[i64]) {
+        let n = tags.len();
+        let dense = tags
+            .iter()
+            .all(|&t| (0..=Self::dense_limit(n)).contains(&t))
+            && n < u32::MAX as usize;
+        if dense {
+            let top = tags.iter().copied().max().unwrap_or(-1);
+            self.hash = None;
+            self.dense.clear();
+            self.dense.resize((top + 1) as usize, u32::MAX);
+            for (i, &t) in tags.iter().enumerate() {
+                self.dense[t as usize] = i as u32;
+            }
+        } else {
+            self.dense = Vec::new();
+            let h = self.hash.get_or_insert_with(HashMap::new);
+            h.clear();
+            for (i, &t) in tags.iter().enumerate() {
+                h.insert(t, i);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tag_map_tests {
+    use super::TagMap;
+
+    #[test]
+    fn dense_and_sparse_tags_map_alike() {
+        let tags = [5i64, 1, 3, 1 << 40, 2];
+        let mut m = TagMap::default();
+        for (i, &t) in tags.iter().enumerate() {
+            m.insert(t, i, i + 1);
+        }
+        assert!(m.hash.is_some(), "a huge tag switches to the hash map");
+        let mut r = TagMap::default();
+        r.rebuild(&tags);
+        for (i, &t) in tags.iter().enumerate() {
+            assert_eq!(m.get(t), Some(i));
+            assert_eq!(r.get(t), Some(i));
+        }
+        assert_eq!(m.get(4), None);
+        assert_eq!(r.get(-1), None);
+        let mut d = TagMap::default();
+        d.rebuild(&[3, 1, 2, 1]);
+        assert!(d.hash.is_none());
+        assert_eq!(d.get(1), Some(3), "a repeated tag maps to its last index");
+        assert_eq!(d.get(0), None);
+        assert_eq!(d.get(7), None);
     }
 }
