@@ -14,6 +14,17 @@ pub fn compute(sim: &mut Sim) -> Result<()> {
     // as in LAMMPS's Verlet: a section is stamped only when it ran; otherwise its
     // time goes to the next stamp
     sim.timer.stamp();
+    if sim.neighbor.inner.wanted {
+        let nb = &mut sim.neighbor;
+        nb.inner.refresh(
+            &nb.list,
+            &sim.atoms.x,
+            &sim.atoms.typ,
+            &nb.cutneighsq,
+            nb.skin_used,
+            sim.force.neval,
+        );
+    }
     if let Some(mut pair) = sim.force.pair.take() {
         let r = pair.compute(sim);
         sim.force.pair = Some(pair);

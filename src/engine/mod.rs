@@ -3,6 +3,7 @@
 //! * [`force`]: the force field (pair, bond, special_bonds, newton) and tallies;
 //! * [`neighbor`]: settings, rebuild decision, the lists;
 //! * [`nlist`]: building the half pair list with periodic images;
+//! * [`inner`]: the half list's pairs within the force cutoffs plus a small inner skin;
 //! * [`special`]: 1-2/1-3/1-4 lists from the bond topology;
 //! * [`sort`]: spatial sort of atom storage (LAMMPS's `Atom::sort`);
 //! * [`build`]: wrap, box reset, lost atoms, sort, pair and bond lists (one rebuild);
@@ -16,6 +17,7 @@ pub mod build;
 pub mod comm;
 pub mod force;
 pub mod forces;
+pub mod inner;
 pub mod lmplist;
 pub mod neighbor;
 pub mod nlist;

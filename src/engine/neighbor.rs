@@ -274,6 +274,9 @@ pub struct Neighbor {
     pub vest_ghost: Option<Vec<Vec3>>,
     /// The in-cutoff pairs of the current force evaluation (see [`TightList`]).
     pub tight: TightList,
+    /// The half list's pairs within the force cutoffs plus an inner skin, for the
+    /// pair styles that ask for it (see [`super::inner`]).
+    pub inner: super::inner::Inner,
     /// The pair style's half list is derived from a full list (sph/rhosum under
     /// hybrid): LAMMPS then keeps a pair with a periodic image on the side where the
     /// image lies above (z, y, x) the owned atom; otherwise the half/bin/newton stencil
@@ -336,6 +339,7 @@ impl Default for Neighbor {
             comm: Default::default(),
             vest_ghost: None,
             tight: TightList::default(),
+            inner: Default::default(),
             halffull: false,
             lost_policy: LostPolicy::Error,
             lostbond_policy: LostPolicy::Error,
