@@ -14,7 +14,9 @@ pub fn compute(sim: &mut Sim) -> Result<()> {
     // as in LAMMPS's Verlet: a section is stamped only when it ran; otherwise its
     // time goes to the next stamp
     sim.timer.stamp();
-    if sim.neighbor.inner.wanted {
+    // the inner list, filtered again when needed, for a pair style that used it in the
+    // last evaluation (it asks again each time it uses it)
+    if std::mem::take(&mut sim.neighbor.inner.wanted) {
         let nb = &mut sim.neighbor;
         nb.inner.refresh(
             &nb.list,

@@ -22,7 +22,8 @@ pub const INNER_SKIN_FRACTION: f64 = 0.3;
 /// The inner list and what decides when it is filtered again.
 #[derive(Debug, Clone, Default)]
 pub struct Inner {
-    /// A pair style asked for it at this run's init (no filtering otherwise).
+    /// A pair style used it in the last force evaluation: it is filtered (when
+    /// needed) before the next one. A style sets this each time it uses the list.
     pub wanted: bool,
     /// The filtered pairs (segments like the half list's; shifts copied).
     pub list: NeighList,
@@ -40,8 +41,7 @@ impl Inner {
     /// The inner list when it was checked for force evaluation `neval` of the half
     /// list `list` (else `None`: use the half list).
     pub fn get(&self, list: &NeighList, neval: u64) -> Option<&NeighList> {
-        (self.wanted && self.neval == neval && self.from == list.stamp && list.stamp != 0)
-            .then_some(&self.list)
+        (self.neval == neval && self.from == list.stamp && list.stamp != 0).then_some(&self.list)
     }
 
     /// Before force evaluation `neval`: filter the inner list again from `list` when
@@ -58,7 +58,7 @@ impl Inner {
         neval: u64,
     ) {
         self.neval = 0;
-        if !self.wanted || list.stamp == 0 || skin <= 0.0 || list.inum() > x.len() {
+        if list.stamp == 0 || skin <= 0.0 || list.inum() > x.len() {
             return;
         }
         let inner = INNER_SKIN_FRACTION * skin;
@@ -200,10 +200,7 @@ mod tests {
             }
             list.offsets.push(list.entries.len());
         }
-        let mut inner = Inner {
-            wanted: true,
-            ..Default::default()
-        };
+        let mut inner = Inner::default();
         inner.refresh(&list, &x, &typ, &cutneighsq, skin, 1);
         assert_eq!(inner.filterings, 1);
         assert!(inner.get(&list, 1).is_some() && inner.get(&list, 2).is_none());
