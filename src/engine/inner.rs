@@ -19,6 +19,10 @@ use crate::system::Vec3;
 /// Inner skin as a fraction of the deck's skin.
 pub const INNER_SKIN_FRACTION: f64 = 0.3;
 
+/// A kernel's cost per visited pair over the filter's cost per half-list pair (the
+/// SPH force kernels against a distance test, measured on the thesis decks).
+const KERNEL_OVER_FILTER: f64 = 3.0;
+
 /// The inner list and what decides when it is filtered again.
 #[derive(Debug, Clone, Default)]
 pub struct Inner {
@@ -35,13 +39,21 @@ pub struct Inner {
     neval: u64,
     /// Filterings so far (for tests and statistics).
     pub filterings: u64,
+    /// Force evaluations since the last filtering.
+    since: u64,
+    /// Inner pairs over half-list pairs at the last filtering.
+    ratio: f64,
+    /// The inner list is in use until the half list is rebuilt (it is switched off
+    /// when filtering costs more than the kernels save, see [`Inner::refresh`]).
+    on: bool,
 }
 
 impl Inner {
     /// The inner list when it was checked for force evaluation `neval` of the half
     /// list `list` (else `None`: use the half list).
     pub fn get(&self, list: &NeighList, neval: u64) -> Option<&NeighList> {
-        (self.neval == neval && self.from == list.stamp && list.stamp != 0).then_some(&self.list)
+        (self.on && self.neval == neval && self.from == list.stamp && list.stamp != 0)
+            .then_some(&self.list)
     }
 
     /// Before force evaluation `neval`: filter the inner list again from `list` when
@@ -70,10 +82,25 @@ impl Inner {
                 .zip(self.x0.par_iter())
                 .any(|(a, b)| (a - b).norm_squared() > half * half)
         };
-        if self.from != list.stamp || self.x0.len() != x.len() || moved() {
-            self.filter(list, x, typ, cutneighsq, skin, inner);
-            self.from = list.stamp;
+        if self.from != list.stamp || self.x0.len() != x.len() {
+            // a new half list: filter, and use the inner list at least until it is
+            // due again
+            self.on = true;
+        } else if !self.on || !moved() {
+            self.since += 1;
+            self.neval = neval;
+            return;
+        } else if self.since as f64 * KERNEL_OVER_FILTER * (1.0 - self.ratio) < 1.0 {
+            // due again, but the kernels saved less over the last interval than a
+            // filtering costs (fast atoms, a thin skin): the half list until the next
+            // rebuild
+            self.on = false;
+            return;
         }
+        self.filter(list, x, typ, cutneighsq, skin, inner);
+        self.from = list.stamp;
+        self.ratio = self.list.total() as f64 / list.total().max(1) as f64;
+        self.since = 1;
         self.neval = neval;
     }
 
@@ -236,5 +263,17 @@ mod tests {
         z[5].x += INNER_SKIN_FRACTION * skin;
         inner.refresh(&list, &z, &typ, &cutneighsq, skin, 3);
         assert_eq!(inner.filterings, 2, "a large move filters again");
+        assert!(inner.get(&list, 3).is_some());
+        // a skin so thin that the inner list saves next to nothing, and atoms that
+        // move beyond it at once: the half list is used until the next rebuild
+        let mut thin = Inner::default();
+        thin.refresh(&list, &x, &typ, &cutneighsq, 0.01, 1);
+        assert!(thin.get(&list, 1).is_some());
+        thin.refresh(&list, &z, &typ, &cutneighsq, 0.01, 2);
+        assert!(thin.get(&list, 2).is_none(), "switched off");
+        assert_eq!(thin.filterings, 1);
+        list.stamp = 8;
+        thin.refresh(&list, &z, &typ, &cutneighsq, 0.01, 3);
+        assert!(thin.get(&list, 3).is_some(), "on again after a rebuild");
     }
 }
