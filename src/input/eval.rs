@@ -108,27 +108,90 @@ pub struct Ctx<'a> {
     pub lazy: bool,
 }
 
+/// `f` of every element (in place).
 fn map1(a: Val, f: impl Fn(f64) -> Result<f64>) -> Result<Val> {
     match a {
         Val::S(x) => Ok(Val::S(f(x)?)),
-        Val::V(v) => Ok(Val::V(v.into_iter().map(f).collect::<Result<Vec<_>>>()?)),
+        Val::V(mut v) => {
+            for x in v.iter_mut() {
+                *x = f(*x)?;
+            }
+            Ok(Val::V(v))
+        }
     }
 }
 
+/// `f` of every element that cannot fail (in place).
+fn map1_ok(a: Val, f: impl Fn(f64) -> f64) -> Val {
+    match a {
+        Val::S(x) => Val::S(f(x)),
+        Val::V(mut v) => {
+            for x in v.iter_mut() {
+                *x = f(*x);
+            }
+            Val::V(v)
+        }
+    }
+}
+
+/// `f` of the elements of `a` and `b` pairwise (scalars broadcast), element by element
+/// in order, stopping at the first error; written over the buffer of a per-atom operand.
 fn map2(a: Val, b: Val, f: impl Fn(f64, f64) -> Result<f64>) -> Result<Val> {
     match (a, b) {
         (Val::S(x), Val::S(y)) => Ok(Val::S(f(x, y)?)),
-        (a, b) => {
-            let n = match (&a, &b) {
-                (Val::V(v), _) | (_, Val::V(v)) => v.len(),
-                _ => 0,
-            };
-            let mut out = Vec::with_capacity(n);
-            for i in 0..n {
-                out.push(f(a.at(i), b.at(i))?);
+        (Val::V(mut v), Val::S(y)) => {
+            for x in v.iter_mut() {
+                *x = f(*x, y)?;
             }
-            Ok(Val::V(out))
+            Ok(Val::V(v))
         }
+        (Val::S(x), Val::V(mut v)) => {
+            for y in v.iter_mut() {
+                *y = f(x, *y)?;
+            }
+            Ok(Val::V(v))
+        }
+        (Val::V(mut v), Val::V(w)) => {
+            for (x, &y) in v.iter_mut().zip(&w) {
+                *x = f(*x, y)?;
+            }
+            Ok(Val::V(v))
+        }
+    }
+}
+
+/// [`map2`] of an `f` that cannot fail: a plain loop the compiler can vectorise.
+fn map2_ok(a: Val, b: Val, f: impl Fn(f64, f64) -> f64) -> Val {
+    match (a, b) {
+        (Val::S(x), Val::S(y)) => Val::S(f(x, y)),
+        (Val::V(mut v), Val::S(y)) => {
+            for x in v.iter_mut() {
+                *x = f(*x, y);
+            }
+            Val::V(v)
+        }
+        (Val::S(x), Val::V(mut v)) => {
+            for y in v.iter_mut() {
+                *y = f(x, *y);
+            }
+            Val::V(v)
+        }
+        (Val::V(mut v), Val::V(w)) => {
+            for (x, &y) in v.iter_mut().zip(&w) {
+                *x = f(*x, y);
+            }
+            Val::V(v)
+        }
+    }
+}
+
+/// Whether some element of the right operand `b` of a binary operation is 0 (a
+/// scalar counts only where there is an element to combine it with).
+fn any_zero(a: &Val, b: &Val) -> bool {
+    match (a, b) {
+        (Val::V(v), Val::S(y)) => *y == 0.0 && !v.is_empty(),
+        (_, Val::S(y)) => *y == 0.0,
+        (_, Val::V(w)) => w.iter().any(|&y| y == 0.0),
     }
 }
 
@@ -152,45 +215,43 @@ fn myround(a: f64) -> f64 {
 fn binop(op: BinOp, a: Val, b: Val, atom: bool) -> Result<Val> {
     use BinOp::*;
     let peratom = atom && (matches!(a, Val::V(_)) || matches!(b, Val::V(_)));
-    map2(a, b, move |x, y| {
-        Ok(match op {
-            Add => x + y,
-            Sub => x - y,
-            Mul => x * y,
-            Div => {
-                if y == 0.0 {
-                    return Err(verr("Divide by 0 in variable formula"));
-                }
-                x / y
+    Ok(match op {
+        Add => map2_ok(a, b, |x, y| x + y),
+        Sub => map2_ok(a, b, |x, y| x - y),
+        Mul => map2_ok(a, b, |x, y| x * y),
+        Div => {
+            if any_zero(&a, &b) {
+                return Err(verr("Divide by 0 in variable formula"));
             }
-            Mod => {
-                if y == 0.0 {
-                    return Err(verr("Modulo 0 in variable formula"));
-                }
-                x % y
+            map2_ok(a, b, |x, y| x / y)
+        }
+        Mod => {
+            if any_zero(&a, &b) {
+                return Err(verr("Modulo 0 in variable formula"));
             }
-            Pow => {
-                if y == 0.0 {
-                    if peratom {
-                        return Err(verr("Power by 0 in variable formula"));
-                    }
-                    1.0
-                } else if x == 0.0 && y < 0.0 {
-                    return Err(verr("Invalid power expression in variable formula"));
-                } else {
-                    x.powf(y)
+            map2_ok(a, b, |x, y| x % y)
+        }
+        Pow => map2(a, b, move |x, y| {
+            if y == 0.0 {
+                if peratom {
+                    return Err(verr("Power by 0 in variable formula"));
                 }
+                Ok(1.0)
+            } else if x == 0.0 && y < 0.0 {
+                Err(verr("Invalid power expression in variable formula"))
+            } else {
+                Ok(x.powf(y))
             }
-            Lt => truth(x < y),
-            Le => truth(x <= y),
-            Gt => truth(x > y),
-            Ge => truth(x >= y),
-            Eq => truth(x == y),
-            Ne => truth(x != y),
-            And => truth(x != 0.0 && y != 0.0),
-            Or => truth(x != 0.0 || y != 0.0),
-            Xor => truth((x == 0.0) != (y == 0.0)),
-        })
+        })?,
+        Lt => map2_ok(a, b, |x, y| truth(x < y)),
+        Le => map2_ok(a, b, |x, y| truth(x <= y)),
+        Gt => map2_ok(a, b, |x, y| truth(x > y)),
+        Ge => map2_ok(a, b, |x, y| truth(x >= y)),
+        Eq => map2_ok(a, b, |x, y| truth(x == y)),
+        Ne => map2_ok(a, b, |x, y| truth(x != y)),
+        And => map2_ok(a, b, |x, y| truth(x != 0.0 && y != 0.0)),
+        Or => map2_ok(a, b, |x, y| truth(x != 0.0 || y != 0.0)),
+        Xor => map2_ok(a, b, |x, y| truth((x == 0.0) != (y == 0.0))),
     })
 }
 
@@ -201,7 +262,7 @@ impl<'a> Ctx<'a> {
     }
 
     /// Column `col` of a compute's or fix's per-atom output for the selected atoms (0 past
-    /// its end); read once per formula while it is evaluated atom by atom.
+    /// its end); read once while a [`variable::with_scope`] is open.
     fn peratom_pick(&mut self, p: Provider, col: usize) -> Result<Val> {
         let pick = |v: &[f64], sel: &[usize]| {
             Val::V(
@@ -210,15 +271,15 @@ impl<'a> Ctx<'a> {
                     .collect(),
             )
         };
-        if let Some(c) = &self.sim.vars.peratom_cache {
-            if let Some((_, _, v)) = c.iter().find(|(q, k, _)| *q == p && *k == col) {
+        if let Some(c) = &self.sim.vars.scope {
+            if let Some((_, _, v)) = c.peratom.iter().find(|(q, k, _)| *q == p && *k == col) {
                 return Ok(pick(v, &self.sel));
             }
         }
         let v = p.peratom(self.sim, col)?;
         let out = pick(&v, &self.sel);
-        if let Some(c) = &mut self.sim.vars.peratom_cache {
-            c.push((p, col, v));
+        if let Some(c) = &mut self.sim.vars.scope {
+            c.peratom.push((p, col, v));
         }
         Ok(out)
     }
@@ -247,11 +308,11 @@ impl<'a> Ctx<'a> {
             Node::Num(v) => Ok(Val::S(*v)),
             Node::Neg(a) => {
                 let v = self.eval(a)?;
-                map1(v, |x| Ok(0.0 - x))
+                Ok(map1_ok(v, |x| 0.0 - x))
             }
             Node::Not(a) => {
                 let v = self.eval(a)?;
-                map1(v, |x| Ok(truth(x == 0.0)))
+                Ok(map1_ok(v, |x| truth(x == 0.0)))
             }
             Node::Chain(first, rest) => {
                 let mut acc = self.eval(first)?;
@@ -343,23 +404,24 @@ impl<'a> Ctx<'a> {
         if w == "mol" && !a.style.molecular {
             return Err(ferr("Variable uses atom property that isn't allocated"));
         }
-        let get: &dyn Fn(usize) -> f64 = match w {
-            "id" => &|i| a.tag[i] as f64,
-            "mass" => &|i| a.mass_of(i),
-            "type" => &|i| a.typ[i] as f64,
-            "mol" => &|i| a.molecule[i] as f64,
-            "x" => &|i| a.x[i].x,
-            "y" => &|i| a.x[i].y,
-            "z" => &|i| a.x[i].z,
-            "vx" => &|i| a.v[i].x,
-            "vy" => &|i| a.v[i].y,
-            "vz" => &|i| a.v[i].z,
-            "fx" => &|i| a.f[i].x,
-            "fy" => &|i| a.f[i].y,
-            "fz" => &|i| a.f[i].z,
+        let col = |f: &dyn Fn(usize) -> f64| -> Vec<f64> { idx.iter().map(|&i| f(i)).collect() };
+        let xyz = |v: &[Vec3], d: usize| -> Vec<f64> { idx.iter().map(|&i| v[i][d]).collect() };
+        Ok(match w {
+            "id" => idx.iter().map(|&i| a.tag[i] as f64).collect(),
+            "mass" => col(&|i| a.mass_of(i)),
+            "type" => idx.iter().map(|&i| a.typ[i] as f64).collect(),
+            "mol" => idx.iter().map(|&i| a.molecule[i] as f64).collect(),
+            "x" => xyz(&a.x, 0),
+            "y" => xyz(&a.x, 1),
+            "z" => xyz(&a.x, 2),
+            "vx" => xyz(&a.v, 0),
+            "vy" => xyz(&a.v, 1),
+            "vz" => xyz(&a.v, 2),
+            "fx" => xyz(&a.f, 0),
+            "fy" => xyz(&a.f, 1),
+            "fz" => xyz(&a.f, 2),
             _ => return Err(ferr("Variable uses atom property that isn't allocated")),
-        };
-        Ok(idx.iter().map(|&i| get(i)).collect())
+        })
     }
 
     /// LAMMPS needs an atom map to index per-atom values by atom ID.
@@ -526,6 +588,18 @@ impl<'a> Ctx<'a> {
                     // evaluated for the same atoms, lazily if this is (LAMMPS inlines
                     // its tree into this one's)
                     variable::evaluate_atom_on(self.sim, name, self.sel.clone(), self.lazy)
+                }
+                Style::Equal => {
+                    // LAMMPS substitutes the value printed with %.15g: round to 15
+                    // significant digits (exactly as printing and reading it back)
+                    let k = self.sim.vars.find(name).unwrap_or(0);
+                    let x = variable::compute_equal(self.sim, k)?;
+                    if x.is_finite() {
+                        if let Ok(r) = format!("{x:.14e}").parse::<f64>() {
+                            return Ok(Val::S(r));
+                        }
+                    }
+                    Ok(Val::S(super::formula::atof(&crate::util::fmt_g15(x))))
                 }
                 _ => {
                     let s = match variable::retrieve(self.sim, name)? {
@@ -1319,8 +1393,12 @@ pub(crate) fn random_draws(sim: &Sim, node: &Node, seen: &mut Vec<String>) -> us
             if v.style != variable::Style::Atom || seen.contains(name) {
                 return 0;
             }
-            let Ok(inner) = super::formula::parse(&v.data[0]) else {
-                return 0;
+            let inner = match v.parsed_formula() {
+                Some(n) => n.clone(),
+                None => match super::formula::parse(&v.data[0]) {
+                    Ok(n) => std::sync::Arc::new(n),
+                    Err(_) => return 0,
+                },
             };
             seen.push(name.clone());
             let n = random_draws(sim, &inner, seen);
@@ -1328,6 +1406,40 @@ pub(crate) fn random_draws(sim: &Sim, node: &Node, seen: &mut Vec<String>) -> us
             n
         }
         _ => 0,
+    }
+}
+
+/// Whether `node` evaluates to the same value whenever the simulation has not changed
+/// (see [`variable::pure_var`]); `var` answers for the variables it references.
+pub(crate) fn pure_node(sim: &Sim, node: &Node, var: &mut dyn FnMut(&Sim, &str) -> bool) -> bool {
+    let index = |i: &Index, var: &mut dyn FnMut(&Sim, &str) -> bool| match i {
+        Index::Num(_) => true,
+        Index::Var(n) => var(sim, n),
+    };
+    match node {
+        Node::Num(_) => true,
+        // the timers change from one evaluation to the next
+        Node::Word(w) => !matches!(w.as_str(), "cpu" | "cpuremain"),
+        Node::Neg(a) | Node::Not(a) => pure_node(sim, a, var),
+        Node::Chain(a, rest) => {
+            pure_node(sim, a, var) && rest.iter().all(|(_, b)| pure_node(sim, b, var))
+        }
+        Node::Math(name, args) => {
+            !matches!(name.as_str(), "random" | "normal")
+                && args.iter().all(|a| pure_node(sim, a, var))
+        }
+        Node::Var { name, idx } => var(sim, name) && idx.as_ref().is_none_or(|i| index(i, var)),
+        Node::AtomValue { id, .. } => index(id, var),
+        Node::Compute { id, idx, .. } => {
+            idx.iter().all(|i| index(i, var))
+                && sim.modify.find_compute(id).is_some_and(|k| {
+                    sim.modify.computes[k]
+                        .compute
+                        .as_ref()
+                        .is_some_and(|c| c.pure(sim))
+                })
+        }
+        Node::Fix { .. } | Node::Func(..) => false,
     }
 }
 

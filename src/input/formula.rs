@@ -497,6 +497,10 @@ fn number(i: &str) -> IResult<&str, f64> {
 /// C `atof`: the longest leading prefix that is a valid number (0 if none).
 pub fn atof(text: &str) -> f64 {
     let t = text.trim_start();
+    // a whole number is its own longest prefix
+    if let Ok(v) = t.parse::<f64>() {
+        return v;
+    }
     let mut best = 0.0;
     let mut end = 0;
     for (k, _) in t.char_indices().chain(std::iter::once((t.len(), ' '))) {

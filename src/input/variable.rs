@@ -5,11 +5,13 @@
 //! used by fixes and other commands; keep their signatures.
 
 use super::eval::{finish_error, random_draws, Ctx, Val};
-use super::formula;
+use super::formula::{self, Node};
 use crate::bail;
 use crate::error::{Error, Result};
 use crate::sim::Sim;
 use crate::system::random::RanMars;
+use std::collections::HashMap;
+use std::sync::Arc;
 
 /// Variable styles (data lives in [`Var`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -45,6 +47,12 @@ pub struct Var {
     /// Value of an internal-style variable.
     pub dvalue: f64,
     in_progress: bool,
+    /// The parsed formula of an equal- or atom-style variable (`data[0]`), once it has
+    /// been evaluated; cleared when the variable is redefined ([`Var::set_data`]).
+    parsed: Option<Arc<Node>>,
+    /// [`random_draws`] of the formula, with the [`Variables::generation`] it was found
+    /// in (it depends on the definitions of the variables the formula references).
+    draws: Option<(u64, usize)>,
 }
 
 impl Var {
@@ -59,8 +67,146 @@ impl Var {
             pad: 0,
             dvalue: 0.0,
             in_progress: false,
+            parsed: None,
+            draws: None,
         }
     }
+
+    /// The parsed formula, once the variable has been evaluated.
+    pub(crate) fn parsed_formula(&self) -> Option<&Arc<Node>> {
+        self.parsed.as_ref()
+    }
+
+    /// Redefine the variable's strings (and forget its parsed formula).
+    pub fn set_data(&mut self, data: Vec<String>) {
+        self.data = data;
+        self.parsed = None;
+        self.draws = None;
+    }
+}
+
+/// What the evaluations inside one [`with_scope`] share: nothing the simulation's state
+/// decides changes while it is open, so a value read or computed once is valid for all.
+#[derive(Default)]
+pub(crate) struct Scope {
+    /// The per-atom columns of the computes and fixes read (provider, column, values for
+    /// every local atom), read once.
+    pub(crate) peratom: Vec<(crate::styles::modify::Provider, usize, Vec<f64>)>,
+    /// Values of atom-style variables already evaluated (name, lazy, selection, value):
+    /// only those whose evaluation draws no random numbers and invokes only computes that
+    /// draw none either ([`pure_var`]), so that evaluating them again could only give the
+    /// same bits.
+    memo: Vec<(String, bool, Vec<usize>, Val)>,
+    /// [`pure_var`] of the variables asked about.
+    pure: Vec<(String, bool)>,
+}
+
+/// Run `f` with a [`Scope`] open (or inside the one already open): for a group of
+/// evaluations between which the simulation does not change (the components of one
+/// fix's force, the inputs of one sample), so that they share the per-atom columns of
+/// computes and the atom-style variables they have in common.
+pub fn with_scope<T>(sim: &mut Sim, f: impl FnOnce(&mut Sim) -> Result<T>) -> Result<T> {
+    if sim.vars.scope.is_some() {
+        return f(sim);
+    }
+    sim.vars.scope = Some(Scope::default());
+    let r = f(sim);
+    sim.vars.scope = None;
+    r
+}
+
+/// Most formulas the parse cache holds before it starts over (immediate `$()` formulas
+/// of a looping deck can have a new text each time).
+const MAX_PARSED: usize = 4096;
+
+/// The parsed formula `text`, from the cache when it was parsed before.
+pub(crate) fn parsed(
+    sim: &mut Sim,
+    text: &str,
+) -> std::result::Result<Arc<Node>, formula::ParseError> {
+    if let Some(n) = sim.vars.parsed.get(text) {
+        return Ok(n.clone());
+    }
+    let n = Arc::new(formula::parse(text)?);
+    if sim.vars.parsed.len() >= MAX_PARSED {
+        sim.vars.parsed.clear();
+    }
+    sim.vars.parsed.insert(text.to_string(), n.clone());
+    Ok(n)
+}
+
+/// The parsed formula of the equal- or atom-style variable at index `k`.
+fn var_node(sim: &mut Sim, k: usize) -> std::result::Result<Arc<Node>, formula::ParseError> {
+    if let Some(n) = &sim.vars.list[k].parsed {
+        return Ok(n.clone());
+    }
+    let text = sim.vars.list[k].data[0].clone();
+    let n = parsed(sim, &text)?;
+    sim.vars.list[k].parsed = Some(n.clone());
+    Ok(n)
+}
+
+/// Whether evaluating variable `name` can only give the same value again while the
+/// simulation does not change: no `random()`/`normal()` in its formula or in those of
+/// the variables it references, no fix references and group/region functions, and
+/// only computes that say they are pure ([`crate::styles::compute::Compute::pure`]).
+pub fn pure_var(sim: &Sim, name: &str) -> bool {
+    pure_var_in(sim, name, &mut Vec::new(), &mut Vec::new())
+}
+
+/// [`pure_var`]; `seen`: the variables being looked into (a circular reference is not
+/// pure), `known`: the answers found so far.
+fn pure_var_in(
+    sim: &Sim,
+    name: &str,
+    seen: &mut Vec<String>,
+    known: &mut Vec<(String, bool)>,
+) -> bool {
+    if let Some((_, p)) = known.iter().find(|(n, _)| n == name) {
+        return *p;
+    }
+    let Some(v) = sim.vars.get(name) else {
+        return false;
+    };
+    let p = match v.style {
+        Style::Equal | Style::Atom => {
+            if seen.iter().any(|s| s == name) {
+                return false;
+            }
+            let node = match &v.parsed {
+                Some(n) => n.clone(),
+                None => match formula::parse(&v.data[0]) {
+                    Ok(n) => Arc::new(n),
+                    Err(_) => return false,
+                },
+            };
+            seen.push(name.to_string());
+            let p =
+                super::eval::pure_node(sim, &node, &mut |sim, n| pure_var_in(sim, n, seen, known));
+            seen.pop();
+            p
+        }
+        Style::Format => match v.data.first() {
+            Some(t) => pure_var_in(sim, t, seen, known),
+            None => false,
+        },
+        _ => true,
+    };
+    known.push((name.to_string(), p));
+    p
+}
+
+/// [`pure_var`], the answers remembered in the open scope.
+fn pure_in_scope(sim: &mut Sim, name: &str) -> bool {
+    let mut known = match &mut sim.vars.scope {
+        Some(sc) => std::mem::take(&mut sc.pure),
+        None => Vec::new(),
+    };
+    let p = pure_var_in(sim, name, &mut Vec::new(), &mut known);
+    if let Some(sc) = &mut sim.vars.scope {
+        sc.pure = known;
+    }
+    p
 }
 
 /// The variable table, in definition order.
@@ -71,11 +217,17 @@ pub struct Variables {
     pub random_equal: Option<RanMars>,
     /// RNG of `random()`/`normal()` in atom-style formulas.
     pub random_atom: Option<RanMars>,
-    /// While an atom-style formula is evaluated atom by atom: the per-atom columns of the
-    /// computes and fixes it has read (provider, column, values), read once for all atoms.
-    pub(crate) peratom_cache: Option<Vec<(crate::styles::modify::Provider, usize, Vec<f64>)>>,
+    /// Parsed formulas by their text (a formula is parsed once; a redefined variable has
+    /// a new text, so the cache never needs invalidating).
+    pub(crate) parsed: HashMap<String, Arc<Node>>,
+    /// While a group of evaluations runs in which the simulation's state cannot change
+    /// (see [`with_scope`]): what they can share.
+    pub(crate) scope: Option<Scope>,
     /// Next value index handed out to universe/uloop variables by `next`.
     pub uloop_next: usize,
+    /// Counts the changes of the variable table (a variable defined, redefined, deleted
+    /// or advanced), for what is remembered about formulas that reference others.
+    pub generation: u64,
     /// Depth of formula evaluation, counted across variables that reference
     /// variables (bounded: see [`super::eval::MAX_EVAL_DEPTH`]).
     pub eval_depth: usize,
@@ -110,11 +262,13 @@ impl Variables {
     }
 
     fn remove(&mut self, k: usize) {
+        self.generation += 1;
         self.list.remove(k);
     }
 
     /// Define an index variable from the command line (`-var name v1 v2 ...`).
     pub fn set_index(&mut self, name: &str, values: &[String]) -> Result<()> {
+        self.generation += 1;
         if values.is_empty() {
             bail!("Illegal variable index command: missing argument(s)");
         }
@@ -166,6 +320,7 @@ fn expect_args(args: &[String], n: usize) -> Result<()> {
 
 /// The `variable` command.
 pub fn set(sim: &mut Sim, args: &[String]) -> Result<()> {
+    sim.vars.generation += 1;
     if args.len() < 2 {
         bail!("Illegal variable command: missing argument(s)");
     }
@@ -268,7 +423,7 @@ pub fn set(sim: &mut Sim, args: &[String]) -> Result<()> {
             expect_args(args, 3)?;
             let value = super::lexer::substitute(sim, &args[2], true)?;
             match redefine(Style::String)? {
-                Some(k) => sim.vars.list[k].data = vec![value],
+                Some(k) => sim.vars.list[k].set_data(vec![value]),
                 None => {
                     check_name(name)?;
                     sim.vars
@@ -280,7 +435,7 @@ pub fn set(sim: &mut Sim, args: &[String]) -> Result<()> {
         "getenv" => {
             expect_args(args, 3)?;
             match redefine(Style::Getenv)? {
-                Some(k) => sim.vars.list[k].data = vec![args[2].clone()],
+                Some(k) => sim.vars.list[k].set_data(vec![args[2].clone()]),
                 None => {
                     check_name(name)?;
                     sim.vars
@@ -336,7 +491,7 @@ pub fn set(sim: &mut Sim, args: &[String]) -> Result<()> {
             }
             let data = vec![args[2].clone(), args[3].clone()];
             match k {
-                Some(k) => sim.vars.list[k].data = data,
+                Some(k) => sim.vars.list[k].set_data(data),
                 None => {
                     check_name(name)?;
                     sim.vars.list.push(Var::new(name, Style::Format, data));
@@ -355,7 +510,7 @@ pub fn set(sim: &mut Sim, args: &[String]) -> Result<()> {
                 Style::Atom
             };
             match redefine(st)? {
-                Some(k) => sim.vars.list[k].data = vec![text],
+                Some(k) => sim.vars.list[k].set_data(vec![text]),
                 None => {
                     check_name(name)?;
                     sim.vars.list.push(Var::new(name, st, vec![text]));
@@ -405,6 +560,7 @@ pub fn style_name(s: Style) -> &'static str {
 /// The `next` command: advance the listed variables. Returns true when any of them was
 /// exhausted (it is then deleted, and the next `jump` is skipped).
 pub fn next(sim: &mut Sim, args: &[String]) -> Result<bool> {
+    sim.vars.generation += 1;
     if args.is_empty() {
         bail!("Illegal next command");
     }
@@ -534,7 +690,7 @@ pub fn retrieve(sim: &mut Sim, name: &str) -> Result<Option<String>> {
 }
 
 /// Evaluate the equal-style (or internal) variable at index `k` at full precision.
-fn compute_equal(sim: &mut Sim, k: usize) -> Result<f64> {
+pub(crate) fn compute_equal(sim: &mut Sim, k: usize) -> Result<f64> {
     let v = &sim.vars.list[k];
     let name = v.name.clone();
     if v.in_progress {
@@ -545,9 +701,8 @@ fn compute_equal(sim: &mut Sim, k: usize) -> Result<f64> {
         Style::Equal => {}
         _ => bail!("Variable {name} is not an equal-style variable"),
     }
-    let text = v.data[0].clone();
     sim.vars.list[k].in_progress = true;
-    let r = eval_formula(sim, &text, None, Some(&name));
+    let r = eval_var(sim, k, None, Some(&name));
     if let Some(k) = sim.vars.find(&name) {
         sim.vars.list[k].in_progress = false;
     }
@@ -569,42 +724,81 @@ fn eval_formula(
     name: Option<&str>,
 ) -> Result<Val> {
     let atom = atoms.is_some();
-    let node =
-        formula::parse(text).map_err(|e| finish_error(super::eval::ferr(e.0), name, atom))?;
+    let node = parsed(sim, text).map_err(|e| finish_error(super::eval::ferr(e.0), name, atom))?;
+    let many = atoms.as_ref().is_some_and(|(sel, _)| sel.len() > 1);
+    let draws = if many {
+        random_draws(sim, &node, &mut Vec::new())
+    } else {
+        0
+    };
+    eval_node(sim, &node, atoms, name, draws)
+}
+
+/// [`eval_formula`] of the formula of the variable at index `k`.
+fn eval_var(
+    sim: &mut Sim,
+    k: usize,
+    atoms: Option<(Vec<usize>, bool)>,
+    name: Option<&str>,
+) -> Result<Val> {
+    let atom = atoms.is_some();
+    let node = var_node(sim, k).map_err(|e| finish_error(super::eval::ferr(e.0), name, atom))?;
+    let many = atoms.as_ref().is_some_and(|(sel, _)| sel.len() > 1);
+    let gen = sim.vars.generation;
+    let draws = match sim.vars.list[k].draws {
+        _ if !many => 0,
+        Some((g, d)) if g == gen => d,
+        _ => {
+            let d = random_draws(sim, &node, &mut Vec::new());
+            sim.vars.list[k].draws = Some((gen, d));
+            d
+        }
+    };
+    eval_node(sim, &node, atoms, name, draws)
+}
+
+/// Evaluate a parsed formula (see [`eval_formula`]) that makes `draws` random draws
+/// per atom ([`random_draws`], needed only for several atoms).
+fn eval_node(
+    sim: &mut Sim,
+    node: &Node,
+    atoms: Option<(Vec<usize>, bool)>,
+    name: Option<&str>,
+    draws: usize,
+) -> Result<Val> {
+    let atom = atoms.is_some();
     let (sel, lazy) = atoms.unwrap_or_default();
     // LAMMPS walks the formula atom by atom: with two or more random()/normal() draws
     // per atom, only an evaluation atom by atom keeps the order of the draws
-    let one_by_one = sel.len() > 1 && random_draws(sim, &node, &mut Vec::new()) >= 2;
-    let mut ctx = Ctx {
-        sim,
-        atom,
-        sel,
-        lazy,
-    };
+    let one_by_one = sel.len() > 1 && draws >= 2;
     if !one_by_one {
-        return ctx.eval(&node).map_err(|e| finish_error(e, name, atom));
+        let mut ctx = Ctx {
+            sim,
+            atom,
+            sel,
+            lazy,
+        };
+        return ctx.eval(node).map_err(|e| finish_error(e, name, atom));
     }
-    let all = std::mem::take(&mut ctx.sel);
-    let owner = ctx.sim.vars.peratom_cache.is_none();
-    if owner {
-        ctx.sim.vars.peratom_cache = Some(Vec::new());
-    }
-    let mut out = Vec::with_capacity(all.len());
-    let mut r = Ok(());
-    for i in all {
-        ctx.sel = vec![i];
-        match ctx.eval(&node) {
-            Ok(v) => out.push(v.at(0)),
-            Err(e) => {
-                r = Err(finish_error(e, name, atom));
-                break;
+    // the per-atom columns of computes and fixes are read once for all atoms
+    with_scope(sim, |sim| {
+        let mut ctx = Ctx {
+            sim,
+            atom,
+            sel: Vec::new(),
+            lazy,
+        };
+        let mut out = Vec::with_capacity(sel.len());
+        for i in sel {
+            ctx.sel.clear();
+            ctx.sel.push(i);
+            match ctx.eval(node) {
+                Ok(v) => out.push(v.at(0)),
+                Err(e) => return Err(finish_error(e, name, atom)),
             }
         }
-    }
-    if owner {
-        ctx.sim.vars.peratom_cache = None;
-    }
-    r.map(|()| Val::V(out))
+        Ok(Val::V(out))
+    })
 }
 
 /// Evaluate an immediate `$(expr)` formula.
@@ -640,7 +834,7 @@ pub fn evaluate_atom(sim: &mut Sim, name: &str, groupbit: u32) -> Result<Vec<f64
     let sel: Vec<usize> = (0..mask.len())
         .filter(|&i| mask[i] & groupbit != 0)
         .collect();
-    let vals = evaluate_atom_on(sim, name, sel.clone(), false)?;
+    let vals = with_scope(sim, |sim| evaluate_atom_on(sim, name, sel.clone(), false))?;
     let mut out = vec![0.0; sim.atoms.len()];
     for (k, &i) in sel.iter().enumerate() {
         out[i] = vals.at(k);
@@ -669,11 +863,31 @@ pub(crate) fn evaluate_atom_on(
     if v.in_progress {
         bail!("Variable {name}: has a circular dependency");
     }
-    let text = v.data[0].clone();
+    // inside a scope, a pure variable evaluated before for the same atoms has its value
+    let memo = sel.len() > 1 && sim.vars.scope.is_some();
+    if memo {
+        if let Some(sc) = &sim.vars.scope {
+            if let Some(m) = sc
+                .memo
+                .iter()
+                .find(|m| m.0 == name && m.1 == lazy && m.2 == sel)
+            {
+                return Ok(m.3.clone());
+            }
+        }
+    }
+    let key = memo.then(|| sel.clone());
     sim.vars.list[k].in_progress = true;
-    let r = eval_formula(sim, &text, Some((sel, lazy)), Some(name));
+    let r = eval_var(sim, k, Some((sel, lazy)), Some(name));
     if let Some(k) = sim.vars.find(name) {
         sim.vars.list[k].in_progress = false;
+    }
+    if let (Ok(v), Some(sel)) = (&r, key) {
+        if pure_in_scope(sim, name) {
+            if let Some(sc) = &mut sim.vars.scope {
+                sc.memo.push((name.to_string(), lazy, sel, v.clone()));
+            }
+        }
     }
     r
 }

@@ -99,6 +99,13 @@ pub trait Compute: Send {
     fn peratom_virial(&self) -> bool {
         false
     }
+    /// Whether invoking the compute again while the simulation does not change can only
+    /// give the same values (it draws no random numbers, evaluates no variable that
+    /// does): formulas referencing it may then be evaluated once for several uses
+    /// ([`crate::input::variable::with_scope`]).
+    fn pure(&self, _sim: &Sim) -> bool {
+        false
+    }
     /// `compute_modify` keywords specific to the style; return the words consumed
     /// (0 = unknown keyword).
     fn modify_param(&mut self, args: &[String]) -> Result<usize> {

@@ -210,6 +210,12 @@ impl Compute for ComputeReduce {
     fn extensive(&self) -> bool {
         matches!(self.mode, Mode::Sum | Mode::SumSq | Mode::SumAbs)
     }
+    fn pure(&self, sim: &Sim) -> bool {
+        self.inputs.iter().all(|i| match i {
+            Input::Attr(_) => true,
+            Input::Ref(r) => r.pure(sim),
+        })
+    }
 }
 
 #[cfg(test)]

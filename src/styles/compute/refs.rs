@@ -94,6 +94,21 @@ impl Ref {
         }
     }
 
+    /// Whether evaluating the reference again while the simulation does not change can
+    /// only give the same values (see [`crate::styles::compute::Compute::pure`]).
+    pub fn pure(&self, sim: &Sim) -> bool {
+        match self.kind {
+            RefKind::Compute => sim.modify.find_compute(&self.id).is_some_and(|k| {
+                sim.modify.computes[k]
+                    .compute
+                    .as_ref()
+                    .is_some_and(|c| c.pure(sim))
+            }),
+            RefKind::Fix => false,
+            RefKind::Variable => variable::pure_var(sim, &self.id),
+        }
+    }
+
     /// Check that a per-atom reference can be evaluated (the compute/fix/variable exists
     /// and has per-atom data of the right shape). `what` names the user for messages.
     pub fn check_peratom(&self, sim: &Sim, what: &str) -> Result<()> {

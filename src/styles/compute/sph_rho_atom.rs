@@ -71,6 +71,9 @@ impl Compute for ComputeSphRhoAtom {
     fn peratom(&mut self, sim: &mut Sim, _col: usize) -> Result<Vec<f64>> {
         Ok(masked(sim, &sim.atoms.rho, self.groupbit))
     }
+    fn pure(&self, _sim: &Sim) -> bool {
+        true
+    }
 }
 
 #[cfg(test)]

@@ -86,25 +86,21 @@ fn check_temp(sim: &Sim, id: &str) -> Result<()> {
 }
 
 impl ComputeStressAtom {
-    /// All six columns for every local atom.
-    fn stress(&self, sim: &Sim) -> Result<Vec<[f64; 6]>> {
+    /// Column `col` (0..6: xx yy zz xy xz yz) for every local atom. Each atom's value is
+    /// summed in the order LAMMPS sums it (0, pair, bond, the fixes, the kinetic part,
+    /// times `-nktv2p`), one column at a time: a formula reading two columns does not
+    /// pay for six.
+    fn column(&self, sim: &Sim, col: usize) -> Result<Vec<f64>> {
         let n = sim.atoms.len();
         if sim.force.vatom_step != Some(sim.update.ntimestep) {
             bail!("Per-atom virial was not tallied on needed timestep");
         }
-        let mut s = vec![[0.0f64; 6]; n];
-        let mut add = |src: &[[f64; 6]]| {
-            for (a, b) in s.iter_mut().zip(src) {
-                for c in 0..6 {
-                    a[c] += b[c];
-                }
-            }
-        };
+        let mut srcs: Vec<&[[f64; 6]]> = Vec::new();
         if self.pairflag && sim.force.pair.is_some() {
-            add(&sim.force.vatom_pair);
+            srcs.push(&sim.force.vatom_pair);
         }
         if self.bondflag && sim.force.bond.is_some() {
-            add(&sim.force.vatom_bond);
+            srcs.push(&sim.force.vatom_bond);
         }
         if self.fixflag {
             for slot in &sim.modify.fixes {
@@ -112,31 +108,32 @@ impl ComputeStressAtom {
                     continue;
                 }
                 if let Some(v) = slot.fix.as_ref().and_then(|f| f.vatom()) {
-                    add(v);
+                    srcs.push(v);
                 }
             }
         }
         let a = &sim.atoms;
         let mvv2e = sim.units.mvv2e;
         let nktv2p = -sim.units.nktv2p;
-        for i in 0..n {
+        // the velocity components of the kinetic part of this column
+        let (p, q) = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)][col];
+        let mut s = vec![0.0f64; n];
+        for (i, out) in s.iter_mut().enumerate() {
             if a.mask[i] & self.groupbit == 0 {
-                s[i] = [0.0; 6];
                 continue;
+            }
+            let mut w = 0.0f64;
+            for src in &srcs {
+                if let Some(b) = src.get(i) {
+                    w += b[col];
+                }
             }
             if self.keflag {
                 let onemass = mvv2e * a.mass_of(i);
                 let v = &a.v[i];
-                s[i][0] += onemass * v.x * v.x;
-                s[i][1] += onemass * v.y * v.y;
-                s[i][2] += onemass * v.z * v.z;
-                s[i][3] += onemass * v.x * v.y;
-                s[i][4] += onemass * v.x * v.z;
-                s[i][5] += onemass * v.y * v.z;
+                w += onemass * v[p] * v[q];
             }
-            for c in 0..6 {
-                s[i][c] *= nktv2p;
-            }
+            *out = w * nktv2p;
         }
         Ok(s)
     }
@@ -156,9 +153,12 @@ impl Compute for ComputeStressAtom {
         if col >= 6 {
             bail!("Compute stress/atom column is out of range");
         }
-        Ok(self.stress(sim)?.iter().map(|s| s[col]).collect())
+        self.column(sim, col)
     }
     fn peratom_virial(&self) -> bool {
+        true
+    }
+    fn pure(&self, _sim: &Sim) -> bool {
         true
     }
 }
