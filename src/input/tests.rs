@@ -279,3 +279,90 @@ fn self_invoking_if_is_an_error_not_a_crash() {
         "Too many nested commands (if/include/jump) in input"
     );
 }
+
+/// A formula is parsed once and kept with its variable: a redefined variable (also one
+/// referenced by another, already parsed, formula) is evaluated with its new formula.
+#[test]
+fn redefined_variable_uses_its_new_formula() {
+    let mut sim = atoms_sim();
+    let deck = |sim: &mut Sim, s: &str| run_string(sim, "t.in", s).unwrap();
+    deck(
+        &mut sim,
+        "variable a atom x*2\nvariable b atom v_a+1\nvariable e equal 2*3\n",
+    );
+    assert_eq!(
+        evaluate_atom(&mut sim, "b", 1).unwrap(),
+        vec![3.0, 5.0, 20.0]
+    );
+    assert_eq!(evaluate_equal(&mut sim, "e").unwrap(), 6.0);
+    deck(&mut sim, "variable a atom x*3\nvariable e equal 2*4\n");
+    assert_eq!(
+        evaluate_atom(&mut sim, "b", 1).unwrap(),
+        vec![4.0, 7.0, 29.5]
+    );
+    assert_eq!(evaluate_equal(&mut sim, "e").unwrap(), 8.0);
+    // deleted and defined again with another style's formula
+    deck(&mut sim, "variable a delete\nvariable a atom x-1\n");
+    assert_eq!(
+        evaluate_atom(&mut sim, "b", 1).unwrap(),
+        vec![1.0, 2.0, 9.5]
+    );
+    // immediate formulas: the same text evaluated again sees the new value
+    let (_, r, out) = run(
+        "variable x equal 1\nprint \"$(v_x+1)\"\nvariable x delete\n\
+         variable x equal 5\nprint \"$(v_x+1)\"\n",
+    );
+    r.unwrap();
+    assert_eq!(out, "2\n6\n");
+}
+
+/// The number of random draws per atom of a formula is remembered, but found again when
+/// a variable it references is redefined: LAMMPS's order of draws stays.
+#[test]
+fn draws_found_again_after_redefinition() {
+    let mut sim = atoms_sim();
+    let deck = |sim: &mut Sim, s: &str| run_string(sim, "t.in", s).unwrap();
+    deck(
+        &mut sim,
+        "variable a atom random(0,1,5)\nvariable c atom 1\nvariable d atom random(0,1,5)+v_c\n",
+    );
+    let one = evaluate_atom(&mut sim, "d", 1).unwrap();
+    sim.vars.random_atom = None;
+    let mut six = evaluate_atom(&mut sim, "a", 1).unwrap();
+    six.extend(evaluate_atom(&mut sim, "a", 1).unwrap());
+    for k in 0..3 {
+        assert_eq!(one[k], six[k] + 1.0);
+    }
+    // now two draws per atom: atom by atom
+    deck(&mut sim, "variable c atom random(0,1,5)\n");
+    sim.vars.random_atom = None;
+    let d = evaluate_atom(&mut sim, "d", 1).unwrap();
+    for k in 0..3 {
+        assert_eq!(d[k], six[2 * k] + six[2 * k + 1]);
+    }
+}
+
+/// Inside a scope, a pure atom-style variable is evaluated once for all its uses; one
+/// that draws random numbers is evaluated at every use, as LAMMPS does.
+#[test]
+fn scope_shares_only_pure_variables() {
+    use super::variable::with_scope;
+    let mut sim = atoms_sim();
+    run_string(
+        &mut sim,
+        "t.in",
+        "variable p atom x*x\nvariable q atom v_p+v_p\nvariable r atom random(0,1,7)\n\
+         variable s atom v_r+v_p\n",
+    )
+    .unwrap();
+    assert!(super::variable::pure_var(&sim, "q"));
+    assert!(!super::variable::pure_var(&sim, "s"));
+    let (q, r1, r2) = with_scope(&mut sim, |sim| {
+        let q = evaluate_atom(sim, "q", 1)?;
+        Ok((q, evaluate_atom(sim, "s", 1)?, evaluate_atom(sim, "s", 1)?))
+    })
+    .unwrap();
+    assert_eq!(q, vec![2.0, 8.0, 180.5]);
+    assert_ne!(r1, r2);
+    assert!(sim.vars.scope.is_none());
+}

@@ -176,23 +176,28 @@ impl Fix for FixAddForce {
         if !constant {
             sim.modify.clearstep();
         }
-        let mut vals = Vec::with_capacity(3);
-        for c in &self.comps {
-            vals.push(evaluate(sim, c, true, self.groupbit, &VAR_ERRORS)?);
-        }
-        let evals = match &self.estr {
-            Some(e) => {
-                if resolve_var(sim, e, true, &VAR_ERRORS)? != VarKind::Atom {
-                    bail!("Variable {e} for fix addforce is invalid style");
-                }
-                Some(crate::input::variable::evaluate_atom(
-                    sim,
-                    e,
-                    self.groupbit,
-                )?)
+        // the components share the atom-style variables they have in common (nothing
+        // changes until all are evaluated)
+        let (vals, evals) = crate::input::variable::with_scope(sim, |sim| {
+            let mut vals = Vec::with_capacity(3);
+            for c in &self.comps {
+                vals.push(evaluate(sim, c, true, self.groupbit, &VAR_ERRORS)?);
             }
-            None => None,
-        };
+            let evals = match &self.estr {
+                Some(e) => {
+                    if resolve_var(sim, e, true, &VAR_ERRORS)? != VarKind::Atom {
+                        bail!("Variable {e} for fix addforce is invalid style");
+                    }
+                    Some(crate::input::variable::evaluate_atom(
+                        sim,
+                        e,
+                        self.groupbit,
+                    )?)
+                }
+                None => None,
+            };
+            Ok((vals, evals))
+        })?;
         if !constant {
             let next = sim.update.ntimestep + 1;
             sim.modify.addstep(next, false);

@@ -551,7 +551,9 @@ impl Fix for FixAveTime {
         // computes invoked while sampling are invoked again at the next sample
         // (LAMMPS's clearstep_compute / addstep_compute(nvalid))
         sim.modify.clearstep();
-        let r = self.sample(sim);
+        // nothing changes while the values of one sample are read: they share the
+        // per-atom columns and atom-style variables they have in common
+        let r = crate::input::variable::with_scope(sim, |sim| self.sample(sim));
         sim.modify.addstep(self.nvalid, false);
         r
     }
