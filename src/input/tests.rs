@@ -365,4 +365,27 @@ fn scope_shares_only_pure_variables() {
     assert_eq!(q, vec![2.0, 8.0, 180.5]);
     assert_ne!(r1, r2);
     assert!(sim.vars.scope.is_none());
+    // equal style too: a random value is drawn again at every use
+    run_string(
+        &mut sim,
+        "t.in",
+        "variable e equal 2*PI
+variable re equal random(0,1,9)
+",
+    )
+    .unwrap();
+    let (e1, e2, d1, d2) = with_scope(&mut sim, |sim| {
+        Ok((
+            evaluate_equal(sim, "e")?,
+            evaluate_equal(sim, "e")?,
+            evaluate_equal(sim, "re")?,
+            evaluate_equal(sim, "re")?,
+        ))
+    })
+    .unwrap();
+    assert_eq!(
+        (e1, e2),
+        (2.0 * std::f64::consts::PI, 2.0 * std::f64::consts::PI)
+    );
+    assert_ne!(d1, d2);
 }

@@ -97,6 +97,9 @@ pub(crate) struct Scope {
     /// draw none either ([`pure_var`]), so that evaluating them again could only give the
     /// same bits.
     memo: Vec<(String, bool, Vec<usize>, Val)>,
+    /// Values of pure equal-style variables already evaluated (name, full-precision
+    /// value).
+    equal: Vec<(String, f64)>,
     /// [`pure_var`] of the variables asked about.
     pure: Vec<(String, bool)>,
 }
@@ -701,17 +704,31 @@ pub(crate) fn compute_equal(sim: &mut Sim, k: usize) -> Result<f64> {
         Style::Equal => {}
         _ => bail!("Variable {name} is not an equal-style variable"),
     }
+    // inside a scope, a pure variable evaluated before has its value
+    if let Some(sc) = &sim.vars.scope {
+        if let Some((_, x)) = sc.equal.iter().find(|(n, _)| *n == name) {
+            return Ok(*x);
+        }
+    }
     sim.vars.list[k].in_progress = true;
     let r = eval_var(sim, k, None, Some(&name));
     if let Some(k) = sim.vars.find(&name) {
         sim.vars.list[k].in_progress = false;
     }
-    match r? {
-        Val::S(x) => Ok(x),
-        Val::V(_) => Err(Error::new(format!(
-            "Variable {name}: Atom-style value in equal-style variable formula"
-        ))),
+    let x = match r? {
+        Val::S(x) => x,
+        Val::V(_) => {
+            return Err(Error::new(format!(
+                "Variable {name}: Atom-style value in equal-style variable formula"
+            )))
+        }
+    };
+    if sim.vars.scope.is_some() && pure_in_scope(sim, &name) {
+        if let Some(sc) = &mut sim.vars.scope {
+            sc.equal.push((name, x));
+        }
     }
+    Ok(x)
 }
 
 /// Parse and evaluate a formula, equal style (`atoms` None) or atom style for the local
