@@ -740,15 +740,8 @@ fn eval_formula(
     atoms: Option<(Vec<usize>, bool)>,
     name: Option<&str>,
 ) -> Result<Val> {
-    let atom = atoms.is_some();
-    let node = parsed(sim, text).map_err(|e| finish_error(super::eval::ferr(e.0), name, atom))?;
-    let many = atoms.as_ref().is_some_and(|(sel, _)| sel.len() > 1);
-    let draws = if many {
-        random_draws(sim, &node, &mut Vec::new())
-    } else {
-        0
-    };
-    eval_node(sim, &node, atoms, name, draws)
+    let node = parsed(sim, text);
+    eval_parsed(sim, node, None, atoms, name)
 }
 
 /// [`eval_formula`] of the formula of the variable at index `k`.
@@ -758,16 +751,31 @@ fn eval_var(
     atoms: Option<(Vec<usize>, bool)>,
     name: Option<&str>,
 ) -> Result<Val> {
+    let node = var_node(sim, k);
+    eval_parsed(sim, node, Some(k), atoms, name)
+}
+
+/// [`eval_node`] of a parsed formula, or its parse error; `var`: the variable whose
+/// formula it is, which remembers its number of random draws per atom.
+fn eval_parsed(
+    sim: &mut Sim,
+    node: std::result::Result<Arc<Node>, formula::ParseError>,
+    var: Option<usize>,
+    atoms: Option<(Vec<usize>, bool)>,
+    name: Option<&str>,
+) -> Result<Val> {
     let atom = atoms.is_some();
-    let node = var_node(sim, k).map_err(|e| finish_error(super::eval::ferr(e.0), name, atom))?;
+    let node = node.map_err(|e| finish_error(super::eval::ferr(e.0), name, atom))?;
     let many = atoms.as_ref().is_some_and(|(sel, _)| sel.len() > 1);
     let gen = sim.vars.generation;
-    let draws = match sim.vars.list[k].draws {
+    let draws = match var.map(|k| (k, sim.vars.list[k].draws)) {
         _ if !many => 0,
-        Some((g, d)) if g == gen => d,
-        _ => {
+        Some((_, Some((g, d)))) if g == gen => d,
+        v => {
             let d = random_draws(sim, &node, &mut Vec::new());
-            sim.vars.list[k].draws = Some((gen, d));
+            if let Some((k, _)) = v {
+                sim.vars.list[k].draws = Some((gen, d));
+            }
             d
         }
     };
