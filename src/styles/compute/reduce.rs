@@ -124,30 +124,26 @@ fn create_with(
     }))
 }
 
-/// Reduce `values` over the atoms whose mask has `groupbit`.
+/// Reduce `values` over the atoms whose mask has `groupbit` (in atom order).
 pub fn reduce(mode: Mode, values: &[f64], mask: &[u32], groupbit: u32) -> f64 {
-    let mut one = match mode {
-        Mode::Min => BIG,
-        Mode::Max => -BIG,
-        _ => 0.0,
+    // the atoms of the group, with their values; a value past the end of `mask` is
+    // outside the group
+    let members = || {
+        values
+            .iter()
+            .zip(mask)
+            .filter(move |(_, &m)| m & groupbit != 0)
+            .map(|(&v, _)| v)
     };
-    let mut n = 0usize;
-    for (i, &v) in values.iter().enumerate() {
-        if mask.get(i).copied().unwrap_or(0) & groupbit == 0 {
-            continue;
-        }
-        n += 1;
-        match mode {
-            Mode::Sum | Mode::Ave => one += v,
-            Mode::SumSq | Mode::AveSq => one += v * v,
-            Mode::SumAbs | Mode::AveAbs => one += v.abs(),
-            // C's MIN/MAX macros (keep their handling of -0 and ties).
-            Mode::Min => one = if one < v { one } else { v },
-            Mode::Max => one = if one > v { one } else { v },
-        }
+    // one loop per mode, each summing in atom order from LAMMPS's start value
+    match mode {
+        Mode::Sum | Mode::Ave => members().fold(0.0, |one, v| one + v),
+        Mode::SumSq | Mode::AveSq => members().fold(0.0, |one, v| one + v * v),
+        Mode::SumAbs | Mode::AveAbs => members().fold(0.0, |one, v| one + v.abs()),
+        // C's MIN/MAX macros (keep their handling of -0 and ties).
+        Mode::Min => members().fold(BIG, |one, v| if one < v { one } else { v }),
+        Mode::Max => members().fold(-BIG, |one, v| if one > v { one } else { v }),
     }
-    let _ = n;
-    one
 }
 
 impl ComputeReduce {
