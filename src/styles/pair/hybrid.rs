@@ -25,6 +25,9 @@ pub struct PairHybrid {
     /// The only sub-style's list has the master cutoff for every type pair (`none`
     /// pairs included), from the last init.
     trimmed: bool,
+    /// The sub-styles that run in one sweep ([`super::sph_fused`]), from the last init.
+    fused: Option<super::sph_fused::Plan>,
+    scratch: super::sph_fused::Scratch,
 }
 
 /// Factory for `hybrid`.
@@ -49,6 +52,8 @@ impl PairHybrid {
             map: Vec::new(),
             covers_all: Vec::new(),
             trimmed: false,
+            fused: None,
+            scratch: Default::default(),
         }
     }
 
@@ -68,12 +73,50 @@ impl PairHybrid {
         }
     }
 
-    /// Run the sub-styles in listed order.
+    /// Run the sub-styles in listed order, or the fused sweep of [`Self::fused`]
+    /// where it runs.
     fn compute_subs(&mut self, sim: &mut Sim) -> Result<()> {
+        if let Some(plan) = self.fused {
+            if self.compute_fused(sim, plan) {
+                return Ok(());
+            }
+        }
         for p in self.styles.iter_mut() {
             p.compute(sim)?;
         }
         Ok(())
+    }
+
+    /// The plan's sub-styles in one sweep ([`super::sph_fused::run`]), then their
+    /// per-atom virial passes; false (nothing done) where the sweep does not run.
+    fn compute_fused(&mut self, sim: &mut Sim, plan: super::sph_fused::Plan) -> bool {
+        use super::sph_fused::Part;
+        let styles = &self.styles;
+        let part = |m: Option<usize>| m.and_then(|m| styles.get(m)?.fused_part());
+        let force = match part(Some(plan.force)) {
+            Some(Part::Tait(co)) => (co, false),
+            Some(Part::Morris(co)) => (co, true),
+            _ => return false,
+        };
+        let heat = match part(plan.heat) {
+            Some(Part::Heat(co)) => Some(co),
+            None if plan.heat.is_none() => None,
+            _ => return false,
+        };
+        let soft = match part(plan.soft) {
+            Some(Part::Soft { n, tab }) => Some((n, tab)),
+            None if plan.soft.is_none() => None,
+            _ => return false,
+        };
+        if !super::sph_fused::run(sim, force, heat, soft, &mut self.scratch) {
+            return false;
+        }
+        if sim.force.vflag_atom {
+            for p in self.styles.iter_mut() {
+                p.vatom_pass(sim);
+            }
+        }
+        true
     }
 
     /// Index of the sub-style called `name` (`name:N` or `name` + index `k`).
@@ -251,6 +294,8 @@ impl Pair for PairHybrid {
         // every type pair (LAMMPS's trimmed request, `cut X` in the list info): the
         // `none` pairs are in it (the sub-style's cutoff table leaves them out)
         self.trimmed = self.styles.len() == 1 && self.covers_all[0];
+        let parts: Vec<_> = self.styles.iter().map(|p| p.fused_part()).collect();
+        self.fused = super::sph_fused::Plan::new(&parts);
         if self.trimmed {
             let cmax = cut.iter().flatten().copied().fold(0.0, f64::max);
             for row in cut.iter_mut().skip(1) {

@@ -31,11 +31,14 @@
 //! Morris viscous force is included. Under `hybrid`/`hybrid/overlay` each sub-style
 //! gets [`Pair::init_sub`] with its type pairs and sees only those (a skip list);
 //! `fix adapt` uses [`Pair::sub_style_mut`], [`Pair::set_param`] and [`Pair::reinit`].
+//! A hybrid of one SPH force style with heat conduction and/or soft runs them in one
+//! sweep of the list ([`sph_fused`]).
 
 pub mod hybrid;
 pub mod soft;
 pub mod sph_batch;
 pub mod sph_common;
+pub mod sph_fused;
 pub mod sph_heatconduction;
 pub mod sph_idealgas;
 pub mod sph_lj;
@@ -141,6 +144,17 @@ pub trait Pair: Send {
     /// Time-step limits, smallest SPH kernel length and rho0 per type of the style
     /// (rlmp's stability report at run setup; see [`crate::engine::stability`]).
     fn stability(&self, _sim: &Sim, _info: &mut crate::engine::stability::Info) {}
+
+    /// The coefficient tables through which [`sph_fused`] runs this style together
+    /// with the other sub-styles of a hybrid in one sweep (`None`: it cannot).
+    fn fused_part(&self) -> Option<sph_fused::Part<'_>> {
+        None
+    }
+
+    /// What [`Pair::compute`] adds after the forces on steps with
+    /// `sim.force.vflag_atom` (the per-atom virial pass), alone: the hybrid runs it
+    /// after [`sph_fused`] computed the forces of a style with a [`Pair::fused_part`].
+    fn vatom_pass(&mut self, _sim: &mut Sim) {}
 
     /// The neighbour lists this style requests (after [`Pair::init`]).
     fn list_requests(&self) -> Vec<ListRequest> {

@@ -249,23 +249,36 @@ impl Pair for PairSoft {
         };
         sim.atoms.f = f;
         super::sph_common::add_tallies(sim, &t);
-        if sim.force.vflag_atom {
-            let list = if self.skipping {
-                &self.sub
-            } else {
-                &sim.neighbor.list
-            };
-            let mut va = std::mem::take(&mut sim.force.vatom_pair);
-            let k = SoftKernel {
-                n: self.n,
-                tab: &self.tab,
-                typ: &sim.atoms.typ,
-                special_lj: sim.force.special_lj,
-            };
-            crate::engine::pairloop::vatom_loop(&sim.atoms.x, list, &k, &mut va);
-            sim.force.vatom_pair = va;
-        }
+        self.vatom_pass(sim);
         Ok(())
+    }
+    fn fused_part(&self) -> Option<super::sph_fused::Part<'_>> {
+        Some(super::sph_fused::Part::Soft {
+            n: self.n,
+            tab: &self.tab,
+        })
+    }
+    fn vatom_pass(&mut self, sim: &mut Sim) {
+        if !sim.force.vflag_atom {
+            return;
+        }
+        if self.skipping {
+            self.update_sub(&sim.neighbor.list, &sim.atoms.typ);
+        }
+        let list = if self.skipping {
+            &self.sub
+        } else {
+            &sim.neighbor.list
+        };
+        let mut va = std::mem::take(&mut sim.force.vatom_pair);
+        let k = SoftKernel {
+            n: self.n,
+            tab: &self.tab,
+            typ: &sim.atoms.typ,
+            special_lj: sim.force.special_lj,
+        };
+        crate::engine::pairloop::vatom_loop(&sim.atoms.x, list, &k, &mut va);
+        sim.force.vatom_pair = va;
     }
     fn write_data(&self, sim: &Sim) -> Option<Vec<String>> {
         let n = sim.atoms.ntypes.min(self.n);

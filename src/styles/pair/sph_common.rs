@@ -620,6 +620,22 @@ impl<T: Copy + Default + Send + Sync> Blocks<T> {
         nall: usize,
         blk: impl Fn(usize, usize, &mut [T]) -> [f64; 6] + Sync,
     ) -> [f64; 6] {
+        let mut vir = [0.0; 6];
+        for v in &self.run_with(n, nall, blk) {
+            for c in 0..6 {
+                vir[c] += v[c];
+            }
+        }
+        vir
+    }
+
+    /// [`Blocks::run`] with any per-block result, returned in block order.
+    pub fn run_with<R: Send>(
+        &mut self,
+        n: usize,
+        nall: usize,
+        blk: impl Fn(usize, usize, &mut [T]) -> R + Sync,
+    ) -> Vec<R> {
         use rayon::prelude::*;
         let nthreads = rayon::current_num_threads();
         let nb = if nthreads <= 1 || n < 4000 {
@@ -630,8 +646,7 @@ impl<T: Copy + Default + Send + Sync> Blocks<T> {
         self.bufs.resize_with(nb, Vec::new);
         self.bufs.truncate(nb);
         let chunk = n.div_ceil(nb).max(1);
-        let virs: Vec<[f64; 6]> = self
-            .bufs
+        self.bufs
             .par_iter_mut()
             .enumerate()
             .map(|(t, acc)| {
@@ -641,14 +656,7 @@ impl<T: Copy + Default + Send + Sync> Blocks<T> {
                 let hi = ((t + 1) * chunk).min(n);
                 blk(lo, hi, acc)
             })
-            .collect();
-        let mut vir = [0.0; 6];
-        for v in &virs {
-            for c in 0..6 {
-                vir[c] += v[c];
-            }
-        }
-        vir
+            .collect()
     }
 
     /// The accumulators of the last [`Blocks::run`], in block order.

@@ -158,4 +158,7 @@ impl Pair for PairSphHeatconduction {
     fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair> {
         (name == self.style()).then_some(self as &mut dyn Pair)
     }
+    fn fused_part(&self) -> Option<super::sph_fused::Part<'_>> {
+        Some(super::sph_fused::Part::Heat(&self.co))
+    }
 }

@@ -58,14 +58,16 @@ pub struct RhoConst {
     pub m: f64,
 }
 
+/// The AVX2 and AVX-512VL builds of the loops, and the 4-lane helpers they share with
+/// [`super::sph_fused`].
 #[cfg(target_arch = "x86_64")]
-mod x86 {
+pub(crate) mod x86 {
     use super::*;
     use std::arch::x86_64::*;
 
     /// Transpose four rows of four doubles into four columns.
     #[inline(always)]
-    unsafe fn transpose(
+    pub(crate) unsafe fn transpose(
         r0: __m256d,
         r1: __m256d,
         r2: __m256d,
@@ -84,7 +86,7 @@ mod x86 {
     }
 
     #[inline(always)]
-    unsafe fn hsum(v: __m256d) -> f64 {
+    pub(crate) unsafe fn hsum(v: __m256d) -> f64 {
         let mut a = [0.0f64; 4];
         _mm256_storeu_pd(a.as_mut_ptr(), v);
         (a[0] + a[1]) + (a[2] + a[3])
@@ -92,17 +94,21 @@ mod x86 {
 
     /// One group of up to four neighbours of the current atom: the entries, their
     /// indices and shift indices, and the number of valid lanes.
-    struct Group<'a> {
-        e: &'a [NeighEntry],
-        j: [usize; 4],
-        sh: [usize; 4],
-        n: usize,
+    pub(crate) struct Group<'a> {
+        pub(crate) e: &'a [NeighEntry],
+        pub(crate) j: [usize; 4],
+        pub(crate) sh: [usize; 4],
+        pub(crate) n: usize,
     }
 
     /// Split a neighbour slice into groups of four (the last one padded with its
     /// first neighbour, masked off).
     #[inline(always)]
-    fn groups(nbrs: &[NeighEntry], nall: usize, nsh: usize) -> impl Iterator<Item = Group<'_>> {
+    pub(crate) fn groups(
+        nbrs: &[NeighEntry],
+        nall: usize,
+        nsh: usize,
+    ) -> impl Iterator<Item = Group<'_>> {
         nbrs.chunks(4).map(move |c| {
             let mut g = Group {
                 e: c,
@@ -123,7 +129,7 @@ mod x86 {
 
     /// `a · b` per lane, in the scalar order (ax bx + ay by) + az bz.
     #[inline(always)]
-    unsafe fn dot3(
+    pub(crate) unsafe fn dot3(
         (ax, ay, az): (__m256d, __m256d, __m256d),
         (bx, by, bz): (__m256d, __m256d, __m256d),
     ) -> __m256d {
@@ -175,7 +181,7 @@ mod x86 {
 
     /// Lane mask of the first `n` lanes.
     #[inline(always)]
-    unsafe fn valid(n: usize) -> __m256d {
+    pub(crate) unsafe fn valid(n: usize) -> __m256d {
         let m = [
             if n > 0 { -1i64 } else { 0 },
             if n > 1 { -1 } else { 0 },
@@ -185,11 +191,11 @@ mod x86 {
         _mm256_castsi256_pd(_mm256_loadu_si256(m.as_ptr() as *const __m256i))
     }
 
-    type V3 = (__m256d, __m256d, __m256d);
+    pub(crate) type V3 = (__m256d, __m256d, __m256d);
 
     /// A vector broadcast to all lanes.
     #[inline(always)]
-    unsafe fn splat3(v: &Vec3) -> V3 {
+    pub(crate) unsafe fn splat3(v: &Vec3) -> V3 {
         (
             _mm256_set1_pd(v.x),
             _mm256_set1_pd(v.y),
@@ -200,7 +206,7 @@ mod x86 {
     /// The packed particles of a group's lanes (`pp`: [`SphP`] records, images
     /// shifted), as columns: (x, y, z, vx) and (vy, vz, s0, s1).
     #[inline(always)]
-    unsafe fn load_particles(
+    pub(crate) unsafe fn load_particles(
         pp: *const f64,
         shifts: &[[f64; 4]],
         g: &Group,
@@ -237,7 +243,7 @@ mod x86 {
 
     /// Add `del ⊗ f` of the lanes to the virial sums.
     #[inline(always)]
-    unsafe fn add_virial(vir: &mut [__m256d; 6], (dx, dy, dz): V3, (fx, fy, fz): V3) {
+    pub(crate) unsafe fn add_virial(vir: &mut [__m256d; 6], (dx, dy, dz): V3, (fx, fy, fz): V3) {
         vir[0] = _mm256_add_pd(vir[0], _mm256_mul_pd(dx, fx));
         vir[1] = _mm256_add_pd(vir[1], _mm256_mul_pd(dy, fy));
         vir[2] = _mm256_add_pd(vir[2], _mm256_mul_pd(dz, fz));
@@ -302,7 +308,7 @@ mod x86 {
 
     /// The virial from its lane sums (zero unless `ev`).
     #[inline(always)]
-    unsafe fn virial_out(vir: &[__m256d; 6], ev: bool) -> [f64; 6] {
+    pub(crate) unsafe fn virial_out(vir: &[__m256d; 6], ev: bool) -> [f64; 6] {
         let mut out = [0.0; 6];
         if ev {
             for c in 0..6 {
@@ -557,7 +563,7 @@ mod x86 {
 
     /// Whether the CPU has AVX-512 (F and VL): the same 4-lane code then gets 32
     /// vector registers instead of 16 (fewer spills).
-    pub(super) fn wide() -> bool {
+    pub(crate) fn wide() -> bool {
         std::arch::is_x86_feature_detected!("avx512f")
             && std::arch::is_x86_feature_detected!("avx512vl")
     }
@@ -694,7 +700,7 @@ mod x86 {
     /// Add `[-fx, -fy, -fz, aj]` and `de` of each valid lane to `acc[j]` (records of
     /// five doubles at `ap`), lane by lane.
     #[inline(always)]
-    unsafe fn scatter(
+    pub(crate) unsafe fn scatter(
         ap: *mut f64,
         g: &Group,
         (fx, fy, fz, aj): (__m256d, __m256d, __m256d, __m256d),
@@ -1044,13 +1050,13 @@ pub fn rho(inp: &RhoIn, lo: usize, hi: usize, acc: &mut [f64]) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::styles::pair::sph_common::Blocks;
 
     /// A disordered cloud of `n` particles in a periodic cube of side `l`, with every
     /// pair within `rc` (images included) in a half list.
-    fn cloud(n: usize, l: f64, rc: f64) -> (Vec<SphP>, NeighList) {
+    pub(crate) fn cloud(n: usize, l: f64, rc: f64) -> (Vec<SphP>, NeighList) {
         let mut seed = 12345u64;
         let mut rnd = || {
             seed = seed

@@ -261,4 +261,17 @@ impl Pair for PairSphTaitwater {
     fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair> {
         (name == self.style()).then_some(self as &mut dyn Pair)
     }
+    fn fused_part(&self) -> Option<super::sph_fused::Part<'_>> {
+        Some(super::sph_fused::Part::Tait(&self.co))
+    }
+    fn vatom_pass(&mut self, sim: &mut Sim) {
+        if !sim.force.vflag_atom {
+            return;
+        }
+        let co = &self.co;
+        let pr = tait_p_over_rho2(sim, co);
+        let c: Vec<f64> = sim.atoms.typ.iter().map(|&t| co.c0[t as usize]).collect();
+        let mass = type_masses(sim);
+        monaghan_passes(sim, co, (&mass, &pr, &c), None, true);
+    }
 }

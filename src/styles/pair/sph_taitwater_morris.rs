@@ -164,4 +164,13 @@ impl Pair for PairSphTaitwaterMorris {
     fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair> {
         (name == self.style()).then_some(self as &mut dyn Pair)
     }
+    fn fused_part(&self) -> Option<super::sph_fused::Part<'_>> {
+        Some(super::sph_fused::Part::Morris(&self.co))
+    }
+    fn vatom_pass(&mut self, sim: &mut Sim) {
+        if sim.force.vflag_atom {
+            let mass = type_masses(sim);
+            self.tally_atom(sim, &mass);
+        }
+    }
 }
