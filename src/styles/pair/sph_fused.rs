@@ -94,15 +94,19 @@ pub(crate) struct In<'a> {
     /// The force style's `[cutsq, h, kw, visc]` per type pair, and the masses.
     ftab: &'a [[f64; 4]],
     mass: &'a [f64],
+    /// Per type i: the one row of `ftab` and the one mass of every type j, when they
+    /// are all the same (a fluid type beside wall types): no per-lane gathers then.
+    funi: &'a [Option<([f64; 4], f64)>],
     /// The heat style's `[cutsq, h, kw, D]` and `2 mi mj / (mi + mj)` per type pair.
     htab: &'a [[f64; 4]],
     mred: &'a [f64],
     /// Soft's `(cutsq, prefactor, cut)` per type pair.
     stab: &'a [(f64, f64, f64)],
     special_lj: [f64; 4],
-    /// Per type: some pair of it has heat conduction, soft.
+    /// Per type: some pair of it has heat conduction; the largest soft cutsq of its
+    /// pairs (0: none).
     hon: &'a [bool],
-    son: &'a [bool],
+    smax: &'a [f64],
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -178,8 +182,9 @@ mod x86 {
             || n1 == 0
             || inp.ftab.len() < nn
             || inp.mass.len() < n1
+            || inp.funi.len() < n1
             || (HEAT && (inp.htab.len() < nn || inp.mred.len() < nn || inp.hon.len() < n1))
-            || (SOFT && (inp.stab.len() < nn || inp.son.len() < n1))
+            || (SOFT && (inp.stab.len() < nn || inp.smax.len() < n1))
         {
             return ([0.0; 6], 0.0);
         }
@@ -211,17 +216,38 @@ mod x86 {
             let hrow = inp.htab.as_ptr().add(if HEAT { row } else { 0 });
             let mi = *inp.mass.get_unchecked(ti);
             let (vmi, nmi) = (_mm256_set1_pd(mi), _mm256_set1_pd(-mi));
+            let uni = *inp.funi.get_unchecked(ti);
+            let (ucut, uh, ukw, uvisc, umj) = match uni {
+                Some((r, m)) => (
+                    _mm256_set1_pd(r[0]),
+                    _mm256_set1_pd(r[1]),
+                    _mm256_set1_pd(r[2]),
+                    _mm256_set1_pd(r[3]),
+                    _mm256_set1_pd(m),
+                ),
+                None => (zero, zero, zero, zero, zero),
+            };
             let heat_i = HEAT && *inp.hon.get_unchecked(ti);
-            let soft_i = SOFT && *inp.son.get_unchecked(ti);
+            let smax = if SOFT {
+                *inp.smax.get_unchecked(ti)
+            } else {
+                0.0
+            };
+            let soft_i = SOFT && smax > 0.0;
+            let smax = _mm256_set1_pd(smax);
             let (mut ofx, mut ofy, mut ofz) = (zero, zero, zero);
             let (mut odrho, mut ode, mut odh) = (zero, zero, zero);
             for g in groups(list.neighbors(i), nall, shifts.len()) {
                 let ([xj, yj, zj, vxj], [vyj, vzj, s0j, s1j]) = load_particles(pp, shifts, &g);
                 let tj = [0, 1, 2, 3].map(|l| (*typ.get_unchecked(g.j[l]) as usize).min(n1 - 1));
-                let t = |l: usize| _mm256_loadu_pd((*frow.add(tj[l])).as_ptr());
-                let (cutsq, h, kw, visc) = transpose(t(0), t(1), t(2), t(3));
-                let m = |l: usize| *inp.mass.get_unchecked(tj[l]);
-                let vmj = _mm256_set_pd(m(3), m(2), m(1), m(0));
+                let (cutsq, h, kw, visc, vmj) = if uni.is_some() {
+                    (ucut, uh, ukw, uvisc, umj)
+                } else {
+                    let t = |l: usize| _mm256_loadu_pd((*frow.add(tj[l])).as_ptr());
+                    let (cutsq, h, kw, visc) = transpose(t(0), t(1), t(2), t(3));
+                    let m = |l: usize| *inp.mass.get_unchecked(tj[l]);
+                    (cutsq, h, kw, visc, _mm256_set_pd(m(3), m(2), m(1), m(0)))
+                };
                 let dx = _mm256_sub_pd(xi, xj);
                 let dy = _mm256_sub_pd(yi, yj);
                 let dz = _mm256_sub_pd(zi, zj);
@@ -235,12 +261,14 @@ mod x86 {
                 let dvy = _mm256_sub_pd(vyi, vyj);
                 let dvz = _mm256_sub_pd(vzi, vzj);
                 let dvdr = dot3((dx, dy, dz), (dvx, dvy, dvz));
-                // [esph, 1/ρ, ρ] of the lanes, where needed
-                let need_ex = !MORRIS || heat_i;
-                let (ej, irj, rhoj) = if need_ex {
+                // [esph, 1/ρ, ρ] of the lanes, where needed (Morris: 1/ρ is s1)
+                let (ej, irj, rhoj) = if !MORRIS {
                     let q = |l: usize| _mm256_loadu_pd(xp.add(g.j[l] * 4));
                     let (a, b, c, _) = transpose(q(0), q(1), q(2), q(3));
                     (a, b, c)
+                } else if heat_i {
+                    let q = |l: usize| *xp.add(g.j[l] * 4);
+                    (_mm256_set_pd(q(3), q(2), q(1), q(0)), s1j, zero)
                 } else {
                     (zero, zero, zero)
                 };
@@ -315,8 +343,14 @@ mod x86 {
                     odh = _mm256_add_pd(odh, dh);
                     dej = _mm256_sub_pd(de, dh);
                 }
-                // soft, lane by lane where some lane is inside its cutoff
-                if soft_i {
+                // soft, lane by lane where some lane is inside its cutoff (first
+                // against the largest cutoff of i's type)
+                if soft_i
+                    && _mm256_movemask_pd(_mm256_and_pd(
+                        _mm256_cmp_pd(rsq, smax, _CMP_LT_OQ),
+                        lanes,
+                    )) != 0
+                {
                     let sc = |l: usize| inp.stab.get_unchecked(row + tj[l]).0;
                     let scut = _mm256_set_pd(sc(3), sc(2), sc(1), sc(0));
                     let sin = _mm256_and_pd(_mm256_cmp_pd(rsq, scut, _CMP_LT_OQ), lanes);
@@ -512,13 +546,20 @@ pub fn run(
             .map(|&(c, pre, cut)| (if pre != 0.0 { c } else { 0.0 }, pre, cut))
             .collect()
     });
-    let son: Vec<bool> = if soft.is_some() {
+    let smax: Vec<f64> = if soft.is_some() {
         (0..n1)
-            .map(|t| (1..n1).any(|u| stab[t * n1 + u].0 > 0.0))
+            .map(|t| (1..n1).map(|u| stab[t * n1 + u].0).fold(0.0, f64::max))
             .collect()
     } else {
         Vec::new()
     };
+    let funi: Vec<Option<([f64; 4], f64)>> = (0..n1)
+        .map(|ti| {
+            let r = &force.lanes[ti * n1..(ti + 1) * n1];
+            (ti >= 1 && n1 >= 2 && (1..n1).all(|tj| r[tj] == r[1] && mass[tj] == mass[1]))
+                .then(|| (r[1], mass[1]))
+        })
+        .collect();
     let list = &sim.neighbor.list;
     let shifts = super::sph_simd::padded_shifts(list);
     let inp = In {
@@ -530,12 +571,13 @@ pub fn run(
         n1,
         ftab: &force.lanes,
         mass: &mass,
+        funi: &funi,
         htab: heat.map_or(&[][..], |h| &h.lanes[..]),
         mred: &mred,
         stab: &stab,
         special_lj: sim.force.special_lj,
         hon: &hon,
-        son: &son,
+        smax: &smax,
     };
     let ev = sim.force.evflag;
     let kinds = (ev, morris, heat.is_some(), soft.is_some());
@@ -590,21 +632,10 @@ mod tests {
         }
         let special_lj = [1.0, 0.5, 0.25, 1.0];
         let typ: Vec<i32> = (0..n).map(|i| 1 + (i % 2) as i32).collect();
-        let mass = [0.0, 1.1, 0.7];
-        let ftab = table(
-            |a, b| if a == b { 1.5 } else { 1.2 },
-            |a, b| 0.1 * (a + b) as f64,
-        );
         let htab = table(|a, b| if a + b == 2 { 1.3 } else { 0.0 }, |_, _| 0.4);
         let mut stab = vec![(0.0, 0.0, 0.0); 9];
         for (a, b) in [(1, 2), (2, 1)] {
             stab[a * 3 + b] = (1.0, 0.3, 1.0);
-        }
-        let mut mred = vec![0.0; 9];
-        for a in 1..3 {
-            for b in 1..3 {
-                mred[a * 3 + b] = 2.0 * mass[a] * mass[b] / (mass[a] + mass[b]);
-            }
         }
         let ex: Vec<[f64; 4]> = (0..n)
             .map(|i| {
@@ -614,8 +645,25 @@ mod tests {
             .collect();
         let shifts = crate::styles::pair::sph_simd::padded_shifts(&list);
         let hon = [false, true, false];
-        let son = [false, true, true];
-        for morris in [true, false] {
+        let smax = [0.0, 1.0, 1.0];
+        // (uniform: type 2 sees one row and one mass, the loop's broadcast path)
+        for (morris, uniform) in [(true, false), (false, false), (true, true), (false, true)] {
+            let mass = [0.0, 1.1, if uniform { 1.1 } else { 0.7 }];
+            let mut ftab = table(
+                |a, b| if a == b { 1.5 } else { 1.2 },
+                |a, b| 0.1 * (a + b) as f64,
+            );
+            let mut funi = vec![None; 3];
+            if uniform {
+                ftab[2 * 3 + 1] = ftab[2 * 3 + 2];
+                funi[2] = Some((ftab[2 * 3 + 2], 1.1));
+            }
+            let mut mred = vec![0.0; 9];
+            for a in 1..3 {
+                for b in 1..3 {
+                    mred[a * 3 + b] = 2.0 * mass[a] * mass[b] / (mass[a] + mass[b]);
+                }
+            }
             for p in ps.iter_mut().enumerate() {
                 // Morris: s1 = 1/ρ; Monaghan: s1 = c
                 p.1.s1 = if morris {
@@ -696,12 +744,13 @@ mod tests {
                 n1: 3,
                 ftab: &ftab,
                 mass: &mass,
+                funi: &funi,
                 htab: &htab,
                 mred: &mred,
                 stab: &stab,
                 special_lj,
                 hon: &hon,
-                son: &son,
+                smax: &smax,
             };
             let scale = want
                 .iter()
