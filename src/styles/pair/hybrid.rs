@@ -77,7 +77,7 @@ impl PairHybrid {
     /// where it runs.
     fn compute_subs(&mut self, sim: &mut Sim) -> Result<()> {
         if let Some(plan) = self.fused {
-            if self.compute_fused(sim, plan) {
+            if self.compute_fused(sim, plan)? {
                 return Ok(());
             }
         }
@@ -87,36 +87,48 @@ impl PairHybrid {
         Ok(())
     }
 
-    /// The plan's sub-styles in one sweep ([`super::sph_fused::run`]), then their
-    /// per-atom virial passes; false (nothing done) where the sweep does not run.
-    fn compute_fused(&mut self, sim: &mut Sim, plan: super::sph_fused::Plan) -> bool {
+    /// The plan's sub-styles in one sweep ([`super::sph_fused::run`]; a sparse soft
+    /// term, below [`super::sph_fused::SOFT_SHARE_MIN`], on its own after it), then
+    /// their per-atom virial passes; false (nothing done) where the sweep does not run.
+    fn compute_fused(&mut self, sim: &mut Sim, plan: super::sph_fused::Plan) -> Result<bool> {
         use super::sph_fused::Part;
         let styles = &self.styles;
         let part = |m: Option<usize>| m.and_then(|m| styles.get(m)?.fused_part());
         let force = match part(Some(plan.force)) {
             Some(Part::Tait(co)) => (co, false),
             Some(Part::Morris(co)) => (co, true),
-            _ => return false,
+            _ => return Ok(false),
         };
         let heat = match part(plan.heat) {
             Some(Part::Heat(co)) => Some(co),
             None if plan.heat.is_none() => None,
-            _ => return false,
+            _ => return Ok(false),
         };
-        let soft = match part(plan.soft) {
-            Some(Part::Soft { n, tab }) => Some((n, tab)),
-            None if plan.soft.is_none() => None,
-            _ => return false,
+        // soft in the sweep, or afterwards on its own skip list (a sparse soft term)
+        let (soft, sep) = match part(plan.soft) {
+            Some(Part::Soft { n, tab, share }) if share >= super::sph_fused::SOFT_SHARE_MIN => {
+                (Some((n, tab)), false)
+            }
+            Some(Part::Soft { .. }) => (None, true),
+            None if plan.soft.is_none() => (None, false),
+            _ => return Ok(false),
         };
         if !super::sph_fused::run(sim, force, heat, soft, &mut self.scratch) {
-            return false;
+            return Ok(false);
         }
-        if sim.force.vflag_atom {
-            for p in self.styles.iter_mut() {
-                p.vatom_pass(sim);
+        if sep {
+            if let Some(m) = plan.soft {
+                self.styles[m].compute(sim)?;
             }
         }
-        true
+        if sim.force.vflag_atom {
+            for (m, p) in self.styles.iter_mut().enumerate() {
+                if !(sep && Some(m) == plan.soft) {
+                    p.vatom_pass(sim);
+                }
+            }
+        }
+        Ok(true)
     }
 
     /// Index of the sub-style called `name` (`name:N` or `name` + index `k`).

@@ -29,6 +29,9 @@ pub struct PairSoft {
     /// when the list's [`crate::engine::neighbor::NeighList::stamp`] changes (a
     /// fluid around a small solid: a few % of the pairs).
     sub: crate::engine::neighbor::NeighList,
+    /// The share of the list's pairs in [`PairSoft::sub`] (1 without a skip list),
+    /// from the last rebuild.
+    share: f64,
 }
 
 /// Factory for the registry.
@@ -107,6 +110,7 @@ impl PairSoft {
             sub.offsets.push(sub.entries.len());
         }
         sub.stamp = list.stamp;
+        self.share = sub.entries.len() as f64 / list.entries.len().max(1) as f64;
     }
 
     fn allocate(&mut self, n: usize) {
@@ -154,6 +158,7 @@ impl PairSoft {
             }
         }
         self.skipping = (1..=n).any(|i| (1..=n).any(|j| !(self.tab[i * (n + 1) + j].0 > 0.0)));
+        self.share = if self.skipping { 0.0 } else { 1.0 };
         Ok(PairInit {
             cut: out,
             mixed: Some((mixed, n * n.saturating_sub(1) / 2)),
@@ -256,6 +261,7 @@ impl Pair for PairSoft {
         Some(super::sph_fused::Part::Soft {
             n: self.n,
             tab: &self.tab,
+            share: self.share,
         })
     }
     fn vatom_pass(&mut self, sim: &mut Sim) {

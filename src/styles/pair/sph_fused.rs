@@ -32,9 +32,12 @@ pub enum Part<'a> {
     /// sph/heatconduction's coefficients.
     Heat(&'a SphCoeffs),
     /// soft's `(cutsq, prefactor, cut)` per type pair (flattened, `n + 1` types).
+    /// `share`: the part of the list's pairs whose types have a soft term (its skip
+    /// list's size).
     Soft {
         n: usize,
         tab: &'a [(f64, f64, f64)],
+        share: f64,
     },
 }
 
@@ -71,6 +74,13 @@ impl Plan {
         })
     }
 }
+
+/// Soft joins the sweep when at least this share of the list's pairs has a soft term
+/// (mini_usp2: 0.41, run-loop instructions -2 % against soft's own loop); below it
+/// soft's own loop over its skip list is cheaper than the per-group test in the sweep
+/// (colon_peristalsis: share 0.03-0.08, -11 % with soft on its own; dcm and
+/// colon_tablet: 0.08).
+pub const SOFT_SHARE_MIN: f64 = 0.25;
 
 /// Buffers kept from one step to the next.
 #[derive(Debug, Default)]
