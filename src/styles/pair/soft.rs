@@ -113,6 +113,26 @@ impl PairSoft {
         self.share = sub.entries.len() as f64 / list.entries.len().max(1) as f64;
     }
 
+    /// The list a pass runs over (the skip list when some type pair has no soft term)
+    /// and the kernel.
+    fn pass<'a>(
+        &'a self,
+        sim: &'a Sim,
+    ) -> (&'a crate::engine::neighbor::NeighList, SoftKernel<'a>) {
+        let list = if self.skipping {
+            &self.sub
+        } else {
+            &sim.neighbor.list
+        };
+        let k = SoftKernel {
+            n: self.n,
+            tab: &self.tab,
+            typ: &sim.atoms.typ,
+            special_lj: sim.force.special_lj,
+        };
+        (list, k)
+    }
+
     fn allocate(&mut self, n: usize) {
         if self.n != n || self.setflag.len() != n + 1 {
             self.n = n;
@@ -226,19 +246,9 @@ impl Pair for PairSoft {
         if self.skipping {
             self.update_sub(&sim.neighbor.list, &sim.atoms.typ);
         }
-        let list = if self.skipping {
-            &self.sub
-        } else {
-            &sim.neighbor.list
-        };
         let mut f = std::mem::take(&mut sim.atoms.f);
         let t = {
-            let k = SoftKernel {
-                n: self.n,
-                tab: &self.tab,
-                typ: &sim.atoms.typ,
-                special_lj: sim.force.special_lj,
-            };
+            let (list, k) = self.pass(sim);
             half_loop(
                 &sim.atoms.x,
                 list,
@@ -271,18 +281,8 @@ impl Pair for PairSoft {
         if self.skipping {
             self.update_sub(&sim.neighbor.list, &sim.atoms.typ);
         }
-        let list = if self.skipping {
-            &self.sub
-        } else {
-            &sim.neighbor.list
-        };
         let mut va = std::mem::take(&mut sim.force.vatom_pair);
-        let k = SoftKernel {
-            n: self.n,
-            tab: &self.tab,
-            typ: &sim.atoms.typ,
-            special_lj: sim.force.special_lj,
-        };
+        let (list, k) = self.pass(sim);
         crate::engine::pairloop::vatom_loop(&sim.atoms.x, list, &k, &mut va);
         sim.force.vatom_pair = va;
     }

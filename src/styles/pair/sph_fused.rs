@@ -15,6 +15,9 @@
 //! a soft cutoff, with its special_bonds weight (factor_lj); the SPH terms ignore
 //! special_bonds, as in LAMMPS. Energy (soft's) and virial (`del ⊗ f` of the summed
 //! pair force, LAMMPS's f·r) are tallied only when `sim.force.evflag`.
+//! Where soft's type pairs are a small part of the list (a fluid around a small
+//! solid: soft's skip list below [`SOFT_SHARE_MIN`] of the pairs), soft runs on its
+//! own skip list after the sweep instead: that is cheaper than testing every group.
 //!
 //! Run only during steps on CPUs with AVX2 ([`run`] returns false otherwise, and the
 //! hybrid style runs its sub-styles one by one as before).
@@ -201,11 +204,7 @@ mod x86 {
         let (pp, xp) = (ps.as_ptr() as *const f64, ex.as_ptr() as *const f64);
         let ap = acc.as_mut_ptr() as *mut f64;
         let zero = _mm256_setzero_pd();
-        let (two, half, reg_c) = (
-            _mm256_set1_pd(2.0),
-            _mm256_set1_pd(-0.5),
-            _mm256_set1_pd(0.01),
-        );
+        let (two, half) = (_mm256_set1_pd(2.0), _mm256_set1_pd(-0.5));
         let sign = _mm256_set1_pd(-0.0);
         let mut vir = [zero; 6];
         let mut evdwl = 0.0;
@@ -309,22 +308,12 @@ mod x86 {
                     fz = comp(dz, dvz);
                 } else {
                     // sph/taitwater (the Monaghan loop's order)
-                    let reg = _mm256_mul_pd(_mm256_mul_pd(reg_c, h), h);
-                    let mu = _mm256_div_pd(_mm256_mul_pd(h, dvdr), _mm256_add_pd(rsq, reg));
-                    let fv = _mm256_div_pd(
-                        _mm256_mul_pd(
-                            _mm256_mul_pd(_mm256_xor_pd(visc, sign), _mm256_add_pd(s1i, s1j)),
-                            mu,
-                        ),
-                        _mm256_add_pd(rhoi, rhoj),
-                    );
-                    let fvisc = _mm256_and_pd(_mm256_cmp_pd(dvdr, zero, _CMP_LT_OQ), fv);
-                    let fpair = _mm256_mul_pd(
-                        _mm256_mul_pd(
-                            _mm256_mul_pd(nmi, vmj),
-                            _mm256_add_pd(_mm256_add_pd(s0i, s0j), fvisc),
-                        ),
-                        wfd,
+                    let fpair = monaghan_fpair(
+                        (h, visc, rsq, dvdr, wfd),
+                        (s1i, s1j),
+                        (rhoi, rhoj),
+                        (s0i, s0j),
+                        _mm256_mul_pd(nmi, vmj),
                     );
                     de = _mm256_and_pd(inside, _mm256_mul_pd(_mm256_mul_pd(half, fpair), dvdr));
                     fx = _mm256_and_pd(inside, _mm256_mul_pd(dx, fpair));
@@ -396,37 +385,10 @@ mod x86 {
         (virial_out(&vir, EV), evdwl)
     }
 
-    /// [`body`] built for AVX2.
-    #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn body_avx2<
-        const EV: bool,
-        const MORRIS: bool,
-        const HEAT: bool,
-        const SOFT: bool,
-    >(
-        inp: &In,
-        lo: usize,
-        hi: usize,
-        acc: &mut [SphAcc],
-    ) -> ([f64; 6], f64) {
-        body::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc)
-    }
-
-    /// [`body`] built for AVX2 with AVX-512VL (32 vector registers).
-    #[target_feature(enable = "avx2,avx512f,avx512vl")]
-    pub(super) unsafe fn body_avx512<
-        const EV: bool,
-        const MORRIS: bool,
-        const HEAT: bool,
-        const SOFT: bool,
-    >(
-        inp: &In,
-        lo: usize,
-        hi: usize,
-        acc: &mut [SphAcc],
-    ) -> ([f64; 6], f64) {
-        body::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc)
-    }
+    isa_twins!(body_avx2, body_avx512,
+        [const EV: bool, const MORRIS: bool, const HEAT: bool, const SOFT: bool],
+        (inp: &In, lo: usize, hi: usize, acc: &mut [SphAcc]) -> ([f64; 6], f64),
+        body [EV, MORRIS, HEAT, SOFT]);
 }
 
 /// The fused loop over atoms `lo..hi` in the best build of this CPU (which must have

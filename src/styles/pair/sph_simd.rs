@@ -586,6 +586,8 @@ pub(crate) mod x86 {
         };
     }
 
+    pub(crate) use isa_twins;
+
     isa_twins!(morris_avx2, morris_avx512, [const EV: bool, const TIGHT: bool, const TYPED: bool],
         (inp: &MorrisIn, tight: &TightList, lo: usize, hi: usize, acc: &mut [SphAcc])
         -> [f64; 6], morris_body [EV, TIGHT, TYPED]);
@@ -633,9 +635,7 @@ pub(crate) mod x86 {
         }
         let (pp, ap) = (ps.as_ptr() as *const f64, acc.as_mut_ptr() as *mut f64);
         let (rho, typ, mass) = (inp.rho, inp.typ, inp.mass);
-        let zero = _mm256_setzero_pd();
-        let (half, reg_c) = (_mm256_set1_pd(-0.5), _mm256_set1_pd(0.01));
-        let sign = _mm256_set1_pd(-0.0);
+        let half = _mm256_set1_pd(-0.5);
         for i in lo..hi.min(nall) {
             let pi = ps[i];
             let (xi, yi, zi) = splat3(&pi.x);
@@ -665,24 +665,12 @@ pub(crate) mod x86 {
                 let (dx, dy, dz, rsq, inside) = separation((xi, yi, zi), (xj, yj, zj), cutsq, g.n);
                 let wfd = lucy(h, kw, rsq);
                 let (_, _, _, dvdr) = approach((vxi, vyi, vzi), (vxj, vyj, vzj), (dx, dy, dz));
-                // artificial viscosity where the pair approaches (dvdr < 0), else 0
-                let reg = _mm256_mul_pd(_mm256_mul_pd(reg_c, h), h);
-                let mu = _mm256_div_pd(_mm256_mul_pd(h, dvdr), _mm256_add_pd(rsq, reg));
-                let fv = _mm256_div_pd(
-                    _mm256_mul_pd(
-                        _mm256_mul_pd(_mm256_xor_pd(visc, sign), _mm256_add_pd(ci, cj)),
-                        mu,
-                    ),
-                    _mm256_add_pd(rhoi, rhoj),
-                );
-                let fvisc = _mm256_and_pd(_mm256_cmp_pd(dvdr, zero, _CMP_LT_OQ), fv);
-                // fpair = -mi mj (fi + fj + fvisc) wfd, left to right
-                let fpair = _mm256_mul_pd(
-                    _mm256_mul_pd(
-                        _mm256_mul_pd(nmi, vmj),
-                        _mm256_add_pd(_mm256_add_pd(pri, prj), fvisc),
-                    ),
-                    wfd,
+                let fpair = monaghan_fpair(
+                    (h, visc, rsq, dvdr, wfd),
+                    (ci, cj),
+                    (rhoi, rhoj),
+                    (pri, prj),
+                    _mm256_mul_pd(nmi, vmj),
                 );
                 let de = _mm256_and_pd(inside, _mm256_mul_pd(_mm256_mul_pd(half, fpair), dvdr));
                 let fx = _mm256_and_pd(inside, _mm256_mul_pd(dx, fpair));
@@ -695,6 +683,37 @@ pub(crate) mod x86 {
             own.finish(&mut acc[i]);
         }
         virial_out(&vir, EV)
+    }
+
+    /// Monaghan's `fpair = -mi mj (P_i/ρ_i² + P_j/ρ_j² + Π) wfd` (left to right), with
+    /// the artificial viscosity `Π = -α (c_i + c_j) μ / (ρ_i + ρ_j)`,
+    /// `μ = h dvdr / (r² + 0.01 h²)`, where the pair approaches (dvdr < 0), else 0;
+    /// `nmm` is `-mi mj`.
+    #[inline(always)]
+    pub(crate) unsafe fn monaghan_fpair(
+        (h, visc, rsq, dvdr, wfd): (__m256d, __m256d, __m256d, __m256d, __m256d),
+        (ci, cj): (__m256d, __m256d),
+        (rhoi, rhoj): (__m256d, __m256d),
+        (pri, prj): (__m256d, __m256d),
+        nmm: __m256d,
+    ) -> __m256d {
+        let reg = _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(0.01), h), h);
+        let mu = _mm256_div_pd(_mm256_mul_pd(h, dvdr), _mm256_add_pd(rsq, reg));
+        let fv = _mm256_div_pd(
+            _mm256_mul_pd(
+                _mm256_mul_pd(
+                    _mm256_xor_pd(visc, _mm256_set1_pd(-0.0)),
+                    _mm256_add_pd(ci, cj),
+                ),
+                mu,
+            ),
+            _mm256_add_pd(rhoi, rhoj),
+        );
+        let fvisc = _mm256_and_pd(_mm256_cmp_pd(dvdr, _mm256_setzero_pd(), _CMP_LT_OQ), fv);
+        _mm256_mul_pd(
+            _mm256_mul_pd(nmm, _mm256_add_pd(_mm256_add_pd(pri, prj), fvisc)),
+            wfd,
+        )
     }
 
     /// Add `[-fx, -fy, -fz, aj]` and `de` of each valid lane to `acc[j]` (records of
