@@ -29,6 +29,9 @@ pub struct PairSoft {
     /// when the list's [`crate::engine::neighbor::NeighList::stamp`] changes (a
     /// fluid around a small solid: a few % of the pairs).
     sub: crate::engine::neighbor::NeighList,
+    /// The share of the list's pairs in [`PairSoft::sub`] (1 without a skip list),
+    /// from the last rebuild.
+    share: f64,
 }
 
 /// Factory for the registry.
@@ -107,6 +110,27 @@ impl PairSoft {
             sub.offsets.push(sub.entries.len());
         }
         sub.stamp = list.stamp;
+        self.share = sub.entries.len() as f64 / list.entries.len().max(1) as f64;
+    }
+
+    /// The list a pass runs over (the skip list when some type pair has no soft term)
+    /// and the kernel.
+    fn pass<'a>(
+        &'a self,
+        sim: &'a Sim,
+    ) -> (&'a crate::engine::neighbor::NeighList, SoftKernel<'a>) {
+        let list = if self.skipping {
+            &self.sub
+        } else {
+            &sim.neighbor.list
+        };
+        let k = SoftKernel {
+            n: self.n,
+            tab: &self.tab,
+            typ: &sim.atoms.typ,
+            special_lj: sim.force.special_lj,
+        };
+        (list, k)
     }
 
     fn allocate(&mut self, n: usize) {
@@ -154,6 +178,7 @@ impl PairSoft {
             }
         }
         self.skipping = (1..=n).any(|i| (1..=n).any(|j| !(self.tab[i * (n + 1) + j].0 > 0.0)));
+        self.share = if self.skipping { 0.0 } else { 1.0 };
         Ok(PairInit {
             cut: out,
             mixed: Some((mixed, n * n.saturating_sub(1) / 2)),
@@ -221,19 +246,9 @@ impl Pair for PairSoft {
         if self.skipping {
             self.update_sub(&sim.neighbor.list, &sim.atoms.typ);
         }
-        let list = if self.skipping {
-            &self.sub
-        } else {
-            &sim.neighbor.list
-        };
         let mut f = std::mem::take(&mut sim.atoms.f);
         let t = {
-            let k = SoftKernel {
-                n: self.n,
-                tab: &self.tab,
-                typ: &sim.atoms.typ,
-                special_lj: sim.force.special_lj,
-            };
+            let (list, k) = self.pass(sim);
             half_loop(
                 &sim.atoms.x,
                 list,
@@ -249,23 +264,27 @@ impl Pair for PairSoft {
         };
         sim.atoms.f = f;
         super::sph_common::add_tallies(sim, &t);
-        if sim.force.vflag_atom {
-            let list = if self.skipping {
-                &self.sub
-            } else {
-                &sim.neighbor.list
-            };
-            let mut va = std::mem::take(&mut sim.force.vatom_pair);
-            let k = SoftKernel {
-                n: self.n,
-                tab: &self.tab,
-                typ: &sim.atoms.typ,
-                special_lj: sim.force.special_lj,
-            };
-            crate::engine::pairloop::vatom_loop(&sim.atoms.x, list, &k, &mut va);
-            sim.force.vatom_pair = va;
-        }
+        self.vatom_pass(sim);
         Ok(())
+    }
+    fn fused_part(&self) -> Option<super::sph_fused::Part<'_>> {
+        Some(super::sph_fused::Part::Soft {
+            n: self.n,
+            tab: &self.tab,
+            share: self.share,
+        })
+    }
+    fn vatom_pass(&mut self, sim: &mut Sim) {
+        if !sim.force.vflag_atom {
+            return;
+        }
+        if self.skipping {
+            self.update_sub(&sim.neighbor.list, &sim.atoms.typ);
+        }
+        let mut va = std::mem::take(&mut sim.force.vatom_pair);
+        let (list, k) = self.pass(sim);
+        crate::engine::pairloop::vatom_loop(&sim.atoms.x, list, &k, &mut va);
+        sim.force.vatom_pair = va;
     }
     fn write_data(&self, sim: &Sim) -> Option<Vec<String>> {
         let n = sim.atoms.ntypes.min(self.n);
