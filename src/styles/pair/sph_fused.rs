@@ -532,7 +532,11 @@ pub fn run(
                 .then(|| (r[1], mass[1]))
         })
         .collect();
-    let list = &sim.neighbor.list;
+    // the inner list (the pairs within the force cutoffs plus an inner skin) when it
+    // was filtered for this evaluation, else the half list; asked for again
+    let nb = &mut sim.neighbor;
+    nb.inner.wanted = true;
+    let list = nb.inner.get(&nb.list, sim.force.neval).unwrap_or(&nb.list);
     let shifts = super::sph_simd::padded_shifts(list);
     let inp = In {
         ps: &sc.ps,
