@@ -21,7 +21,7 @@ pub const INNER_SKIN_FRACTION: f64 = 0.3;
 
 /// A kernel's cost per visited pair over the filter's cost per half-list pair (the
 /// SPH force kernels against a distance test, measured on the thesis decks).
-const KERNEL_OVER_FILTER: f64 = 3.0;
+const KERNEL_OVER_FILTER: f64 = 1.5;
 
 /// The inner list and what decides when it is filtered again.
 #[derive(Debug, Clone, Default)]
@@ -82,15 +82,22 @@ impl Inner {
                 .zip(self.x0.par_iter())
                 .any(|(a, b)| (a - b).norm_squared() > half * half)
         };
+        let pays =
+            |since: u64, ratio: f64| since as f64 * KERNEL_OVER_FILTER * (1.0 - ratio) >= 1.0;
         if self.from != list.stamp || self.x0.len() != x.len() {
-            // a new half list: filter, and use the inner list at least until it is
-            // due again
-            self.on = true;
+            // a new half list: filter, unless over the last interval the kernels saved
+            // less than a filtering costs (then the half list until the next rebuild)
+            self.from = list.stamp;
+            self.on = self.filterings == 0 || pays(self.since, self.ratio);
+            if !self.on {
+                self.since = 1;
+                return;
+            }
         } else if !self.on || !moved() {
             self.since += 1;
             self.neval = neval;
             return;
-        } else if self.since as f64 * KERNEL_OVER_FILTER * (1.0 - self.ratio) < 1.0 {
+        } else if !pays(self.since, self.ratio) {
             // due again, but the kernels saved less over the last interval than a
             // filtering costs (fast atoms, a thin skin): the half list until the next
             // rebuild
@@ -274,6 +281,19 @@ mod tests {
         assert_eq!(thin.filterings, 1);
         list.stamp = 8;
         thin.refresh(&list, &z, &typ, &cutneighsq, 0.01, 3);
-        assert!(thin.get(&list, 3).is_some(), "on again after a rebuild");
+        assert!(
+            thin.get(&list, 3).is_none(),
+            "a rebuild after a short interval: still off"
+        );
+        // after a long interval it is tried again
+        for k in 4..2000 {
+            thin.refresh(&list, &z, &typ, &cutneighsq, 0.01, k);
+        }
+        list.stamp = 9;
+        thin.refresh(&list, &z, &typ, &cutneighsq, 0.01, 2000);
+        assert!(
+            thin.get(&list, 2000).is_some(),
+            "on again after a long interval"
+        );
     }
 }
