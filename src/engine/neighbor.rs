@@ -112,7 +112,7 @@ impl NeighList {
 /// pairs one after the other from `list.offsets[lo]`, so blocks running in parallel
 /// write disjoint ranges. The rest of the array (the skin's share, about half) is
 /// never written, so its memory pages are never touched (the array is not cleared).
-#[derive(Debug, Default)]
+#[derive(Debug, Clone, Default)]
 pub struct TightList {
     /// Force evaluation the list belongs to (`Force::neval`); 0: none.
     pub neval: u64,
@@ -123,13 +123,6 @@ pub struct TightList {
     pub start: Vec<usize>,
     /// Written only where `start`/`count` say (see the type's docs).
     pub entries: Vec<std::mem::MaybeUninit<NeighEntry>>,
-}
-
-impl Clone for TightList {
-    /// A copy that covers nothing (its entries are not copied).
-    fn clone(&self) -> Self {
-        TightList::default()
-    }
 }
 
 impl TightList {

@@ -483,12 +483,10 @@ pub fn run(
         .map(|i| {
             let t = (a.typ[i] as usize).min(n);
             let rho = a.rho[i];
-            let tmp = rho / force.rho0[t];
-            let f = tmp * tmp * tmp;
             SphP {
                 x: a.x[i],
                 v: a.vest[i],
-                s0: force.b[t] * (f * f * tmp - 1.0) / (rho * rho),
+                s0: super::sph_taitwater::tait_p_over_rho2_one(force, t, rho),
                 s1: if morris { 1.0 / rho } else { force.c0[t] },
             }
         })

@@ -22,21 +22,23 @@ pub fn create() -> Box<dyn Pair> {
     Box::new(PairSphTaitwater::default())
 }
 
-/// Per-particle `P/ρ²` of the Tait EOS, with LAMMPS's operation order:
-/// `tmp = ρ/ρ0; f = tmp³; f = B (f·f·tmp − 1)/(ρ·ρ)`.
+/// `P/ρ²` of the Tait EOS for a particle of type `t` and density `rho`, with LAMMPS's
+/// operation order: `tmp = ρ/ρ0; f = tmp³; f = B (f·f·tmp − 1)/(ρ·ρ)`.
+#[inline(always)]
+pub fn tait_p_over_rho2_one(co: &SphCoeffs, t: usize, rho: f64) -> f64 {
+    let tmp = rho / co.rho0[t];
+    let f = tmp * tmp * tmp;
+    co.b[t] * (f * f * tmp - 1.0) / (rho * rho)
+}
+
+/// Per-particle `P/ρ²` of the Tait EOS ([`tait_p_over_rho2_one`]).
 pub fn tait_p_over_rho2(sim: &Sim, co: &SphCoeffs) -> Vec<f64> {
     use rayon::prelude::*;
     let a = &sim.atoms;
     (0..a.len())
         .into_par_iter()
         .with_min_len(4096)
-        .map(|i| {
-            let t = a.typ[i] as usize;
-            let rho = a.rho[i];
-            let tmp = rho / co.rho0[t];
-            let f = tmp * tmp * tmp;
-            co.b[t] * (f * f * tmp - 1.0) / (rho * rho)
-        })
+        .map(|i| tait_p_over_rho2_one(co, a.typ[i] as usize, a.rho[i]))
         .collect()
 }
 

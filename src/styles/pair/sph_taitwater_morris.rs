@@ -3,7 +3,7 @@
 
 use super::sph_common::sph_pair_lifecycle;
 use super::sph_common::{add_tallies, type_masses, with_outputs, SphCoeffs, SphP, VestView};
-use super::sph_taitwater::tait_p_over_rho2;
+use super::sph_taitwater::{tait_p_over_rho2, tait_p_over_rho2_one};
 use super::{Pair, PairInit};
 use crate::engine::pairloop::{PairKernel, PairOut};
 use crate::error::Result;
@@ -120,14 +120,11 @@ impl Pair for PairSphTaitwaterMorris {
                 .into_par_iter()
                 .with_min_len(4096)
                 .map(|i| {
-                    let t = a.typ[i] as usize;
                     let rho = a.rho[i];
-                    let tmp = rho / co.rho0[t];
-                    let f = tmp * tmp * tmp;
                     SphP {
                         x: a.x[i],
                         v: a.vest[i],
-                        s0: co.b[t] * (f * f * tmp - 1.0) / (rho * rho),
+                        s0: tait_p_over_rho2_one(co, a.typ[i] as usize, rho),
                         s1: 1.0 / rho,
                     }
                 })
