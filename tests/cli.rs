@@ -111,3 +111,37 @@ fn missing_input_file_is_an_error() {
     assert!(common::error_line(&text(&o)).is_some(), "{}", text(&o));
     assert!(!text(&o).contains("panicked"));
 }
+
+/// The benchmark decks of `tools/bench/` (run by `tools/bench_sph.sh` and
+/// `tools/bench/roofline.py`, not by the tests otherwise) still run, at a tiny size;
+/// `-var rhosum 0` leaves sph/taitwater/morris alone on the half list, so its list holds
+/// half the pairs of sph/rhosum's full list on the same positions.
+#[test]
+fn benchmark_decks_run() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let neighbours = |deck: &str, vars: &[&str]| -> u64 {
+        let dir = Scratch::new("cli-bench");
+        let path = root.join("tools/bench").join(deck);
+        let mut args = vec!["-in", path.to_str().unwrap(), "-log", "none"];
+        args.extend_from_slice(vars);
+        let o = rlmp(&dir, &args, "");
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(0), "{deck} {vars:?}: {t}");
+        assert!(t.contains("Loop time of"), "{deck}: {t}");
+        t.lines()
+            .filter_map(|l| l.strip_prefix("Total # of neighbors = "))
+            .last()
+            .and_then(|v| v.trim().parse().ok())
+            .unwrap_or_else(|| panic!("{deck}: no neighbour total: {t}"))
+    };
+    let small = ["-var", "n", "8", "-var", "steps", "4", "-var", "disorder", "0.05"];
+    let with = |r: &'static str| {
+        let mut v = small.to_vec();
+        v.extend(["-var", "rhosum", r]);
+        v
+    };
+    let full = neighbours("sph_bench.in", &with("1"));
+    let half = neighbours("sph_bench.in", &with("0"));
+    assert!(half > 0 && full == 2 * half, "full {full}, half {half}");
+    neighbours("tube_bench.in", &["-var", "n", "12", "-var", "steps", "4"]);
+}
