@@ -41,6 +41,7 @@ pub mod sph_common;
 pub mod sph_fused;
 pub mod sph_heatconduction;
 pub mod sph_idealgas;
+pub mod sph_lanes;
 pub mod sph_lj;
 pub mod sph_rhosum;
 pub mod sph_simd;

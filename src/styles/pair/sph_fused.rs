@@ -1,7 +1,8 @@
 //! One sweep of the neighbour list for the sub-styles of `pair_style hybrid[/overlay]`
 //! that the thesis decks combine: one SPH force style (sph/taitwater or
 //! sph/taitwater/morris), at most one sph/heatconduction and at most one soft, all on
-//! the hybrid's one half list. Per group of four neighbours the particle data are
+//! the hybrid's one half list. Per group of neighbours (four with AVX2, eight with
+//! AVX-512F: one body over the lane width of [`super::sph_lanes`]) the particle data are
 //! loaded once and the momentum/continuity terms, the heat-conduction term and the
 //! soft term are computed, each masked by its own sub-style's per-type-pair table
 //! (cutoff 0 where the type pair is not the sub-style's, as LAMMPS's skip lists), so
@@ -20,9 +21,11 @@
 //! own skip list after the sweep instead: that is cheaper than testing every group.
 //!
 //! Run only during steps on CPUs with AVX2 ([`run`] returns false otherwise, and the
-//! hybrid style runs its sub-styles one by one as before).
+//! hybrid style runs its sub-styles one by one as before); the build is
+//! [`super::sph_lanes::Isa::best`] (`RLMP_SIMD=avx2` forces the 4-lane one).
 
 use super::sph_common::{type_masses, Blocks, SphAcc, SphCoeffs, SphP};
+use super::sph_lanes::Isa;
 use crate::engine::neighbor::NeighList;
 use crate::sim::Sim;
 
@@ -126,8 +129,10 @@ pub(crate) struct In<'a> {
 mod x86 {
     use super::In;
     use crate::styles::pair::sph_common::SphAcc;
-    use crate::styles::pair::sph_simd::x86::*;
-    use std::arch::x86_64::*;
+    use crate::styles::pair::sph_lanes::x86::{
+        add_virial, dot3, groups, monaghan_fpair, virial_out, Lanes, W4, W8,
+    };
+    use crate::styles::pair::sph_lanes::{Group, MAX_LANES};
     use std::f64::consts::PI;
 
     /// The soft term of lane pairs inside soft's cutoff (`bits`), as
@@ -137,17 +142,12 @@ mod x86 {
     unsafe fn soft_lanes(
         inp: &In,
         row: usize,
-        tj: &[usize; 4],
+        tj: &[usize; MAX_LANES],
         g: &Group,
-        (dx, dy, dz, rsq): (__m256d, __m256d, __m256d, __m256d),
+        d: &[[f64; MAX_LANES]; 4],
         bits: usize,
-    ) -> ([[f64; 4]; 3], f64) {
-        let mut d = [[0.0f64; 4]; 4];
-        _mm256_storeu_pd(d[0].as_mut_ptr(), dx);
-        _mm256_storeu_pd(d[1].as_mut_ptr(), dy);
-        _mm256_storeu_pd(d[2].as_mut_ptr(), dz);
-        _mm256_storeu_pd(d[3].as_mut_ptr(), rsq);
-        let mut f = [[0.0f64; 4]; 3];
+    ) -> ([[f64; MAX_LANES]; 3], f64) {
+        let mut f = [[0.0f64; MAX_LANES]; 3];
         let mut e = 0.0;
         for l in 0..g.n {
             if (bits >> l) & 1 == 0 {
@@ -171,11 +171,12 @@ mod x86 {
         (f, e)
     }
 
-    /// The fused loop over atoms `lo..hi` (see the module docs): `MORRIS` selects the
-    /// force style, `HEAT`/`SOFT` whether the hybrid has those sub-styles. Returns
-    /// the virial and soft's energy (zero unless `EV`).
+    /// The fused loop over atoms `lo..hi` (see the module docs) in lanes `L`:
+    /// `MORRIS` selects the force style, `HEAT`/`SOFT` whether the hybrid has those
+    /// sub-styles. Returns the virial and soft's energy (zero unless `EV`).
     #[inline(always)]
     pub(super) unsafe fn body<
+        L: Lanes,
         const EV: bool,
         const MORRIS: bool,
         const HEAT: bool,
@@ -202,37 +203,33 @@ mod x86 {
             return ([0.0; 6], 0.0);
         }
         let (pp, xp) = (ps.as_ptr() as *const f64, ex.as_ptr() as *const f64);
+        let sp = shifts.as_ptr() as *const f64;
         let ap = acc.as_mut_ptr() as *mut f64;
-        let zero = _mm256_setzero_pd();
-        let (two, half) = (_mm256_set1_pd(2.0), _mm256_set1_pd(-0.5));
-        let sign = _mm256_set1_pd(-0.0);
+        let zero = L::zero();
+        let (two, half) = (L::splat(2.0), L::splat(-0.5));
         let mut vir = [zero; 6];
         let mut evdwl = 0.0;
         for i in lo..hi.min(nall) {
             let pi = ps[i];
-            let (xi, yi, zi) = splat3(&pi.x);
-            let (vxi, vyi, vzi) = splat3(&pi.v);
-            let (s0i, s1i) = (_mm256_set1_pd(pi.s0), _mm256_set1_pd(pi.s1));
+            let (xi, yi, zi) = (L::splat(pi.x.x), L::splat(pi.x.y), L::splat(pi.x.z));
+            let (vxi, vyi, vzi) = (L::splat(pi.v.x), L::splat(pi.v.y), L::splat(pi.v.z));
+            let (s0i, s1i) = (L::splat(pi.s0), L::splat(pi.s1));
             let exi = *ex.get_unchecked(i);
-            let (ei, iri, rhoi) = (
-                _mm256_set1_pd(exi[0]),
-                _mm256_set1_pd(exi[1]),
-                _mm256_set1_pd(exi[2]),
-            );
+            let (ei, iri, rhoi) = (L::splat(exi[0]), L::splat(exi[1]), L::splat(exi[2]));
             let ti = (*typ.get_unchecked(i) as usize).min(n1 - 1);
             let row = ti * n1;
-            let frow = inp.ftab.as_ptr().add(row);
-            let hrow = inp.htab.as_ptr().add(if HEAT { row } else { 0 });
+            let frow = inp.ftab.as_ptr().add(row) as *const f64;
+            let hrow = inp.htab.as_ptr().add(if HEAT { row } else { 0 }) as *const f64;
             let mi = *inp.mass.get_unchecked(ti);
-            let (vmi, nmi) = (_mm256_set1_pd(mi), _mm256_set1_pd(-mi));
+            let (vmi, nmi) = (L::splat(mi), L::splat(-mi));
             let uni = *inp.funi.get_unchecked(ti);
             let (ucut, uh, ukw, uvisc, umj) = match uni {
                 Some((r, m)) => (
-                    _mm256_set1_pd(r[0]),
-                    _mm256_set1_pd(r[1]),
-                    _mm256_set1_pd(r[2]),
-                    _mm256_set1_pd(r[3]),
-                    _mm256_set1_pd(m),
+                    L::splat(r[0]),
+                    L::splat(r[1]),
+                    L::splat(r[2]),
+                    L::splat(r[3]),
+                    L::splat(m),
                 ),
                 None => (zero, zero, zero, zero, zero),
             };
@@ -243,182 +240,204 @@ mod x86 {
                 0.0
             };
             let soft_i = SOFT && smax > 0.0;
-            let smax = _mm256_set1_pd(smax);
+            let smax = L::splat(smax);
             let (mut ofx, mut ofy, mut ofz) = (zero, zero, zero);
             let (mut odrho, mut ode, mut odh) = (zero, zero, zero);
-            for g in groups(list.neighbors(i), nall, shifts.len()) {
-                let ([xj, yj, zj, vxj], [vyj, vzj, s0j, s1j]) = load_particles(pp, shifts, &g);
-                let tj = [0, 1, 2, 3].map(|l| (*typ.get_unchecked(g.j[l]) as usize).min(n1 - 1));
+            for g in groups::<L>(list.neighbors(i), nall, shifts.len()) {
+                // the lanes' records (images shifted) as columns
+                let [xj, yj, zj, vxj] =
+                    L::rows_plus(|l| pp.add(g.j[l] * 8), |l| sp.add(g.sh[l] * 4));
+                let [vyj, vzj, s0j, s1j] = L::rows(|l| pp.add(g.j[l] * 8 + 4));
+                // the lanes' types, where a table is looked up per lane
+                let mut tj = [0usize; MAX_LANES];
+                if uni.is_none() || heat_i || soft_i {
+                    for l in 0..L::N {
+                        tj[l] = (*typ.get_unchecked(g.j[l]) as usize).min(n1 - 1);
+                    }
+                }
                 let (cutsq, h, kw, visc, vmj) = if uni.is_some() {
                     (ucut, uh, ukw, uvisc, umj)
                 } else {
-                    let t = |l: usize| _mm256_loadu_pd((*frow.add(tj[l])).as_ptr());
-                    let (cutsq, h, kw, visc) = transpose(t(0), t(1), t(2), t(3));
-                    let m = |l: usize| *inp.mass.get_unchecked(tj[l]);
-                    (cutsq, h, kw, visc, _mm256_set_pd(m(3), m(2), m(1), m(0)))
+                    let [cutsq, h, kw, visc] = L::rows(|l| frow.add(tj[l] * 4));
+                    let m = L::set(|l| *inp.mass.get_unchecked(tj[l]));
+                    (cutsq, h, kw, visc, m)
                 };
-                let dx = _mm256_sub_pd(xi, xj);
-                let dy = _mm256_sub_pd(yi, yj);
-                let dz = _mm256_sub_pd(zi, zj);
-                let rsq = dot3((dx, dy, dz), (dx, dy, dz));
-                let lanes = valid(g.n);
-                let inside = _mm256_and_pd(_mm256_cmp_pd(rsq, cutsq, _CMP_LT_OQ), lanes);
-                let r = _mm256_sqrt_pd(rsq);
-                let w = _mm256_sub_pd(h, r);
-                let wfd = _mm256_mul_pd(_mm256_mul_pd(w, w), kw);
-                let dvx = _mm256_sub_pd(vxi, vxj);
-                let dvy = _mm256_sub_pd(vyi, vyj);
-                let dvz = _mm256_sub_pd(vzi, vzj);
-                let dvdr = dot3((dx, dy, dz), (dvx, dvy, dvz));
+                let dx = L::sub(xi, xj);
+                let dy = L::sub(yi, yj);
+                let dz = L::sub(zi, zj);
+                let rsq = dot3::<L>((dx, dy, dz), (dx, dy, dz));
+                let lanes = L::first(g.n);
+                let inside = L::and(L::lt(rsq, cutsq), lanes);
+                let r = L::sqrt(rsq);
+                let w = L::sub(h, r);
+                let wfd = L::mul(L::mul(w, w), kw);
+                let dvx = L::sub(vxi, vxj);
+                let dvy = L::sub(vyi, vyj);
+                let dvz = L::sub(vzi, vzj);
+                let dvdr = dot3::<L>((dx, dy, dz), (dvx, dvy, dvz));
                 // [esph, 1/ρ, ρ] of the lanes, where needed (Morris: 1/ρ is s1)
                 let (ej, irj, rhoj) = if !MORRIS {
-                    let q = |l: usize| _mm256_loadu_pd(xp.add(g.j[l] * 4));
-                    let (a, b, c, _) = transpose(q(0), q(1), q(2), q(3));
+                    let [a, b, c, _] = L::rows(|l| xp.add(g.j[l] * 4));
                     (a, b, c)
                 } else if heat_i {
-                    let q = |l: usize| *xp.add(g.j[l] * 4);
-                    (_mm256_set_pd(q(3), q(2), q(1), q(0)), s1j, zero)
+                    (L::set(|l| *xp.add(g.j[l] * 4)), s1j, zero)
                 } else {
                     (zero, zero, zero)
                 };
                 let (mut fx, mut fy, mut fz, de);
                 if MORRIS {
                     // sph/taitwater/morris (the typed Morris loop's order)
-                    let vmm = _mm256_mul_pd(vmi, vmj);
-                    let nmm = _mm256_xor_pd(vmm, sign);
-                    let ci = _mm256_mul_pd(_mm256_mul_pd(two, visc), s1i);
-                    let fvisc = _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(ci, s1j), vmm), wfd);
-                    let fpair = _mm256_mul_pd(_mm256_mul_pd(nmm, _mm256_add_pd(s0i, s0j)), wfd);
-                    let dvsq = dot3((dvx, dvy, dvz), (dvx, dvy, dvz));
-                    de = _mm256_and_pd(
+                    let vmm = L::mul(vmi, vmj);
+                    let nmm = L::neg(vmm);
+                    let ci = L::mul(L::mul(two, visc), s1i);
+                    let fvisc = L::mul(L::mul(L::mul(ci, s1j), vmm), wfd);
+                    let fpair = L::mul(L::mul(nmm, L::add(s0i, s0j)), wfd);
+                    let dvsq = dot3::<L>((dvx, dvy, dvz), (dvx, dvy, dvz));
+                    de = L::keep(
                         inside,
-                        _mm256_mul_pd(
-                            half,
-                            _mm256_add_pd(_mm256_mul_pd(fpair, dvdr), _mm256_mul_pd(fvisc, dvsq)),
-                        ),
+                        L::mul(half, L::add(L::mul(fpair, dvdr), L::mul(fvisc, dvsq))),
                     );
-                    let comp = |d: __m256d, dv: __m256d| {
-                        _mm256_and_pd(
-                            inside,
-                            _mm256_add_pd(_mm256_mul_pd(d, fpair), _mm256_mul_pd(dv, fvisc)),
-                        )
-                    };
-                    fx = comp(dx, dvx);
-                    fy = comp(dy, dvy);
-                    fz = comp(dz, dvz);
+                    fx = L::keep(inside, L::add(L::mul(dx, fpair), L::mul(dvx, fvisc)));
+                    fy = L::keep(inside, L::add(L::mul(dy, fpair), L::mul(dvy, fvisc)));
+                    fz = L::keep(inside, L::add(L::mul(dz, fpair), L::mul(dvz, fvisc)));
                 } else {
                     // sph/taitwater (the Monaghan loop's order)
-                    let fpair = monaghan_fpair(
+                    let fpair = monaghan_fpair::<L>(
                         (h, visc, rsq, dvdr, wfd),
                         (s1i, s1j),
                         (rhoi, rhoj),
                         (s0i, s0j),
-                        _mm256_mul_pd(nmi, vmj),
+                        L::mul(nmi, vmj),
                     );
-                    de = _mm256_and_pd(inside, _mm256_mul_pd(_mm256_mul_pd(half, fpair), dvdr));
-                    fx = _mm256_and_pd(inside, _mm256_mul_pd(dx, fpair));
-                    fy = _mm256_and_pd(inside, _mm256_mul_pd(dy, fpair));
-                    fz = _mm256_and_pd(inside, _mm256_mul_pd(dz, fpair));
+                    de = L::keep(inside, L::mul(L::mul(half, fpair), dvdr));
+                    fx = L::keep(inside, L::mul(dx, fpair));
+                    fy = L::keep(inside, L::mul(dy, fpair));
+                    fz = L::keep(inside, L::mul(dz, fpair));
                 }
-                let a = _mm256_and_pd(inside, _mm256_mul_pd(_mm256_mul_pd(vmj, dvdr), wfd));
-                let aj = _mm256_and_pd(inside, _mm256_mul_pd(_mm256_mul_pd(vmi, dvdr), wfd));
+                let a = L::keep(inside, L::mul(L::mul(vmj, dvdr), wfd));
+                let aj = L::keep(inside, L::mul(L::mul(vmi, dvdr), wfd));
                 // sph/heatconduction: de to i, -de to j
                 let mut dej = de;
                 if heat_i {
-                    let t = |l: usize| _mm256_loadu_pd((*hrow.add(tj[l])).as_ptr());
-                    let (hc, hh, hkw, d) = transpose(t(0), t(1), t(2), t(3));
-                    let mr = |l: usize| *inp.mred.get_unchecked(row + tj[l]);
-                    let mred = _mm256_set_pd(mr(3), mr(2), mr(1), mr(0));
-                    let hin = _mm256_and_pd(_mm256_cmp_pd(rsq, hc, _CMP_LT_OQ), lanes);
-                    let hw = _mm256_sub_pd(hh, r);
-                    let hwfd = _mm256_mul_pd(_mm256_mul_pd(hw, hw), hkw);
-                    let dh = _mm256_and_pd(
+                    let [hc, hh, hkw, d] = L::rows(|l| hrow.add(tj[l] * 4));
+                    let mred = L::set(|l| *inp.mred.get_unchecked(row + tj[l]));
+                    let hin = L::and(L::lt(rsq, hc), lanes);
+                    let hw = L::sub(hh, r);
+                    let hwfd = L::mul(L::mul(hw, hw), hkw);
+                    let dh = L::keep(
                         hin,
-                        _mm256_mul_pd(
-                            _mm256_mul_pd(mred, _mm256_add_pd(iri, irj)),
-                            _mm256_mul_pd(_mm256_mul_pd(d, _mm256_sub_pd(ei, ej)), hwfd),
+                        L::mul(
+                            L::mul(mred, L::add(iri, irj)),
+                            L::mul(L::mul(d, L::sub(ei, ej)), hwfd),
                         ),
                     );
-                    odh = _mm256_add_pd(odh, dh);
-                    dej = _mm256_sub_pd(de, dh);
+                    odh = L::add(odh, dh);
+                    dej = L::sub(de, dh);
                 }
                 // soft, lane by lane where some lane is inside its cutoff (first
                 // against the largest cutoff of i's type)
-                if soft_i
-                    && _mm256_movemask_pd(_mm256_and_pd(
-                        _mm256_cmp_pd(rsq, smax, _CMP_LT_OQ),
-                        lanes,
-                    )) != 0
-                {
-                    let sc = |l: usize| inp.stab.get_unchecked(row + tj[l]).0;
-                    let scut = _mm256_set_pd(sc(3), sc(2), sc(1), sc(0));
-                    let sin = _mm256_and_pd(_mm256_cmp_pd(rsq, scut, _CMP_LT_OQ), lanes);
-                    let bits = _mm256_movemask_pd(sin) as usize;
+                if soft_i && L::bits(L::and(L::lt(rsq, smax), lanes)) != 0 {
+                    let scut = L::set(|l| inp.stab.get_unchecked(row + tj[l]).0);
+                    let bits = L::bits(L::and(L::lt(rsq, scut), lanes));
                     if bits != 0 {
-                        let (sf, e) = soft_lanes(inp, row, &tj, &g, (dx, dy, dz, rsq), bits);
-                        fx = _mm256_add_pd(fx, _mm256_loadu_pd(sf[0].as_ptr()));
-                        fy = _mm256_add_pd(fy, _mm256_loadu_pd(sf[1].as_ptr()));
-                        fz = _mm256_add_pd(fz, _mm256_loadu_pd(sf[2].as_ptr()));
+                        let mut d = [[0.0f64; MAX_LANES]; 4];
+                        L::store(dx, d[0].as_mut_ptr());
+                        L::store(dy, d[1].as_mut_ptr());
+                        L::store(dz, d[2].as_mut_ptr());
+                        L::store(rsq, d[3].as_mut_ptr());
+                        let (sf, e) = soft_lanes(inp, row, &tj, &g, &d, bits);
+                        fx = L::add(fx, L::load(sf[0].as_ptr()));
+                        fy = L::add(fy, L::load(sf[1].as_ptr()));
+                        fz = L::add(fz, L::load(sf[2].as_ptr()));
                         if EV {
                             evdwl += e;
                         }
                     }
                 }
-                ofx = _mm256_add_pd(ofx, fx);
-                ofy = _mm256_add_pd(ofy, fy);
-                ofz = _mm256_add_pd(ofz, fz);
-                odrho = _mm256_add_pd(odrho, a);
-                ode = _mm256_add_pd(ode, de);
+                ofx = L::add(ofx, fx);
+                ofy = L::add(ofy, fy);
+                ofz = L::add(ofz, fz);
+                odrho = L::add(odrho, a);
+                ode = L::add(ode, de);
                 if EV {
-                    add_virial(&mut vir, (dx, dy, dz), (fx, fy, fz));
+                    add_virial::<L>(&mut vir, (dx, dy, dz), (fx, fy, fz));
                 }
-                scatter(ap, &g, (fx, fy, fz, aj), dej);
+                let (nx, ny, nz) = (L::sub(zero, fx), L::sub(zero, fy), L::sub(zero, fz));
+                L::scatter(ap, &g, [nx, ny, nz, aj], dej);
             }
             let q = &mut acc[i];
-            q.f += crate::system::Vec3::new(hsum(ofx), hsum(ofy), hsum(ofz));
-            q.drho += hsum(odrho);
-            q.de += hsum(ode);
+            q.f += crate::system::Vec3::new(L::hsum(ofx), L::hsum(ofy), L::hsum(ofz));
+            q.drho += L::hsum(odrho);
+            q.de += L::hsum(ode);
             if heat_i {
-                q.de += hsum(odh);
+                q.de += L::hsum(odh);
             }
         }
-        (virial_out(&vir, EV), evdwl)
+        (virial_out::<L>(&vir, EV), evdwl)
     }
 
-    isa_twins!(body_avx2, body_avx512,
-        [const EV: bool, const MORRIS: bool, const HEAT: bool, const SOFT: bool],
-        (inp: &In, lo: usize, hi: usize, acc: &mut [SphAcc]) -> ([f64; 6], f64),
-        body [EV, MORRIS, HEAT, SOFT]);
+    /// The AVX2 build (4 lanes).
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn body_avx2<
+        const EV: bool,
+        const MORRIS: bool,
+        const HEAT: bool,
+        const SOFT: bool,
+    >(
+        inp: &In,
+        lo: usize,
+        hi: usize,
+        acc: &mut [SphAcc],
+    ) -> ([f64; 6], f64) {
+        body::<W4, EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc)
+    }
+
+    /// The AVX-512F build (8 lanes).
+    #[target_feature(enable = "avx2,avx512f")]
+    pub(super) unsafe fn body_avx512<
+        const EV: bool,
+        const MORRIS: bool,
+        const HEAT: bool,
+        const SOFT: bool,
+    >(
+        inp: &In,
+        lo: usize,
+        hi: usize,
+        acc: &mut [SphAcc],
+    ) -> ([f64; 6], f64) {
+        body::<W8, EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc)
+    }
 }
 
-/// The fused loop over atoms `lo..hi` in the best build of this CPU (which must have
-/// AVX2: [`super::sph_simd::available`]).
+/// The fused loop over atoms `lo..hi` in build `isa` (which this CPU must run:
+/// [`Isa::runs`]).
 fn launch<const EV: bool, const MORRIS: bool, const HEAT: bool, const SOFT: bool>(
     inp: &In,
+    isa: Isa,
     lo: usize,
     hi: usize,
     acc: &mut [SphAcc],
 ) -> ([f64; 6], f64) {
     #[cfg(target_arch = "x86_64")]
-    if super::sph_simd::available() {
+    if isa.runs() {
         let hi = hi.min(inp.list.inum());
-        // SAFETY: AVX2 is present (AVX-512F/VL where `wide` says so); every index is
-        // clamped to the arrays inside the loop
+        // SAFETY: the CPU has the build's instruction set; every index is clamped to
+        // the arrays inside the loop
         return unsafe {
-            if super::sph_simd::x86::wide() {
-                x86::body_avx512::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc)
-            } else {
-                x86::body_avx2::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc)
+            match isa {
+                Isa::Avx512 => x86::body_avx512::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc),
+                Isa::Avx2 => x86::body_avx2::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc),
             }
         };
     }
     let _ = (inp, lo, hi, acc);
-    unreachable!("sph_fused without AVX2")
+    unreachable!("sph_fused without {isa:?}")
 }
 
 /// [`launch`] for the style combination (`ev`, Morris, heat, soft) given at run time.
 fn dispatch(
     inp: &In,
+    isa: Isa,
     (ev, morris, heat, soft): (bool, bool, bool, bool),
     lo: usize,
     hi: usize,
@@ -427,10 +446,10 @@ fn dispatch(
     macro_rules! pick {
         ($ev:literal, $m:literal) => {
             match (heat, soft) {
-                (true, true) => launch::<$ev, $m, true, true>(inp, lo, hi, acc),
-                (true, false) => launch::<$ev, $m, true, false>(inp, lo, hi, acc),
-                (false, true) => launch::<$ev, $m, false, true>(inp, lo, hi, acc),
-                (false, false) => launch::<$ev, $m, false, false>(inp, lo, hi, acc),
+                (true, true) => launch::<$ev, $m, true, true>(inp, isa, lo, hi, acc),
+                (true, false) => launch::<$ev, $m, true, false>(inp, isa, lo, hi, acc),
+                (false, true) => launch::<$ev, $m, false, true>(inp, isa, lo, hi, acc),
+                (false, false) => launch::<$ev, $m, false, false>(inp, isa, lo, hi, acc),
             }
         };
     }
@@ -555,10 +574,11 @@ pub fn run(
     };
     let ev = sim.force.evflag;
     let kinds = (ev, morris, heat.is_some(), soft.is_some());
+    let isa = Isa::best();
     let inum = list.inum().min(nall);
-    let out = sc
-        .blocks
-        .run_with(inum, nall, |lo, hi, acc| dispatch(&inp, kinds, lo, hi, acc));
+    let out = sc.blocks.run_with(inum, nall, |lo, hi, acc| {
+        dispatch(&inp, isa, kinds, lo, hi, acc)
+    });
     super::sph_common::add_accumulators(sim, sc.blocks.bufs());
     for (vir, e) in &out {
         for k in 0..6 {
@@ -730,7 +750,10 @@ mod tests {
                 .iter()
                 .map(|q| q.f.norm().max(q.drho.abs()).max(q.de.abs()))
                 .fold(0.0, f64::max);
-            for threads in [1, 3] {
+            for (isa, threads) in Isa::all_here()
+                .into_iter()
+                .flat_map(|isa| [(isa, 1), (isa, 3)])
+            {
                 let pool = rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
                     .build()
@@ -738,7 +761,7 @@ mod tests {
                 let (got, e) = pool.install(|| {
                     let mut b = Blocks::<SphAcc>::default();
                     let out = b.run_with(n, n, |lo, hi, acc| {
-                        dispatch(&inp, (true, morris, true, true), lo, hi, acc)
+                        dispatch(&inp, isa, (true, morris, true, true), lo, hi, acc)
                     });
                     let mut got = vec![SphAcc::default(); n];
                     for acc in b.bufs() {
@@ -757,6 +780,100 @@ mod tests {
                 }
                 assert!(want_e > 0.0 && (e - want_e).abs() <= 1e-12 * want_e);
                 assert!(got.iter().any(|q| q.f != Vec3::zeros()));
+            }
+        }
+    }
+}
+
+/// Timing of the fused loop per build and style combination (not a check; run with
+/// `cargo test --release --lib fused_timing -- --ignored --nocapture`).
+#[cfg(test)]
+mod timing {
+    use super::*;
+    use crate::styles::pair::sph_simd::tests::cloud;
+
+    #[test]
+    #[ignore]
+    fn fused_timing() {
+        if !crate::styles::pair::sph_simd::available() {
+            return;
+        }
+        let n = 8000;
+        let (ps0, list0) = cloud(n, 16.0, 1.8);
+        // atoms in cell order (as the engine sorts them), the list relabelled
+        let key = |p: &SphP| {
+            let c = |x: f64| (x / 2.0).floor().clamp(0.0, 7.0) as usize;
+            (c(p.x.x) * 8 + c(p.x.y)) * 8 + c(p.x.z)
+        };
+        let mut perm: Vec<usize> = (0..n).collect();
+        perm.sort_by_key(|&i| key(&ps0[i]));
+        let mut inv = vec![0; n];
+        for (k, &i) in perm.iter().enumerate() {
+            inv[i] = k;
+        }
+        let ps: Vec<SphP> = perm.iter().map(|&i| ps0[i]).collect();
+        let mut list = list0.clone();
+        list.entries.clear();
+        list.offsets = vec![0];
+        for &i in &perm {
+            for e in list0.neighbors(i) {
+                let mut e = *e;
+                e.j = inv[e.j as usize] as u32;
+                list.entries.push(e);
+            }
+            list.offsets.push(list.entries.len());
+        }
+        let typ: Vec<i32> = (0..n).map(|i| 1 + (i % 2) as i32).collect();
+        let ex: Vec<[f64; 4]> = (0..n)
+            .map(|i| [ps[i].s0, 1.0 / ps[i].s1, ps[i].s1, 0.0])
+            .collect();
+        let shifts = crate::styles::pair::sph_simd::padded_shifts(&list);
+        let row = [1.8 * 1.8, 1.8, -0.7 / 1.8, 0.1];
+        let ftab = vec![row; 9];
+        let htab = ftab.clone();
+        let mass = [1.0; 3];
+        let mred = vec![1.0; 9];
+        let stab = vec![(0.5, 0.3, 0.7); 9];
+        let funi = vec![None, Some((row, 1.0)), Some((row, 1.0))];
+        let hon = [true; 3];
+        let smax = [0.5; 3];
+        let inp = In {
+            ps: &ps,
+            ex: &ex,
+            list: &list,
+            shifts: &shifts,
+            typ: &typ,
+            n1: 3,
+            ftab: &ftab,
+            mass: &mass,
+            funi: &funi,
+            htab: &htab,
+            mred: &mred,
+            stab: &stab,
+            special_lj: [1.0; 4],
+            hon: &hon,
+            smax: &smax,
+        };
+        let pairs = list.entries.len();
+        println!("{n} atoms, {:.1} pairs/atom", pairs as f64 / n as f64);
+        for kinds in [
+            (false, true, false, false),
+            (false, true, true, false),
+            (false, false, false, false),
+            (false, false, true, true),
+        ] {
+            for isa in Isa::all_here() {
+                let mut acc = vec![SphAcc::default(); n];
+                let mut best = f64::MAX;
+                for _ in 0..15 {
+                    let t = std::time::Instant::now();
+                    dispatch(&inp, isa, kinds, 0, n, &mut acc);
+                    best = best.min(t.elapsed().as_secs_f64());
+                }
+                println!(
+                    "{kinds:?} {isa:?}: {:.2} ns/pair",
+                    best * 1e9 / pairs as f64
+                );
             }
         }
     }

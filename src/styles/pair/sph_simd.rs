@@ -590,8 +590,6 @@ pub(crate) mod x86 {
         };
     }
 
-    pub(crate) use isa_twins;
-
     isa_twins!(morris_avx2, morris_avx512, [const EV: bool, const TIGHT: bool, const TYPED: bool],
         (inp: &MorrisIn, tight: &TightList, lo: usize, hi: usize, acc: &mut [SphAcc])
         -> [f64; 6], morris_body [EV, TIGHT, TYPED]);
