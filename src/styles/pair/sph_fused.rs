@@ -376,37 +376,39 @@ mod x86 {
         (virial_out::<L>(&vir, EV), evdwl)
     }
 
-    /// The AVX2 build (4 lanes).
-    #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn body_avx2<
-        const EV: bool,
-        const MORRIS: bool,
-        const HEAT: bool,
-        const SOFT: bool,
-    >(
-        inp: &In,
-        lo: usize,
-        hi: usize,
-        acc: &mut [SphAcc],
-    ) -> ([f64; 6], f64) {
-        body::<W4, EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc)
+    /// Defines one build of [`body`]: lanes `$l` compiled with the features `$f`.
+    macro_rules! build {
+        ($(#[$doc:meta])* $name:ident, $l:ty, $f:literal) => {
+            $(#[$doc])*
+            #[target_feature(enable = $f)]
+            pub(super) unsafe fn $name<
+                const EV: bool,
+                const MORRIS: bool,
+                const HEAT: bool,
+                const SOFT: bool,
+            >(
+                inp: &In,
+                lo: usize,
+                hi: usize,
+                acc: &mut [SphAcc],
+            ) -> ([f64; 6], f64) {
+                body::<$l, EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc)
+            }
+        };
     }
 
-    /// The AVX-512F build (8 lanes).
-    #[target_feature(enable = "avx2,avx512f")]
-    pub(super) unsafe fn body_avx512<
-        const EV: bool,
-        const MORRIS: bool,
-        const HEAT: bool,
-        const SOFT: bool,
-    >(
-        inp: &In,
-        lo: usize,
-        hi: usize,
-        acc: &mut [SphAcc],
-    ) -> ([f64; 6], f64) {
-        body::<W8, EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc)
-    }
+    build!(
+        /// The AVX2 build (4 lanes).
+        body_avx2, W4, "avx2"
+    );
+    build!(
+        /// The 4 lanes built with AVX-512VL (the same code with 32 vector registers).
+        body_avx512vl, W4, "avx2,avx512f,avx512vl"
+    );
+    build!(
+        /// The AVX-512F build (8 lanes).
+        body_avx512, W8, "avx2,avx512f"
+    );
 }
 
 /// The fused loop over atoms `lo..hi` in build `isa` (which this CPU must run:
@@ -427,6 +429,7 @@ fn launch<const EV: bool, const MORRIS: bool, const HEAT: bool, const SOFT: bool
             match isa {
                 Isa::Avx512 => x86::body_avx512::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc),
                 Isa::Avx2 => x86::body_avx2::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc),
+                Isa::Avx512Vl => x86::body_avx512vl::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc),
             }
         };
     }

@@ -29,27 +29,37 @@ pub(crate) struct Group<'a> {
 /// The widest lane count (AVX-512: eight doubles).
 pub(crate) const MAX_LANES: usize = 8;
 
-/// Which build of the vector loops runs: AVX-512F (8 lanes) where the CPU has it,
-/// else AVX2 (4 lanes). `RLMP_SIMD=avx2` in the environment forces the AVX2 build
-/// (read once), so that it can be tested and timed on an AVX-512 machine.
+/// Which build of the vector loops runs. The default is the 4-lane loop built with
+/// AVX-512VL where the CPU has it (the same `__m256d` code with 32 vector registers:
+/// measured the fastest on this Xeon, see `sph_fused`'s timing test), else AVX2.
+/// `RLMP_SIMD` in the environment (read once) picks another one the CPU runs:
+/// `avx2`, `avx512vl` or `avx512` (8 lanes), so that each can be tested and timed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Isa {
     /// 4 lanes, `__m256d`.
     Avx2,
+    /// 4 lanes, `__m256d`, built with AVX-512VL (32 vector registers).
+    Avx512Vl,
     /// 8 lanes, `__m512d`.
     Avx512,
 }
 
 impl Isa {
-    /// The best build this CPU runs (the CPU must have AVX2), unless `RLMP_SIMD=avx2`.
+    /// The build to run (the CPU must have AVX2): `RLMP_SIMD`'s where set and run
+    /// by this CPU, else the default (see [`Isa`]).
     pub fn best() -> Isa {
         static BEST: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
         *BEST.get_or_init(|| {
-            let forced = std::env::var("RLMP_SIMD").is_ok_and(|v| v == "avx2");
-            if !forced && Isa::Avx512.runs() {
-                Isa::Avx512
-            } else {
-                Isa::Avx2
+            let asked = match std::env::var("RLMP_SIMD").as_deref() {
+                Ok("avx2") => Some(Isa::Avx2),
+                Ok("avx512vl") => Some(Isa::Avx512Vl),
+                Ok("avx512") => Some(Isa::Avx512),
+                _ => None,
+            };
+            match asked {
+                Some(i) if i.runs() => i,
+                _ if Isa::Avx512Vl.runs() => Isa::Avx512Vl,
+                _ => Isa::Avx2,
             }
         })
     }
@@ -64,6 +74,9 @@ impl Isa {
                     std::arch::is_x86_feature_detected!("avx2")
                         && std::arch::is_x86_feature_detected!("avx512f")
                 }
+                Isa::Avx512Vl => {
+                    Isa::Avx512.runs() && std::arch::is_x86_feature_detected!("avx512vl")
+                }
             }
         }
         #[cfg(not(target_arch = "x86_64"))]
@@ -75,7 +88,7 @@ impl Isa {
 
     /// The builds this CPU runs (for tests: every one of them is checked).
     pub fn all_here() -> Vec<Isa> {
-        [Isa::Avx2, Isa::Avx512]
+        [Isa::Avx2, Isa::Avx512Vl, Isa::Avx512]
             .into_iter()
             .filter(|i| i.runs())
             .collect()

@@ -693,28 +693,14 @@ pub(crate) mod x86 {
     /// `nmm` is `-mi mj`.
     #[inline(always)]
     pub(crate) unsafe fn monaghan_fpair(
-        (h, visc, rsq, dvdr, wfd): (__m256d, __m256d, __m256d, __m256d, __m256d),
-        (ci, cj): (__m256d, __m256d),
-        (rhoi, rhoj): (__m256d, __m256d),
-        (pri, prj): (__m256d, __m256d),
+        k: (__m256d, __m256d, __m256d, __m256d, __m256d),
+        c: (__m256d, __m256d),
+        rho: (__m256d, __m256d),
+        pr: (__m256d, __m256d),
         nmm: __m256d,
     ) -> __m256d {
-        let reg = _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(0.01), h), h);
-        let mu = _mm256_div_pd(_mm256_mul_pd(h, dvdr), _mm256_add_pd(rsq, reg));
-        let fv = _mm256_div_pd(
-            _mm256_mul_pd(
-                _mm256_mul_pd(
-                    _mm256_xor_pd(visc, _mm256_set1_pd(-0.0)),
-                    _mm256_add_pd(ci, cj),
-                ),
-                mu,
-            ),
-            _mm256_add_pd(rhoi, rhoj),
-        );
-        let fvisc = _mm256_and_pd(_mm256_cmp_pd(dvdr, _mm256_setzero_pd(), _CMP_LT_OQ), fv);
-        _mm256_mul_pd(
-            _mm256_mul_pd(nmm, _mm256_add_pd(_mm256_add_pd(pri, prj), fvisc)),
-            wfd,
+        super::super::sph_lanes::x86::monaghan_fpair::<super::super::sph_lanes::x86::W4>(
+            k, c, rho, pr, nmm,
         )
     }
 
