@@ -7,13 +7,21 @@
 //!
 //! Both widths load the lanes' records as rows and transpose them into columns
 //! ([`x86::Lanes::rows`]; 8 lanes: rows paired into 512-bit registers, then 4
-//! unpacks and 4 two-source permutes, measured faster than eight gathers on this
-//! Xeon), and add the pair results to the j accumulators lane by lane
-//! ([`x86::Lanes::scatter`]), so a j met twice in one group (an atom and its image)
-//! still gets both terms (measured faster than a masked scatter with conflict
-//! detection, which needs a gather, an add and a scatter per component). The pair
-//! terms themselves are the same operations in the same order at every width, so
-//! the widths differ only by the order in which the lane sums are added up.
+//! unpacks and 4 two-source permutes), and add the pair results to the j
+//! accumulators lane by lane ([`x86::Lanes::scatter`]), so a j met twice in one
+//! group (an atom and its image) still gets both terms. The pair terms are the same
+//! operations in the same order at every width, so the widths differ only by the
+//! order in which the lane sums are added up.
+//!
+//! Measured on this Xeon (`sph_fused`'s ignored timing test, 8000 atoms, 24 pairs per
+//! atom, in cache): the 8-lane build is no faster than the 4-lane one (Morris 5.9 vs
+//! 5.6 ns per pair with AVX-512VL's 32 registers, Monaghan 6.6 vs 5.9), and eight
+//! gathers per group instead of the transposes gave the same (6.1, 6.7). With 512-bit
+//! instructions only ports 0 and 5 take vector work (port 1's vector unit is off), and
+//! port 5 also takes every shuffle and insert: 8 lanes on 2 ports against 4 lanes on 3
+//! buys ~1.3x of arithmetic, eaten by the longer transposes. So the default stays
+//! the 4-lane code ([`Isa`]); the 8-lane build is kept, tested, and picked with
+//! `RLMP_SIMD=avx512`.
 
 use crate::engine::neighbor::NeighEntry;
 
