@@ -245,8 +245,15 @@ mod x86 {
             let (mut odrho, mut ode, mut odh) = (zero, zero, zero);
             for g in groups::<L>(list.neighbors(i), nall, shifts.len()) {
                 // the lanes' records (images shifted) as columns
-                let [xj, yj, zj, vxj] =
-                    L::rows_plus(|l| pp.add(g.j[l] * 8), |l| sp.add(g.sh[l] * 4));
+                let mut any_shift = 0;
+                for l in 0..L::N {
+                    any_shift |= g.sh[l];
+                }
+                let [xj, yj, zj, vxj] = if any_shift != 0 {
+                    L::rows_plus(|l| pp.add(g.j[l] * 8), |l| sp.add(g.sh[l] * 4))
+                } else {
+                    L::rows(|l| pp.add(g.j[l] * 8))
+                };
                 let [vyj, vzj, s0j, s1j] = L::rows(|l| pp.add(g.j[l] * 8 + 4));
                 // the lanes' types, where a table is looked up per lane
                 let mut tj = [0usize; MAX_LANES];
