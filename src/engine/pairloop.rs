@@ -55,6 +55,20 @@ pub trait PairKernel: Sync {
         del: &Vec3,
         rsq: f64,
     ) -> Option<PairOut>;
+    /// The central `fpair` of the pair (what LAMMPS's `ev_tally` gets for the per-atom
+    /// virial), `None` outside the cutoff; the default runs [`PairKernel::pair`].
+    #[inline(always)]
+    fn fpair(
+        &self,
+        i: usize,
+        j: usize,
+        image: bool,
+        special: u8,
+        del: &Vec3,
+        rsq: f64,
+    ) -> Option<f64> {
+        self.pair(i, j, image, special, del, rsq).map(|o| o.fpair)
+    }
 }
 
 /// Output arrays of [`half_loop`] (those the kernel does not write may be empty).
@@ -243,19 +257,116 @@ pub fn half_loop<K: PairKernel>(
     t
 }
 
-/// LAMMPS's per-atom `ev_tally` (`vflag_atom`, newton on) over the half list: for
-/// every pair the kernel accepts, half of `del ⊗ del · fpair` goes to each atom (an
-/// image to its owner, as LAMMPS's reverse communication of the ghosts' virials).
-/// Only `fpair`, the central part, is tallied: the Morris viscous force is not, as in
-/// LAMMPS. A separate serial pass, run only on steps whose output needs per-atom
-/// virials, so the force loops stay as they are.
-pub fn vatom_loop<K: PairKernel>(x: &[Vec3], list: &NeighList, k: &K, vatom: &mut [[f64; 6]]) {
-    let n = list.inum().min(x.len()).min(vatom.len());
-    for i in 0..n {
+/// LAMMPS's per-atom `ev_tally` (`vflag_atom`, newton on) over the pairs of `list`:
+/// for every pair the kernel accepts ([`PairKernel::fpair`]), half of
+/// `del ⊗ del · fpair` goes to each atom (an image to its owner, as LAMMPS's reverse
+/// communication of the ghosts' virials). Only `fpair`, the central part, is tallied:
+/// the Morris viscous force is not, as in LAMMPS. A separate pass, run only on steps
+/// whose output needs per-atom virials, so the force loops stay as they are.
+///
+/// `list` may be the inner list ([`crate::engine::inner::Inner::get`]) when it is valid
+/// for this force evaluation, `tight` sph/rhosum's in-cutoff pairs ([`vatom_pairs`]
+/// chooses): both hold every pair within the cutoff, in the half list's order, so the
+/// sums are those over the half list. `need` ([`vatom_need`]): the pairs with neither
+/// atom in it are left out (nothing reads their atoms' virials). With one thread (or few atoms)
+/// the pass adds straight into `vatom` in list order; with T threads each contiguous
+/// block of atoms sums into its own zeroed accumulators of `blocks`, added to `vatom`
+/// in block order (the result depends on T only through round-off).
+#[allow(clippy::too_many_arguments)]
+pub fn vatom_loop<K: PairKernel>(
+    x: &[Vec3],
+    list: &NeighList,
+    tight: Option<&TightList>,
+    need: Option<(&[u32], u32)>,
+    k: &K,
+    vatom: &mut [[f64; 6]],
+    blocks: &mut crate::styles::pair::sph_common::Blocks<[f64; 6]>,
+) {
+    use rayon::prelude::*;
+    let nall = x.len().min(vatom.len());
+    let n = list.inum().min(nall);
+    let need = need.filter(|(m, _)| m.len() >= nall);
+    if rayon::current_num_threads() <= 1 || n < PAR_MIN {
+        vatom_block(x, list, tight, need, k, 0, n, &mut vatom[..nall]);
+        return;
+    }
+    blocks.run_with(n, nall, |lo, hi, acc| {
+        vatom_block(x, list, tight, need, k, lo, hi, acc)
+    });
+    let bufs = blocks.bufs();
+    const RB: usize = 2048;
+    vatom[..nall]
+        .par_chunks_mut(RB)
+        .enumerate()
+        .for_each(|(c, vs)| {
+            let base = c * RB;
+            for (o, v) in vs.iter_mut().enumerate() {
+                for b in bufs {
+                    let a = &b[base + o];
+                    for c in 0..6 {
+                        v[c] += a[c];
+                    }
+                }
+            }
+        });
+}
+
+/// The pairs a per-atom virial pass of a style with largest cutoff² `maxsq` visits:
+/// the inner list when it is valid for this force evaluation, else the half list with
+/// sph/rhosum's in-cutoff pairs when they cover `maxsq`, else the whole half list.
+pub fn vatom_pairs(sim: &crate::sim::Sim, maxsq: f64) -> (&NeighList, Option<&TightList>) {
+    let nb = &sim.neighbor;
+    if let Some(l) = nb.inner.get(&nb.list, sim.force.neval) {
+        return (l, None);
+    }
+    let (t, list) = (&nb.tight, &nb.list);
+    let sized = t.count.len() >= list.inum()
+        && t.start.len() >= list.inum()
+        && t.entries.len() >= list.total();
+    (
+        list,
+        (sized && t.covers(sim.force.neval, maxsq)).then_some(t),
+    )
+}
+
+/// The atoms whose per-atom virial some output reads: the union of the groups of the
+/// computes that need per-atom virials ([`crate::styles::compute::Compute::peratom_virial`],
+/// compute stress/atom, whose values outside its group are 0), as (mask, bits); `None`
+/// when that is every atom, or a group is dynamic, or a compute is not in its slot.
+pub fn vatom_need(sim: &crate::sim::Sim) -> Option<(&[u32], u32)> {
+    let mut bits = 0u32;
+    for c in &sim.modify.computes {
+        match &c.compute {
+            Some(x) if !x.peratom_virial() => {}
+            Some(_) if !sim.groups.is_dynamic(c.info.group) => bits |= c.info.groupbit,
+            _ => return None,
+        }
+    }
+    (bits & 1 == 0).then_some((&sim.atoms.mask[..], bits))
+}
+
+/// [`vatom_loop`] over atoms `lo..hi`, adding into `acc` (indexed by atom, as long as
+/// the atoms); with `need`, only the pairs with an atom in it.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn vatom_block<K: PairKernel>(
+    x: &[Vec3],
+    list: &NeighList,
+    tight: Option<&TightList>,
+    need: Option<(&[u32], u32)>,
+    k: &K,
+    lo: usize,
+    hi: usize,
+    acc: &mut [[f64; 6]],
+) {
+    let nall = acc.len();
+    for i in lo..hi {
         let xi = x[i];
-        for e in list.pairs(None, i) {
+        // without i in `need`, only the pairs whose j is
+        let filter = need.filter(|(m, b)| m[i] & b == 0);
+        for e in list.pairs(tight, i) {
             let j = e.j as usize;
-            if j >= vatom.len() {
+            if j >= nall || filter.is_some_and(|(m, b)| m[j] & b == 0) {
                 continue;
             }
             let image = e.shift != 0;
@@ -266,19 +377,20 @@ pub fn vatom_loop<K: PairKernel>(x: &[Vec3], list: &NeighList, k: &K, vatom: &mu
             };
             let del = xi - xj;
             let rsq = del.x * del.x + del.y * del.y + del.z * del.z;
-            if let Some(o) = k.pair(i, j, image, e.special, &del, rsq) {
-                let fp = o.fpair;
+            if let Some(fp) = k.fpair(i, j, image, e.special, &del, rsq) {
                 let v = [
-                    del.x * del.x * fp,
-                    del.y * del.y * fp,
-                    del.z * del.z * fp,
-                    del.x * del.y * fp,
-                    del.x * del.z * fp,
-                    del.y * del.z * fp,
+                    0.5 * (del.x * del.x * fp),
+                    0.5 * (del.y * del.y * fp),
+                    0.5 * (del.z * del.z * fp),
+                    0.5 * (del.x * del.y * fp),
+                    0.5 * (del.x * del.z * fp),
+                    0.5 * (del.y * del.z * fp),
                 ];
                 for c in 0..6 {
-                    vatom[i][c] += 0.5 * v[c];
-                    vatom[j][c] += 0.5 * v[c];
+                    acc[i][c] += v[c];
+                }
+                for c in 0..6 {
+                    acc[j][c] += v[c];
                 }
             }
         }

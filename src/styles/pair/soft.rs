@@ -32,6 +32,8 @@ pub struct PairSoft {
     /// The share of the list's pairs in [`PairSoft::sub`] (1 without a skip list),
     /// from the last rebuild.
     share: f64,
+    /// Accumulators of the per-atom virial pass.
+    vblocks: super::sph_common::Blocks<[f64; 6]>,
 }
 
 /// Factory for the registry.
@@ -75,6 +77,28 @@ impl PairKernel for SoftKernel<'_> {
             fpair,
             e: factor * pre * (1.0 + arg.cos()),
             ..Default::default()
+        })
+    }
+    #[inline(always)]
+    fn fpair(&self, i: usize, j: usize, _im: bool, s: u8, _del: &Vec3, rsq: f64) -> Option<f64> {
+        // `pair` without the energy
+        let ti = self.typ[i] as usize;
+        let tj = self.typ[j] as usize;
+        let (cutsq, pre, cut) = self.tab[ti * (self.n + 1) + tj];
+        if !(rsq < cutsq) {
+            return None;
+        }
+        let factor = if s == 0 {
+            1.0
+        } else {
+            self.special_lj[s as usize]
+        };
+        let r = rsq.sqrt();
+        let arg = PI * r / cut;
+        Some(if r > 0.0 {
+            factor * pre * arg.sin() * PI / cut / r
+        } else {
+            0.0
         })
     }
 }
@@ -282,8 +306,26 @@ impl Pair for PairSoft {
             self.update_sub(&sim.neighbor.list, &sim.atoms.typ);
         }
         let mut va = std::mem::take(&mut sim.force.vatom_pair);
+        let mut vblocks = std::mem::take(&mut self.vblocks);
         let (list, k) = self.pass(sim);
-        crate::engine::pairloop::vatom_loop(&sim.atoms.x, list, &k, &mut va);
+        // without a skip list, over the in-cutoff pairs where they are known
+        let (list, tight) = if self.skipping {
+            (list, None)
+        } else {
+            let maxsq = self.tab.iter().map(|t| t.0).fold(0.0, f64::max);
+            crate::engine::pairloop::vatom_pairs(sim, maxsq)
+        };
+        let need = crate::engine::pairloop::vatom_need(sim);
+        crate::engine::pairloop::vatom_loop(
+            &sim.atoms.x,
+            list,
+            tight,
+            need,
+            &k,
+            &mut va,
+            &mut vblocks,
+        );
+        self.vblocks = vblocks;
         sim.force.vatom_pair = va;
     }
     fn write_data(&self, sim: &Sim) -> Option<Vec<String>> {

@@ -15,6 +15,8 @@ pub struct PairSphTaitwater {
     co: SphCoeffs,
     blocks: super::sph_common::Blocks<super::sph_common::SphAcc>,
     ps: Vec<super::sph_common::SphP>,
+    /// Accumulators of the per-atom virial pass.
+    vblocks: super::sph_common::Blocks<[f64; 6]>,
 }
 
 /// Factory for the registry.
@@ -106,55 +108,168 @@ pub fn monaghan_step(
 /// What sph/taitwater, sph/idealgas and sph/lj do once their per-particle P/ρ² (`pr`)
 /// and sound speeds (`c`) are known: the scalar Monaghan pass unless the SIMD step
 /// already ran (`simd_done`), then, on steps that ask for it, the per-atom virial
-/// pass over the same kernel.
+/// pass over the same kernel ([`monaghan_vatom`], with accumulators of this call).
 pub fn monaghan_passes(
     sim: &mut Sim,
     co: &SphCoeffs,
-    (mass, pr, c): (&[f64], &[f64], &[f64]),
+    arrays: (&[f64], &[f64], &[f64]),
     lrc: Option<fn(f64) -> f64>,
     simd_done: bool,
 ) {
-    fn kernel<'a>(
-        sim: &'a Sim,
-        co: &'a SphCoeffs,
-        (mass, pr, c): (&'a [f64], &'a [f64], &'a [f64]),
-        lrc: Option<fn(f64) -> f64>,
-    ) -> MonaghanKernel<'a> {
-        MonaghanKernel {
-            co,
-            typ: &sim.atoms.typ,
-            mass,
-            rho: &sim.atoms.rho,
-            pr,
-            c,
-            vest: VestView::new(sim),
-            lrc,
-            orient: co
-                .one_sided()
-                .then(|| super::sph_common::Orientation::new(sim)),
-        }
-    }
     if !simd_done {
-        let t = with_outputs(sim, |sim, out| {
-            super::sph_common::sph_half_loop(
-                sim,
-                co,
-                &kernel(sim, co, (mass, pr, c), lrc),
-                out,
-                sim.force.evflag,
-            )
-        });
-        add_tallies(sim, &t);
+        monaghan_force_pass(sim, co, arrays, lrc);
     }
-    if sim.force.vflag_atom {
-        let mut va = std::mem::take(&mut sim.force.vatom_pair);
-        crate::engine::pairloop::vatom_loop(
-            &sim.atoms.x,
-            &sim.neighbor.list,
-            &kernel(sim, co, (mass, pr, c), lrc),
-            &mut va,
-        );
-        sim.force.vatom_pair = va;
+    monaghan_vatom(sim, co, arrays, lrc, &mut Default::default());
+}
+
+/// The Monaghan kernel of the current state.
+fn monaghan_kernel<'a>(
+    sim: &'a Sim,
+    co: &'a SphCoeffs,
+    (mass, pr, c): (&'a [f64], &'a [f64], &'a [f64]),
+    lrc: Option<fn(f64) -> f64>,
+) -> MonaghanKernel<'a> {
+    MonaghanKernel {
+        co,
+        typ: &sim.atoms.typ,
+        mass,
+        rho: &sim.atoms.rho,
+        pr,
+        c,
+        vest: VestView::new(sim),
+        lrc,
+        orient: co
+            .one_sided()
+            .then(|| super::sph_common::Orientation::new(sim)),
+    }
+}
+
+/// The scalar Monaghan force pass (forces, drho, desph and the tallies).
+fn monaghan_force_pass(
+    sim: &mut Sim,
+    co: &SphCoeffs,
+    arrays: (&[f64], &[f64], &[f64]),
+    lrc: Option<fn(f64) -> f64>,
+) {
+    let t = with_outputs(sim, |sim, out| {
+        super::sph_common::sph_half_loop(
+            sim,
+            co,
+            &monaghan_kernel(sim, co, arrays, lrc),
+            out,
+            sim.force.evflag,
+        )
+    });
+    add_tallies(sim, &t);
+}
+
+/// On steps with `vflag_atom`: the per-atom virial of the Monaghan kernel
+/// ([`crate::engine::pairloop::vatom_loop`] over the in-cutoff pairs,
+/// [`crate::engine::pairloop::vatom_pairs`]), with the accumulators `blocks`.
+pub fn monaghan_vatom(
+    sim: &mut Sim,
+    co: &SphCoeffs,
+    arrays: (&[f64], &[f64], &[f64]),
+    lrc: Option<fn(f64) -> f64>,
+    blocks: &mut super::sph_common::Blocks<[f64; 6]>,
+) {
+    if !sim.force.vflag_atom {
+        return;
+    }
+    let mut va = std::mem::take(&mut sim.force.vatom_pair);
+    let maxsq = co.tab.iter().map(|t| t.cutsq).fold(0.0, f64::max);
+    let (list, tight) = crate::engine::pairloop::vatom_pairs(sim, maxsq);
+    let k = monaghan_kernel(sim, co, arrays, lrc);
+    if k.vest.ghost.is_none() && k.lrc.is_none() && k.orient.is_none() {
+        // the common case on the packed particles: one cache line per neighbour
+        use rayon::prelude::*;
+        let (_, pr, c) = arrays;
+        let a = &sim.atoms;
+        let nall = a.len().min(pr.len()).min(c.len());
+        let packed: Vec<Packed> = (0..nall)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|i| Packed {
+                v: a.vest[i],
+                pr: pr[i],
+                c: c[i],
+                rho: a.rho[i],
+                typ: a.typ[i] as usize,
+            })
+            .collect();
+        let pk = PackedMonaghan {
+            co,
+            mass: arrays.0,
+            p: &packed,
+        };
+        let need = crate::engine::pairloop::vatom_need(sim);
+        crate::engine::pairloop::vatom_loop(&a.x[..nall], list, tight, need, &pk, &mut va, blocks);
+    } else {
+        let need = crate::engine::pairloop::vatom_need(sim);
+        crate::engine::pairloop::vatom_loop(&sim.atoms.x, list, tight, need, &k, &mut va, blocks);
+    }
+    sim.force.vatom_pair = va;
+}
+
+/// One particle's inputs of [`PackedMonaghan`] (one cache line).
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(64))]
+struct Packed {
+    v: Vec3,
+    pr: f64,
+    c: f64,
+    rho: f64,
+    typ: usize,
+}
+
+/// [`MonaghanKernel`]'s `fpair` without a velocity-estimate ghost copy, a long-range
+/// term or a one-sided viscosity, on packed particles: the same arithmetic.
+struct PackedMonaghan<'a> {
+    co: &'a SphCoeffs,
+    mass: &'a [f64],
+    p: &'a [Packed],
+}
+
+impl PairKernel for PackedMonaghan<'_> {
+    const FORCE: bool = true;
+    const A: bool = false;
+    const B: bool = false;
+    #[inline(always)]
+    fn pair(
+        &self,
+        i: usize,
+        j: usize,
+        image: bool,
+        s: u8,
+        del: &Vec3,
+        rsq: f64,
+    ) -> Option<PairOut> {
+        let fpair = self.fpair(i, j, image, s, del, rsq)?;
+        Some(PairOut {
+            f: del * fpair,
+            fpair,
+            ..Default::default()
+        })
+    }
+    #[inline(always)]
+    fn fpair(&self, i: usize, j: usize, _image: bool, _s: u8, del: &Vec3, rsq: f64) -> Option<f64> {
+        let (pi, pj) = (&self.p[i], &self.p[j]);
+        let t = self.co.get(pi.typ, pj.typ);
+        if !(rsq < t.cutsq) {
+            return None;
+        }
+        let w = t.h - rsq.sqrt();
+        let wfd = w * w * t.kw;
+        let dv = pi.v - pj.v;
+        let dvdr = del.dot(&dv);
+        let fvisc = if dvdr < 0.0 {
+            let mu = t.h * dvdr / (rsq + t.reg);
+            -t.visc * (pi.c + pj.c) * mu / (pi.rho + pj.rho)
+        } else {
+            0.0
+        };
+        let (mi, mj) = (self.mass[pi.typ], self.mass[pj.typ]);
+        Some(-mi * mj * (pi.pr + pj.pr + fvisc) * wfd)
     }
 }
 
@@ -257,7 +372,10 @@ impl Pair for PairSphTaitwater {
             .collect();
         let mass = type_masses(sim);
         let simd = monaghan_step(sim, co, &pr, &c, &mut self.blocks, &mut self.ps);
-        monaghan_passes(sim, co, (&mass, &pr, &c), None, simd);
+        if !simd {
+            monaghan_force_pass(sim, co, (&mass, &pr, &c), None);
+        }
+        monaghan_vatom(sim, co, (&mass, &pr, &c), None, &mut self.vblocks);
         Ok(())
     }
     fn sub_style_mut(&mut self, name: &str) -> Option<&mut dyn Pair> {
@@ -270,10 +388,17 @@ impl Pair for PairSphTaitwater {
         if !sim.force.vflag_atom {
             return;
         }
+        use rayon::prelude::*;
         let co = &self.co;
         let pr = tait_p_over_rho2(sim, co);
-        let c: Vec<f64> = sim.atoms.typ.iter().map(|&t| co.c0[t as usize]).collect();
+        let c: Vec<f64> = sim
+            .atoms
+            .typ
+            .par_iter()
+            .with_min_len(4096)
+            .map(|&t| co.c0[t as usize])
+            .collect();
         let mass = type_masses(sim);
-        monaghan_passes(sim, co, (&mass, &pr, &c), None, true);
+        monaghan_vatom(sim, co, (&mass, &pr, &c), None, &mut self.vblocks);
     }
 }

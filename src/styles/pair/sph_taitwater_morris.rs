@@ -17,6 +17,8 @@ pub struct PairSphTaitwaterMorris {
     blocks: super::sph_common::Blocks<super::sph_common::SphAcc>,
     /// The packed particles of the last step (kept to reuse the allocation).
     ps: Vec<SphP>,
+    /// Accumulators of the per-atom virial pass.
+    vblocks: super::sph_common::Blocks<[f64; 6]>,
 }
 
 /// Factory for the registry.
@@ -78,23 +80,86 @@ impl PairKernel for MorrisKernel<'_> {
     }
 }
 
+/// The central part of the Morris kernel, `fpair = -mi mj (P_i/ρi² + P_j/ρj²) wfd`:
+/// what LAMMPS's sph/taitwater/morris gives `ev_tally` (its viscous force is not
+/// tallied), so the per-atom virial pass needs neither velocities nor densities.
+struct MorrisCentral<'a> {
+    co: &'a SphCoeffs,
+    typ: &'a [i32],
+    mass: &'a [f64],
+    /// P/ρ² per particle.
+    pr: &'a [f64],
+}
+
+impl PairKernel for MorrisCentral<'_> {
+    const FORCE: bool = true;
+    const A: bool = false;
+    const B: bool = false;
+    #[inline(always)]
+    fn pair(
+        &self,
+        i: usize,
+        j: usize,
+        image: bool,
+        s: u8,
+        del: &Vec3,
+        rsq: f64,
+    ) -> Option<PairOut> {
+        let fpair = self.fpair(i, j, image, s, del, rsq)?;
+        Some(PairOut {
+            f: del * fpair,
+            fpair,
+            ..Default::default()
+        })
+    }
+    #[inline(always)]
+    fn fpair(
+        &self,
+        i: usize,
+        j: usize,
+        _image: bool,
+        _s: u8,
+        _del: &Vec3,
+        rsq: f64,
+    ) -> Option<f64> {
+        let ti = self.typ[i] as usize;
+        let tj = self.typ[j] as usize;
+        let t = self.co.get(ti, tj);
+        if !(rsq < t.cutsq) {
+            return None;
+        }
+        let w = t.h - rsq.sqrt();
+        let wfd = w * w * t.kw;
+        let mm = self.mass[ti] * self.mass[tj];
+        Some(-mm * (self.pr[i] + self.pr[j]) * wfd)
+    }
+}
+
 impl PairSphTaitwaterMorris {
     /// The per-atom virial pass (steps with `vflag_atom`): LAMMPS tallies only the
     /// central `fpair`, not the viscous force.
-    fn tally_atom(&self, sim: &mut Sim, mass: &[f64]) {
+    fn tally_atom(&mut self, sim: &mut Sim, mass: &[f64]) {
         let co = &self.co;
         let pr = tait_p_over_rho2(sim, co);
-        let irho: Vec<f64> = sim.atoms.rho.iter().map(|r| 1.0 / r).collect();
         let mut va = std::mem::take(&mut sim.force.vatom_pair);
-        let k = MorrisKernel {
+        let k = MorrisCentral {
             co,
             typ: &sim.atoms.typ,
             mass,
-            irho: &irho,
             pr: &pr,
-            vest: VestView::new(sim),
         };
-        crate::engine::pairloop::vatom_loop(&sim.atoms.x, &sim.neighbor.list, &k, &mut va);
+        let maxsq = co.tab.iter().map(|t| t.cutsq).fold(0.0, f64::max);
+        let (list, tight) = crate::engine::pairloop::vatom_pairs(sim, maxsq);
+        let need = crate::engine::pairloop::vatom_need(sim);
+        crate::engine::pairloop::vatom_loop(
+            &sim.atoms.x,
+            list,
+            tight,
+            need,
+            &k,
+            &mut va,
+            &mut self.vblocks,
+        );
         sim.force.vatom_pair = va;
     }
 }
