@@ -89,6 +89,8 @@ impl Var {
 /// decides changes while it is open, so a value read or computed once is valid for all.
 #[derive(Default)]
 pub(crate) struct Scope {
+    /// Which scope this is: a number unique to each opening ([`scope_serial`]).
+    serial: u64,
     /// The per-atom columns of the computes and fixes read (provider, column, values for
     /// every local atom), read once.
     pub(crate) peratom: Vec<(crate::styles::modify::Provider, usize, Vec<f64>)>,
@@ -112,10 +114,22 @@ pub fn with_scope<T>(sim: &mut Sim, f: impl FnOnce(&mut Sim) -> Result<T>) -> Re
     if sim.vars.scope.is_some() {
         return f(sim);
     }
-    sim.vars.scope = Some(Scope::default());
+    sim.vars.scopes += 1;
+    sim.vars.scope = Some(Scope {
+        serial: sim.vars.scopes,
+        ..Default::default()
+    });
     let r = f(sim);
     sim.vars.scope = None;
     r
+}
+
+/// The open [`with_scope`]'s number (unique to each opening), `None` outside one: a
+/// compute may keep a value it computed inside a scope for the rest of that scope,
+/// where nothing the simulation's state decides changes, as long as it is pure
+/// ([`crate::styles::compute::Compute::pure`]).
+pub fn scope_serial(sim: &Sim) -> Option<u64> {
+    sim.vars.scope.as_ref().map(|s| s.serial)
 }
 
 /// Most formulas the parse cache holds before it starts over (immediate `$()` formulas
@@ -226,6 +240,8 @@ pub struct Variables {
     /// While a group of evaluations runs in which the simulation's state cannot change
     /// (see [`with_scope`]): what they can share.
     pub(crate) scope: Option<Scope>,
+    /// Scopes opened so far (the last one's [`scope_serial`]).
+    scopes: u64,
     /// Next value index handed out to universe/uloop variables by `next`.
     pub uloop_next: usize,
     /// Counts the changes of the variable table (a variable defined, redefined, deleted

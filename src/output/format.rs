@@ -10,35 +10,146 @@ pub const MAX_FIELD: usize = 65535;
 
 /// C's `%.{prec}g` (with `alt` = the `#` flag keeping trailing zeros).
 pub fn format_g(v: f64, prec: usize, alt: bool) -> String {
+    let mut s = String::new();
+    format_g_into(&mut s, v, prec, alt);
+    s
+}
+
+/// A fixed-size text buffer for one formatted number (no allocation).
+struct Stack {
+    b: [u8; 64],
+    n: usize,
+}
+
+impl std::fmt::Write for Stack {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        let e = self.n + s.len();
+        if e > self.b.len() {
+            return Err(std::fmt::Error);
+        }
+        self.b[self.n..e].copy_from_slice(s.as_bytes());
+        self.n = e;
+        Ok(())
+    }
+}
+
+/// [`format_g`] appended to `out`. The `e` form is formatted once (the exponent after
+/// rounding to `prec` significant digits); the `f` form, where C's rule picks it, is
+/// made from the same digits: both round the exact value at the same decimal place.
+pub fn format_g_into(out: &mut String, v: f64, prec: usize, alt: bool) {
+    use std::fmt::Write;
     if v.is_nan() {
-        return if v.is_sign_negative() {
-            "-nan".into()
-        } else {
-            "nan".into()
-        };
+        out.push_str(if v.is_sign_negative() { "-nan" } else { "nan" });
+        return;
     }
     if v.is_infinite() {
-        return if v < 0.0 { "-inf".into() } else { "inf".into() };
+        out.push_str(if v < 0.0 { "-inf" } else { "inf" });
+        return;
     }
     let p = if prec == 0 { 1 } else { prec };
-    // Exponent after rounding to p significant digits.
+    let mut st = Stack { b: [0; 64], n: 0 };
+    if write!(st, "{:.*e}", p - 1, v).is_err() {
+        return format_g_long(out, v, p, alt);
+    }
+    let b = &st.b[..st.n];
+    let Some(epos) = b.iter().position(|&c| c == b'e') else {
+        return format_g_long(out, v, p, alt);
+    };
+    let (mut x, mut k) = (0i32, epos + 1);
+    let xneg = b.get(k) == Some(&b'-');
+    if xneg {
+        k += 1;
+    }
+    for &c in &b[k..] {
+        x = x * 10 + (c - b'0') as i32;
+    }
+    if xneg {
+        x = -x;
+    }
+    let mant = &b[..epos];
+    // the formatter writes only ASCII
+    fn text(bs: &[u8]) -> &str {
+        std::str::from_utf8(bs).unwrap_or("")
+    }
+    if (x as i64) < p as i64 && x >= -4 {
+        let neg = mant.first() == Some(&b'-');
+        let ds = if neg { &mant[1..] } else { mant };
+        // the p significant digits
+        let digit = |q: usize| if q == 0 { ds[0] } else { ds[q + 1] };
+        if neg {
+            out.push('-');
+        }
+        let mut frac = Stack { b: [0; 64], n: 0 };
+        let push = |f: &mut Stack, c: u8| {
+            if f.n < f.b.len() {
+                f.b[f.n] = c;
+                f.n += 1;
+            }
+        };
+        if x >= 0 {
+            for q in 0..=x as usize {
+                out.push(digit(q) as char);
+            }
+            for q in x as usize + 1..p {
+                push(&mut frac, digit(q));
+            }
+        } else {
+            out.push('0');
+            for _ in 0..(-x - 1) {
+                push(&mut frac, b'0');
+            }
+            for q in 0..p {
+                push(&mut frac, digit(q));
+            }
+        }
+        let mut n = frac.n;
+        if !alt {
+            while n > 0 && frac.b[n - 1] == b'0' {
+                n -= 1;
+            }
+        }
+        if n > 0 {
+            out.push('.');
+            out.push_str(text(&frac.b[..n]));
+        }
+    } else {
+        let mut m = mant.len();
+        if !alt && mant.contains(&b'.') {
+            while m > 0 && mant[m - 1] == b'0' {
+                m -= 1;
+            }
+            if m > 0 && mant[m - 1] == b'.' {
+                m -= 1;
+            }
+        }
+        out.push_str(text(&mant[..m]));
+        let sign = if x < 0 { '-' } else { '+' };
+        let _ = write!(out, "e{sign}{:02}", x.abs());
+    }
+}
+
+/// [`format_g_into`] for a precision too long for its buffer.
+fn format_g_long(out: &mut String, v: f64, p: usize, alt: bool) {
     let e_repr = format!("{:.*e}", p - 1, v);
-    let epos = e_repr.find('e').unwrap();
-    let x: i32 = e_repr[epos + 1..].parse().unwrap();
+    let epos = e_repr.find('e').unwrap_or(e_repr.len());
+    let x: i32 = e_repr
+        .get(epos + 1..)
+        .and_then(|t| t.parse().ok())
+        .unwrap_or(0);
     if (x as i64) < p as i64 && x >= -4 {
         let decimals = (p as i32 - 1 - x).max(0) as usize;
         let mut s = format!("{:.*}", decimals, v);
         if !alt {
             strip_zeros(&mut s);
         }
-        s
+        out.push_str(&s);
     } else {
         let mut mant = e_repr[..epos].to_string();
         if !alt {
             strip_zeros(&mut mant);
         }
         let sign = if x < 0 { '-' } else { '+' };
-        format!("{mant}e{sign}{:02}", x.abs())
+        out.push_str(&format!("{mant}e{sign}{:02}", x.abs()));
     }
 }
 
@@ -217,6 +328,12 @@ impl Format {
     /// Format `args` (extra arguments are ignored, as in C; missing ones are an error).
     pub fn apply(&self, args: &[Arg]) -> Result<String> {
         let mut out = String::new();
+        self.apply_into(&mut out, args)?;
+        Ok(out)
+    }
+
+    /// [`Format::apply`] appended to `out`.
+    pub fn apply_into(&self, out: &mut String, args: &[Arg]) -> Result<()> {
         let mut k = 0;
         for p in &self.pieces {
             match p {
@@ -226,17 +343,47 @@ impl Format {
                         bail!("Not enough arguments for format string");
                     };
                     k += 1;
-                    out.push_str(&format_spec(s, *a));
+                    format_spec_into(out, s, *a);
                 }
             }
         }
-        Ok(out)
+        Ok(())
     }
 }
 
 /// C `snprintf(fmt, args...)`: e.g. `printf("%10d ", &[Arg::Int(5)])`.
 pub fn printf(fmt: &str, args: &[Arg]) -> Result<String> {
     Format::parse(fmt)?.apply(args)
+}
+
+/// [`format_spec`] appended to `out`; a finite number with `%g` is written in place.
+pub fn format_spec_into(out: &mut String, s: &Spec, a: Arg) {
+    let v = match a {
+        Arg::Float(f) if s.conv == 'g' && f.is_finite() => f,
+        _ => return out.push_str(&format_spec(s, a)),
+    };
+    let start = out.len();
+    if v.is_sign_negative() {
+        out.push('-');
+    } else if s.plus {
+        out.push('+');
+    } else if s.space {
+        out.push(' ');
+    }
+    let sign = out.len() - start;
+    format_g_into(out, v.abs(), s.prec.unwrap_or(6), s.alt);
+    // as `pad` (the text is ASCII: bytes are characters)
+    let len = out.len() - start;
+    if len < s.width {
+        let fill = s.width - len;
+        if s.left {
+            out.extend(std::iter::repeat_n(' ', fill));
+        } else if s.zero {
+            out.insert_str(start + sign, &"0".repeat(fill));
+        } else {
+            out.insert_str(start, &" ".repeat(fill));
+        }
+    }
 }
 
 /// Format one value with one conversion spec, as C does.
@@ -375,6 +522,67 @@ mod tests {
         assert_eq!(format_g(1000000.0, 6, false), "1e+06");
         assert_eq!(format_g(0.0001, 6, false), "0.0001");
         assert_eq!(format_e(3.0, 16), "3.0000000000000000e+00");
+    }
+    /// The direct `%g` writer gives the text of formatting twice (the `e` form for the
+    /// exponent, then the `f` form), as before, for any value and precision.
+    #[test]
+    fn g_into_matches_two_pass() {
+        fn two_pass(v: f64, p: usize, alt: bool) -> String {
+            let mut s = String::new();
+            format_g_long(&mut s, v, p.max(1), alt);
+            s
+        }
+        let mut seed = 0x9e3779b97f4a7c15u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let mut vals = vec![
+            0.0,
+            -0.0,
+            1.0,
+            9.5,
+            99.95,
+            0.0001,
+            0.00009999999999999999,
+            1e15,
+        ];
+        for _ in 0..20000 {
+            let r = next();
+            let mant = (r >> 11) as f64 / (1u64 << 53) as f64;
+            let e = ((r & 63) as i32) - 32;
+            vals.push(if r & 64 != 0 { -mant } else { mant } * 10f64.powi(e));
+            let b = f64::from_bits(next());
+            if b.is_finite() {
+                vals.push(b);
+            }
+            // values near a rounding boundary of 15 digits
+            vals.push((mant * 1e6).round() / 1e6 * 10f64.powi(e / 4) - 5e-16);
+        }
+        for &v in &vals {
+            for p in [0, 1, 2, 3, 6, 10, 14, 15, 16, 17, 20] {
+                for alt in [false, true] {
+                    assert_eq!(format_g(v, p, alt), two_pass(v, p, alt), "{v:e} p={p}");
+                }
+            }
+        }
+        let spec = |f: &str| Format::parse(f).unwrap();
+        for f in ["%20.15g", "%g", "%-12.6g|", "%+08.3g", "% .4g", "%#10.5g"] {
+            for &v in vals.iter().take(3000) {
+                let mut s = String::new();
+                spec(f).apply_into(&mut s, &[Arg::Float(v)]).unwrap();
+                let Piece::Conv(c) = &spec(f).pieces[0] else {
+                    panic!()
+                };
+                let mut want = format_spec(c, Arg::Float(v));
+                if f.ends_with('|') {
+                    want.push('|');
+                }
+                assert_eq!(s, want, "{f} {v:e}");
+            }
+        }
     }
     #[test]
     fn printf_matches_c() {

@@ -72,19 +72,22 @@ impl AtomStyle {
         Ok(vec![Format::parse(&f)?])
     }
 
-    /// One row (no newline) for atom `i`.
-    pub fn row(values: &[Vec<f64>], i: usize, formats: &[Format]) -> Result<String> {
-        let args: Vec<Arg> = values
-            .iter()
-            .enumerate()
-            .map(|(k, col)| {
-                if !(2..5).contains(&k) {
-                    Arg::Int(col[i] as i64)
-                } else {
-                    Arg::Float(col[i])
-                }
-            })
-            .collect();
-        formats[0].apply(&args)
+    /// One row (no newline) for atom `i`, appended to `out`.
+    pub fn row_into(
+        out: &mut String,
+        values: &[Vec<f64>],
+        i: usize,
+        formats: &[Format],
+    ) -> Result<()> {
+        let mut args = [Arg::Int(0); 8];
+        let n = values.len().min(args.len());
+        for (k, col) in values.iter().take(n).enumerate() {
+            args[k] = if !(2..5).contains(&k) {
+                Arg::Int(col[i] as i64)
+            } else {
+                Arg::Float(col[i])
+            };
+        }
+        formats[0].apply_into(out, &args[..n])
     }
 }

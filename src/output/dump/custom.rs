@@ -139,29 +139,28 @@ impl CustomStyle {
         Ok(out)
     }
 
-    /// One row (no newline) for atom `i`.
-    pub fn row(
+    /// One row (no newline) for atom `i` (of types `typ`), appended to `out`.
+    pub fn row_into(
         &self,
-        sim: &Sim,
+        out: &mut String,
+        typ: &[i32],
         values: &[Vec<f64>],
         i: usize,
         formats: &[Format],
         elements: &[String],
-    ) -> Result<String> {
-        let mut s = String::new();
+    ) -> Result<()> {
         for (k, c) in self.columns.iter().enumerate() {
             let v = values[k][i];
-            let piece = match &c.kind {
+            match &c.kind {
                 ColKind::Element => {
-                    let t = sim.atoms.typ[i] as usize;
+                    let t = typ[i] as usize;
                     let name = elements.get(t).map(|s| s.as_str()).unwrap_or("C");
-                    formats[k].apply(&[Arg::Str(name)])?
+                    formats[k].apply_into(out, &[Arg::Str(name)])?
                 }
-                _ if c.is_int() => formats[k].apply(&[Arg::Int(v as i64)])?,
-                _ => formats[k].apply(&[Arg::Float(v)])?,
-            };
-            s.push_str(&piece);
+                _ if c.is_int() => formats[k].apply_into(out, &[Arg::Int(v as i64)])?,
+                _ => formats[k].apply_into(out, &[Arg::Float(v)])?,
+            }
         }
-        Ok(s)
+        Ok(())
     }
 }

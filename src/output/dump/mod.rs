@@ -452,17 +452,38 @@ impl Dump {
             e(d.boxhi.z),
             columns
         ));
+        // the rows, formatted in parallel blocks and joined in order
         let elements = &self.elements;
-        for &i in &idx {
-            match &self.style {
-                Style::Atom(_) => {
-                    out.push_str(&atom::AtomStyle::row(&values, i, &formats)?);
+        let typ = &sim.atoms.typ[..];
+        let style = &self.style;
+        let rows = |s: &mut String, ids: &[usize]| -> Result<()> {
+            s.reserve(ids.len() * 16 * formats.len().max(1));
+            for &i in ids {
+                match style {
+                    Style::Atom(_) => atom::AtomStyle::row_into(s, &values, i, &formats)?,
+                    Style::Custom(c) => c.row_into(s, typ, &values, i, &formats, elements)?,
                 }
-                Style::Custom(c) => {
-                    out.push_str(&c.row(sim, &values, i, &formats, elements)?);
+                s.push('\n');
+            }
+            Ok(())
+        };
+        {
+            use rayon::prelude::*;
+            const ROWS: usize = 2048;
+            if idx.len() <= ROWS || rayon::current_num_threads() <= 1 {
+                rows(&mut out, &idx)?;
+            } else {
+                let parts: Vec<String> = idx
+                    .par_chunks(ROWS)
+                    .map(|ids| {
+                        let mut s = String::new();
+                        rows(&mut s, ids).map(|_| s)
+                    })
+                    .collect::<Result<Vec<String>>>()?;
+                for p in &parts {
+                    out.push_str(p);
                 }
             }
-            out.push('\n');
         }
         self.open(step)?;
         if let Some(w) = self.writer.as_mut() {

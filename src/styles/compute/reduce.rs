@@ -38,6 +38,11 @@ pub struct ComputeReduce {
     region: Option<String>,
     mode: Mode,
     inputs: Vec<Input>,
+    /// The values reduced inside the open variable scope (its
+    /// [`crate::input::variable::scope_serial`], then one value per input): the same
+    /// inputs give the same bits again there, as a LAMMPS compute invoked once per
+    /// `clearstep`.
+    cache: (u64, Vec<Option<f64>>),
 }
 
 const BIG: f64 = 1.0e20;
@@ -121,6 +126,7 @@ fn create_with(
         region,
         mode,
         inputs,
+        cache: (0, Vec::new()),
     }))
 }
 
@@ -147,7 +153,33 @@ pub fn reduce(mode: Mode, values: &[f64], mask: &[u32], groupbit: u32) -> f64 {
 }
 
 impl ComputeReduce {
+    /// Input `k` reduced: from [`ComputeReduce::cache`] when it was reduced before in
+    /// the open scope and the compute is pure.
     fn one(&mut self, sim: &mut Sim, k: usize) -> Result<f64> {
+        let serial = crate::input::variable::scope_serial(sim);
+        if let (Some(s), (c, vals)) = (serial, &self.cache) {
+            if *c == s {
+                if let Some(Some(v)) = vals.get(k) {
+                    return Ok(*v);
+                }
+            }
+        }
+        let v = self.reduce_input(sim, k)?;
+        if let Some(s) = serial {
+            if self.pure(sim) {
+                if self.cache.0 != s {
+                    self.cache = (s, vec![None; self.inputs.len()]);
+                }
+                if let Some(slot) = self.cache.1.get_mut(k) {
+                    *slot = Some(v);
+                }
+            }
+        }
+        Ok(v)
+    }
+
+    /// Input `k` reduced over the group (and region).
+    fn reduce_input(&mut self, sim: &mut Sim, k: usize) -> Result<f64> {
         let values = match &self.inputs[k] {
             Input::Attr(a) => a.column(sim),
             Input::Ref(r) => r.peratom(sim, self.groupbit)?,
