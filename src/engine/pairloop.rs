@@ -282,33 +282,46 @@ pub fn vatom_loop<K: PairKernel>(
     vatom: &mut [[f64; 6]],
     blocks: &mut crate::styles::pair::sph_common::Blocks<[f64; 6]>,
 ) {
-    use rayon::prelude::*;
     let nall = x.len().min(vatom.len());
     let n = list.inum().min(nall);
     let need = need.filter(|(m, _)| m.len() >= nall);
-    if rayon::current_num_threads() <= 1 || n < PAR_MIN {
-        vatom_block(x, list, tight, need, k, 0, n, &mut vatom[..nall]);
-        return;
-    }
-    blocks.run_with(n, nall, |lo, hi, acc| {
+    vatom_drive(n, &mut vatom[..nall], blocks, |lo, hi, acc| {
         vatom_block(x, list, tight, need, k, lo, hi, acc)
     });
+}
+
+/// The parallel frame of a per-atom virial pass: `blk(lo, hi, acc)` adds the
+/// contributions of the pairs of atoms `lo..hi` into `acc` (indexed by atom). With one
+/// thread (or below 4000 atoms) one call over `0..n` adds straight into `vatom`; else
+/// each contiguous block of atoms gets zeroed accumulators of `blocks`, added to
+/// `vatom` in block order.
+pub fn vatom_drive(
+    n: usize,
+    vatom: &mut [[f64; 6]],
+    blocks: &mut crate::styles::pair::sph_common::Blocks<[f64; 6]>,
+    blk: impl Fn(usize, usize, &mut [[f64; 6]]) + Sync,
+) {
+    use rayon::prelude::*;
+    let nall = vatom.len();
+    let n = n.min(nall);
+    if rayon::current_num_threads() <= 1 || n < PAR_MIN {
+        blk(0, n, vatom);
+        return;
+    }
+    blocks.run_with(n, nall, &blk);
     let bufs = blocks.bufs();
     const RB: usize = 2048;
-    vatom[..nall]
-        .par_chunks_mut(RB)
-        .enumerate()
-        .for_each(|(c, vs)| {
-            let base = c * RB;
-            for (o, v) in vs.iter_mut().enumerate() {
-                for b in bufs {
-                    let a = &b[base + o];
-                    for c in 0..6 {
-                        v[c] += a[c];
-                    }
+    vatom.par_chunks_mut(RB).enumerate().for_each(|(c, vs)| {
+        let base = c * RB;
+        for (o, v) in vs.iter_mut().enumerate() {
+            for b in bufs {
+                let a = &b[base + o];
+                for c in 0..6 {
+                    v[c] += a[c];
                 }
             }
-        });
+        }
+    });
 }
 
 /// The pairs a per-atom virial pass of a style with largest cutoff² `maxsq` visits:
@@ -319,6 +332,7 @@ pub fn vatom_pairs(sim: &crate::sim::Sim, maxsq: f64) -> (&NeighList, Option<&Ti
     if let Some(l) = nb.inner.get(&nb.list, sim.force.neval) {
         return (l, None);
     }
+
     let (t, list) = (&nb.tight, &nb.list);
     let sized = t.count.len() >= list.inum()
         && t.start.len() >= list.inum()
