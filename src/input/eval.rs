@@ -587,7 +587,7 @@ impl<'a> Ctx<'a> {
                     }
                     // evaluated for the same atoms, lazily if this is (LAMMPS inlines
                     // its tree into this one's)
-                    variable::evaluate_atom_on(self.sim, name, self.sel.clone(), self.lazy)
+                    variable::evaluate_atom_on(self.sim, name, &self.sel, self.lazy)
                 }
                 Style::Equal => {
                     // LAMMPS substitutes the value printed with %.15g: round to 15

@@ -875,7 +875,7 @@ pub fn evaluate_atom(sim: &mut Sim, name: &str, groupbit: u32) -> Result<Vec<f64
     let sel: Vec<usize> = (0..mask.len())
         .filter(|&i| mask[i] & groupbit != 0)
         .collect();
-    let vals = with_scope(sim, |sim| evaluate_atom_on(sim, name, sel.clone(), false))?;
+    let vals = with_scope(sim, |sim| evaluate_atom_on(sim, name, &sel, false))?;
     let mut out = vec![0.0; sim.atoms.len()];
     for (k, &i) in sel.iter().enumerate() {
         out[i] = vals.at(k);
@@ -890,7 +890,7 @@ pub fn evaluate_atom(sim: &mut Sim, name: &str, groupbit: u32) -> Result<Vec<f64
 pub(crate) fn evaluate_atom_on(
     sim: &mut Sim,
     name: &str,
-    sel: Vec<usize>,
+    sel: &[usize],
     lazy: bool,
 ) -> Result<Val> {
     let k = match sim.vars.find(name) {
@@ -917,16 +917,16 @@ pub(crate) fn evaluate_atom_on(
             }
         }
     }
-    let key = memo.then(|| sel.clone());
     sim.vars.list[k].in_progress = true;
-    let r = eval_var(sim, k, Some((sel, lazy)), Some(name));
+    let r = eval_var(sim, k, Some((sel.to_vec(), lazy)), Some(name));
     if let Some(k) = sim.vars.find(name) {
         sim.vars.list[k].in_progress = false;
     }
-    if let (Ok(v), Some(sel)) = (&r, key) {
+    if let (true, Ok(v)) = (memo, &r) {
         if pure_in_scope(sim, name) {
             if let Some(sc) = &mut sim.vars.scope {
-                sc.memo.push((name.to_string(), lazy, sel, v.clone()));
+                sc.memo
+                    .push((name.to_string(), lazy, sel.to_vec(), v.clone()));
             }
         }
     }
