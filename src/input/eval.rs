@@ -595,7 +595,12 @@ impl<'a> Ctx<'a> {
                     let k = self.sim.vars.find(name).unwrap_or(0);
                     let x = variable::compute_equal(self.sim, k)?;
                     if x.is_finite() {
-                        if let Ok(r) = format!("{x:.14e}").parse::<f64>() {
+                        use std::fmt::Write;
+                        let mut b = crate::output::format::Stack::new();
+                        if let Ok(r) = write!(b, "{x:.14e}")
+                            .map_err(|_| ())
+                            .and_then(|_| b.as_str().parse::<f64>().map_err(|_| ()))
+                        {
                             return Ok(Val::S(r));
                         }
                     }

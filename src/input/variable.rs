@@ -104,6 +104,8 @@ pub(crate) struct Scope {
     equal: Vec<(String, f64)>,
     /// [`pure_var`] of the variables asked about.
     pure: Vec<(String, bool)>,
+    /// The local atoms of the groups asked about ([`group_members`]).
+    members: Vec<(u32, Vec<usize>)>,
 }
 
 /// Run `f` with a [`Scope`] open (or inside the one already open): for a group of
@@ -871,16 +873,30 @@ pub fn evaluate_equal(sim: &mut Sim, name: &str) -> Result<f64> {
 /// `groupbit` (the asking command's group; 1 = all), so only they can raise a formula
 /// error such as a division by zero; atoms outside the group get 0.
 pub fn evaluate_atom(sim: &mut Sim, name: &str, groupbit: u32) -> Result<Vec<f64>> {
-    let mask = &sim.atoms.mask;
-    let sel: Vec<usize> = (0..mask.len())
-        .filter(|&i| mask[i] & groupbit != 0)
-        .collect();
+    let sel = group_members(sim, groupbit);
     let vals = with_scope(sim, |sim| evaluate_atom_on(sim, name, &sel, false))?;
     let mut out = vec![0.0; sim.atoms.len()];
     for (k, &i) in sel.iter().enumerate() {
         out[i] = vals.at(k);
     }
     Ok(out)
+}
+
+/// The local atoms (ascending) whose mask has `groupbit`; inside a [`with_scope`] found
+/// once per group (the masks do not change there).
+pub fn group_members(sim: &mut Sim, groupbit: u32) -> Vec<usize> {
+    if let Some(sc) = &sim.vars.scope {
+        if let Some((_, m)) = sc.members.iter().find(|(g, _)| *g == groupbit) {
+            return m.clone();
+        }
+    }
+    let mask = &sim.atoms.mask;
+    let mut sel = Vec::with_capacity(mask.len());
+    sel.extend((0..mask.len()).filter(|&i| mask[i] & groupbit != 0));
+    if let Some(sc) = &mut sim.vars.scope {
+        sc.members.push((groupbit, sel.clone()));
+    }
+    sel
 }
 
 /// Evaluate an atom-style variable for the local atoms `sel` (ascending): a constant or

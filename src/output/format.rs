@@ -15,10 +15,22 @@ pub fn format_g(v: f64, prec: usize, alt: bool) -> String {
     s
 }
 
-/// A fixed-size text buffer for one formatted number (no allocation).
-struct Stack {
+/// A fixed-size text buffer for one formatted number (no allocation); writing past
+/// its 64 bytes fails.
+pub(crate) struct Stack {
     b: [u8; 64],
     n: usize,
+}
+
+impl Stack {
+    /// An empty buffer.
+    pub(crate) fn new() -> Stack {
+        Stack { b: [0; 64], n: 0 }
+    }
+    /// The text written.
+    pub(crate) fn as_str(&self) -> &str {
+        std::str::from_utf8(&self.b[..self.n]).unwrap_or("")
+    }
 }
 
 impl std::fmt::Write for Stack {

@@ -178,11 +178,12 @@ impl Fix for FixAddForce {
         }
         // the components share the atom-style variables they have in common (nothing
         // changes until all are evaluated)
-        let (vals, evals) = crate::input::variable::with_scope(sim, |sim| {
+        let (vals, evals, members) = crate::input::variable::with_scope(sim, |sim| {
             let mut vals = Vec::with_capacity(3);
             for c in &self.comps {
                 vals.push(evaluate(sim, c, true, self.groupbit, &VAR_ERRORS)?);
             }
+            let members = crate::input::variable::group_members(sim, self.groupbit);
             let evals = match &self.estr {
                 Some(e) => {
                     if resolve_var(sim, e, true, &VAR_ERRORS)? != VarKind::Atom {
@@ -196,7 +197,7 @@ impl Fix for FixAddForce {
                 }
                 None => None,
             };
-            Ok((vals, evals))
+            Ok((vals, evals, members))
         })?;
         if !constant {
             let next = sim.update.ntimestep + 1;
@@ -204,10 +205,8 @@ impl Fix for FixAddForce {
         }
         let domain = &sim.domain;
         let a = &mut sim.atoms;
-        for i in 0..a.len() {
-            if a.mask[i] & self.groupbit == 0 {
-                continue;
-            }
+        // the group's atoms in atom order (as a scan of the masks)
+        for &i in &members {
             if let Some(r) = &region {
                 if !r.matches(&a.x[i]) {
                     continue;
