@@ -204,13 +204,16 @@ impl Fix for FixGravity {
         let [xacc, yacc, zacc] = self.acc;
         let mut egrav = 0.0;
         let a = &mut sim.atoms;
-        for i in 0..a.len() {
-            if a.mask[i] & self.groupbit != 0 {
-                let massone = a.mass[a.typ[i] as usize];
-                a.f[i][0] += massone * xacc;
-                a.f[i][1] += massone * yacc;
-                a.f[i][2] += massone * zacc;
-                egrav -= massone * (xacc * a.x[i][0] + yacc * a.x[i][1] + zacc * a.x[i][2]);
+        let (mass, g) = (&a.mass, self.groupbit);
+        // zipped columns (no index checks per atom), in atom order
+        let atoms = a.mask.iter().zip(&a.typ).zip(&a.x).zip(a.f.iter_mut());
+        for (((&m, &t), x), f) in atoms {
+            if m & g != 0 {
+                let massone = mass[t as usize];
+                f[0] += massone * xacc;
+                f[1] += massone * yacc;
+                f[2] += massone * zacc;
+                egrav -= massone * (xacc * x[0] + yacc * x[1] + zacc * x[2]);
             }
         }
         self.egrav = egrav;
