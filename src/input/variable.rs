@@ -89,6 +89,8 @@ impl Var {
 /// decides changes while it is open, so a value read or computed once is valid for all.
 #[derive(Default)]
 pub(crate) struct Scope {
+    /// Which scope this is: a number unique to each opening ([`scope_serial`]).
+    serial: u64,
     /// The per-atom columns of the computes and fixes read (provider, column, values for
     /// every local atom), read once.
     pub(crate) peratom: Vec<(crate::styles::modify::Provider, usize, Vec<f64>)>,
@@ -102,6 +104,8 @@ pub(crate) struct Scope {
     equal: Vec<(String, f64)>,
     /// [`pure_var`] of the variables asked about.
     pure: Vec<(String, bool)>,
+    /// The local atoms of the groups asked about ([`group_members`]).
+    members: Vec<(u32, Vec<usize>)>,
 }
 
 /// Run `f` with a [`Scope`] open (or inside the one already open): for a group of
@@ -112,10 +116,22 @@ pub fn with_scope<T>(sim: &mut Sim, f: impl FnOnce(&mut Sim) -> Result<T>) -> Re
     if sim.vars.scope.is_some() {
         return f(sim);
     }
-    sim.vars.scope = Some(Scope::default());
+    sim.vars.scopes += 1;
+    sim.vars.scope = Some(Scope {
+        serial: sim.vars.scopes,
+        ..Default::default()
+    });
     let r = f(sim);
     sim.vars.scope = None;
     r
+}
+
+/// The open [`with_scope`]'s number (unique to each opening), `None` outside one: a
+/// compute may keep a value it computed inside a scope for the rest of that scope,
+/// where nothing the simulation's state decides changes, as long as it is pure
+/// ([`crate::styles::compute::Compute::pure`]).
+pub fn scope_serial(sim: &Sim) -> Option<u64> {
+    sim.vars.scope.as_ref().map(|s| s.serial)
 }
 
 /// Most formulas the parse cache holds before it starts over (immediate `$()` formulas
@@ -226,6 +242,8 @@ pub struct Variables {
     /// While a group of evaluations runs in which the simulation's state cannot change
     /// (see [`with_scope`]): what they can share.
     pub(crate) scope: Option<Scope>,
+    /// Scopes opened so far (the last one's [`scope_serial`]).
+    scopes: u64,
     /// Next value index handed out to universe/uloop variables by `next`.
     pub uloop_next: usize,
     /// Counts the changes of the variable table (a variable defined, redefined, deleted
@@ -855,16 +873,30 @@ pub fn evaluate_equal(sim: &mut Sim, name: &str) -> Result<f64> {
 /// `groupbit` (the asking command's group; 1 = all), so only they can raise a formula
 /// error such as a division by zero; atoms outside the group get 0.
 pub fn evaluate_atom(sim: &mut Sim, name: &str, groupbit: u32) -> Result<Vec<f64>> {
-    let mask = &sim.atoms.mask;
-    let sel: Vec<usize> = (0..mask.len())
-        .filter(|&i| mask[i] & groupbit != 0)
-        .collect();
-    let vals = with_scope(sim, |sim| evaluate_atom_on(sim, name, sel.clone(), false))?;
+    let sel = group_members(sim, groupbit);
+    let vals = with_scope(sim, |sim| evaluate_atom_on(sim, name, &sel, false))?;
     let mut out = vec![0.0; sim.atoms.len()];
     for (k, &i) in sel.iter().enumerate() {
         out[i] = vals.at(k);
     }
     Ok(out)
+}
+
+/// The local atoms (ascending) whose mask has `groupbit`; inside a [`with_scope`] found
+/// once per group (the masks do not change there).
+pub fn group_members(sim: &mut Sim, groupbit: u32) -> Vec<usize> {
+    if let Some(sc) = &sim.vars.scope {
+        if let Some((_, m)) = sc.members.iter().find(|(g, _)| *g == groupbit) {
+            return m.clone();
+        }
+    }
+    let mask = &sim.atoms.mask;
+    let mut sel = Vec::with_capacity(mask.len());
+    sel.extend((0..mask.len()).filter(|&i| mask[i] & groupbit != 0));
+    if let Some(sc) = &mut sim.vars.scope {
+        sc.members.push((groupbit, sel.clone()));
+    }
+    sel
 }
 
 /// Evaluate an atom-style variable for the local atoms `sel` (ascending): a constant or
@@ -874,7 +906,7 @@ pub fn evaluate_atom(sim: &mut Sim, name: &str, groupbit: u32) -> Result<Vec<f64
 pub(crate) fn evaluate_atom_on(
     sim: &mut Sim,
     name: &str,
-    sel: Vec<usize>,
+    sel: &[usize],
     lazy: bool,
 ) -> Result<Val> {
     let k = match sim.vars.find(name) {
@@ -901,16 +933,16 @@ pub(crate) fn evaluate_atom_on(
             }
         }
     }
-    let key = memo.then(|| sel.clone());
     sim.vars.list[k].in_progress = true;
-    let r = eval_var(sim, k, Some((sel, lazy)), Some(name));
+    let r = eval_var(sim, k, Some((sel.to_vec(), lazy)), Some(name));
     if let Some(k) = sim.vars.find(name) {
         sim.vars.list[k].in_progress = false;
     }
-    if let (Ok(v), Some(sel)) = (&r, key) {
+    if let (true, Ok(v)) = (memo, &r) {
         if pure_in_scope(sim, name) {
             if let Some(sc) = &mut sim.vars.scope {
-                sc.memo.push((name.to_string(), lazy, sel, v.clone()));
+                sc.memo
+                    .push((name.to_string(), lazy, sel.to_vec(), v.clone()));
             }
         }
     }
