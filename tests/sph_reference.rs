@@ -108,15 +108,23 @@ fn meso_names() {
 
 /// Results do not depend on the number of threads beyond round-off: rlmp
 /// with 1 and with 3 threads, each against the reference and against each
-/// other (same tolerances).
+/// other (same tolerances). The thesis deck mini_usp2 (14k atoms) is large
+/// enough for the SPH sweeps to split into blocks (one per thread, of equal
+/// pair counts) and for the step loop's pollers to run (see
+/// `rlmp::engine::workers`).
 #[test]
 fn thread_count_independence() {
     for path in [
         "sph/step_tait.in",
         "sph/water_collapse_2d.in",
         "sph/membrane.in",
+        "inputs/mini_usp2.in",
     ] {
-        let deck = sph::deck(path);
+        let deck = if path.starts_with("inputs/") {
+            sph::thesis_deck(path)
+        } else {
+            sph::deck(path)
+        };
         let exe = common::rlmp_exe();
         let one = sph::run_deck_env(&exe, &deck, "rlmp-t1", &[("RAYON_NUM_THREADS", "1")]);
         let three = sph::run_deck_env(&exe, &deck, "rlmp-t3", &[("RAYON_NUM_THREADS", "3")]);

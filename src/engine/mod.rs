@@ -11,7 +11,8 @@
 //! * [`pairloop`]: the parallel half-list loop the pair styles run their kernels in;
 //! * [`run`]: `run` setup and the Verlet loop;
 //! * [`stability`]: time-step limits printed at run setup, the density monitor;
-//! * [`timer`]: wall time per section of the loop.
+//! * [`timer`]: wall time per section of the loop;
+//! * [`workers`]: the rayon workers kept polling for work through the time steps.
 
 pub mod build;
 pub mod comm;
@@ -29,3 +30,4 @@ pub mod stability;
 #[cfg(test)]
 mod tests;
 pub mod timer;
+pub mod workers;

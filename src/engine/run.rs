@@ -268,11 +268,23 @@ pub(crate) fn needs_ev(sim: &Sim) -> bool {
 /// `Verlet::run(n)`: `n` steps. Returns the loop's wall time in seconds; the time
 /// per section is left in `sim.timer`.
 pub fn steps(sim: &mut Sim, n: i64) -> Result<f64> {
-    use super::timer::Section::{Comm, Modify, Output};
     let t0 = Instant::now();
     sim.timer.reset();
     let mut progress =
         crate::output::progress::Progress::new(sim.update.ntimestep, sim.update.ntimestep + n);
+    // the other workers poll for the steps' parallel sweeps (see [`super::workers`])
+    super::workers::hot(|| steps_loop(sim, n, &mut progress))?;
+    progress.finish();
+    Ok(t0.elapsed().as_secs_f64())
+}
+
+/// The `n` time steps of [`steps`].
+fn steps_loop(
+    sim: &mut Sim,
+    n: i64,
+    progress: &mut crate::output::progress::Progress,
+) -> Result<()> {
+    use super::timer::Section::{Comm, Modify, Output};
     for _ in 0..n {
         sim.update.ntimestep += 1;
         sim.timer.stamp();
@@ -313,8 +325,7 @@ pub fn steps(sim: &mut Sim, n: i64) -> Result<f64> {
         // rlmp's own checks are charged to no section (Other), as before
         sim.timer.stamp();
     }
-    progress.finish();
-    Ok(t0.elapsed().as_secs_f64())
+    Ok(())
 }
 
 /// `Verlet::cleanup()`: post_run fixes, bring the time bookkeeping up to date.

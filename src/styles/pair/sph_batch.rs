@@ -306,7 +306,7 @@ pub fn morris_loop(
                 n1,
             }),
         };
-        blocks.run(n, nall, |lo, hi, acc| {
+        blocks.run(n, nall, &list.offsets, |lo, hi, acc| {
             if ev {
                 super::sph_simd::morris::<true>(&inp, lo, hi, acc)
             } else {
@@ -322,7 +322,7 @@ pub fn morris_loop(
             list,
             tight: super::sph_common::tight_for(sim, co),
         };
-        blocks.run(n, nall, |lo, hi, acc| {
+        blocks.run(n, nall, &list.offsets, |lo, hi, acc| {
             if ev {
                 block_best::<true>(&inp, lo, hi, acc)
             } else {
@@ -330,6 +330,6 @@ pub fn morris_loop(
             }
         })
     };
-    super::sph_common::add_accumulators(sim, blocks.bufs());
+    super::sph_common::add_accumulators(sim, blocks);
     vir
 }

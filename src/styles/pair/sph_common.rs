@@ -517,28 +517,42 @@ pub struct SphAcc {
     pub de: f64,
 }
 
-/// Add per-block accumulators to the atoms' f, drho and desph, in block order
-/// (parallel over atoms).
-pub fn add_accumulators(sim: &mut Sim, accs: &[Vec<SphAcc>]) {
+/// Add the per-block accumulators of the last [`Blocks::run`] to the atoms' f, drho
+/// and desph, in block order (parallel over atoms), and zero them on the way, so that
+/// the next run need not clear them (one pass over the buffers instead of two).
+pub fn add_accumulators(sim: &mut Sim, blocks: &mut Blocks<SphAcc>) {
     use rayon::prelude::*;
-    let nall = accs.first().map_or(0, |a| a.len()).min(sim.atoms.len());
+    let nall = blocks
+        .bufs
+        .first()
+        .map_or(0, |a| a.len())
+        .min(sim.atoms.len());
     let a = &mut sim.atoms;
     const RB: usize = 4096;
+    // per chunk of RB atoms: that chunk of every block's buffer
+    let nchunks = nall.div_ceil(RB);
+    let mut parts: Vec<Vec<&mut [SphAcc]>> = (0..nchunks)
+        .map(|_| Vec::with_capacity(blocks.bufs.len()))
+        .collect();
+    for buf in &mut blocks.bufs {
+        for (p, c) in parts.iter_mut().zip(buf[..nall].chunks_mut(RB)) {
+            p.push(c);
+        }
+    }
     a.f[..nall]
         .par_chunks_mut(RB)
         .zip(a.drho[..nall].par_chunks_mut(RB))
         .zip(a.desph[..nall].par_chunks_mut(RB))
-        .enumerate()
-        .for_each(|(c, ((f, dr), de))| {
-            let base = c * RB;
+        .zip(parts.into_par_iter())
+        .for_each(|(((f, dr), de), mut accs)| {
             for o in 0..f.len() {
                 let mut s = SphAcc {
                     f: f[o],
                     drho: dr[o],
                     de: de[o],
                 };
-                for acc in accs {
-                    let q = &acc[base + o];
+                for acc in accs.iter_mut() {
+                    let q = std::mem::take(&mut acc[o]);
                     s.f += q.f;
                     s.drho += q.drho;
                     s.de += q.de;
@@ -548,6 +562,9 @@ pub fn add_accumulators(sim: &mut Sim, accs: &[Vec<SphAcc>]) {
                 de[o] = s.de;
             }
         });
+    // the buffers are zero where they were added: all of them, unless they were
+    // longer than the atoms (the next run then clears them)
+    blocks.zeroed = blocks.bufs.iter().all(|b| b.len() == nall);
 }
 
 /// The coefficient life cycle shared by the SPH force styles that take no `pair_style`
@@ -609,6 +626,9 @@ pub enum StabilityKind {
 #[derive(Debug, Default)]
 pub struct Blocks<T> {
     bufs: Vec<Vec<T>>,
+    /// Every buffer holds zeros (set by [`add_accumulators`], which clears them as it
+    /// adds them up; a run leaves them filled).
+    zeroed: bool,
 }
 
 impl<T: Copy + Default + Send + Sync> Blocks<T> {
@@ -616,14 +636,23 @@ impl<T: Copy + Default + Send + Sync> Blocks<T> {
     /// contiguous block per rayon thread, each with its own zeroed accumulators
     /// (length `nall`). Returns the summed virial; [`Blocks::bufs`] then holds the
     /// accumulators in block order.
+    ///
+    /// `offsets`: the prefix sums of the pairs per atom of the list the sweep walks
+    /// (a [`crate::engine::neighbor::NeighList`]'s `offsets`, length at least
+    /// `n + 1`): the blocks then get about equal work, a block's work being its pairs
+    /// plus [`PAIRS_PER_ATOM`] per atom. Where the atoms' pair counts differ (wall
+    /// atoms with few fluid neighbours, a membrane among fluid), equal atom counts
+    /// leave a thread idle for most of the sweep. An empty (or short) `offsets`:
+    /// equal atom counts. The split depends on the thread count only.
     pub fn run(
         &mut self,
         n: usize,
         nall: usize,
+        offsets: &[usize],
         blk: impl Fn(usize, usize, &mut [T]) -> [f64; 6] + Sync,
     ) -> [f64; 6] {
         let mut vir = [0.0; 6];
-        for v in &self.run_with(n, nall, blk) {
+        for v in &self.run_with(n, nall, offsets, blk) {
             for c in 0..6 {
                 vir[c] += v[c];
             }
@@ -636,6 +665,7 @@ impl<T: Copy + Default + Send + Sync> Blocks<T> {
         &mut self,
         n: usize,
         nall: usize,
+        offsets: &[usize],
         blk: impl Fn(usize, usize, &mut [T]) -> R + Sync,
     ) -> Vec<R> {
         use rayon::prelude::*;
@@ -647,16 +677,17 @@ impl<T: Copy + Default + Send + Sync> Blocks<T> {
         };
         self.bufs.resize_with(nb, Vec::new);
         self.bufs.truncate(nb);
-        let chunk = n.div_ceil(nb).max(1);
+        let bounds = block_bounds(n, nb, (offsets.len() > n).then_some(offsets));
+        let zeroed = std::mem::take(&mut self.zeroed);
         self.bufs
             .par_iter_mut()
             .enumerate()
             .map(|(t, acc)| {
-                acc.clear();
-                acc.resize(nall, T::default());
-                let lo = (t * chunk).min(n);
-                let hi = ((t + 1) * chunk).min(n);
-                blk(lo, hi, acc)
+                if !(zeroed && acc.len() == nall) {
+                    acc.clear();
+                    acc.resize(nall, T::default());
+                }
+                blk(bounds[t], bounds[t + 1], acc)
             })
             .collect()
     }
@@ -664,5 +695,87 @@ impl<T: Copy + Default + Send + Sync> Blocks<T> {
     /// The accumulators of the last [`Blocks::run`], in block order.
     pub fn bufs(&self) -> &[Vec<T>] {
         &self.bufs
+    }
+}
+
+/// Work of one atom of a block-parallel sweep, in pairs: loading the atom and adding
+/// its lane sums, beside its pairs (see [`Blocks::run`]).
+pub const PAIRS_PER_ATOM: usize = 4;
+
+/// The `nb + 1` boundaries of `nb` contiguous blocks of atoms `0..n`: equal atom
+/// counts, or with `offsets` (pair prefix sums, length > n) equal work, a block's
+/// work being its pairs plus [`PAIRS_PER_ATOM`] per atom (boundary k is the first
+/// atom whose work prefix reaches k/nb of the total).
+pub fn block_bounds(n: usize, nb: usize, offsets: Option<&[usize]>) -> Vec<usize> {
+    let nb = nb.max(1);
+    let mut b = Vec::with_capacity(nb + 1);
+    b.push(0);
+    match offsets {
+        Some(off) if off.len() > n && nb > 1 => {
+            let base = off[0];
+            let work = |i: usize| (off[i] - base) + PAIRS_PER_ATOM * i;
+            let total = work(n);
+            for k in 1..nb {
+                let goal = (total as u128 * k as u128 / nb as u128) as usize;
+                // first atom i in [prev, n] with work(i) >= goal (work is increasing)
+                let (mut lo, mut hi) = (*b.last().unwrap(), n);
+                while lo < hi {
+                    let mid = lo + (hi - lo) / 2;
+                    if work(mid) < goal {
+                        lo = mid + 1;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                b.push(lo);
+            }
+        }
+        _ => {
+            let chunk = n.div_ceil(nb).max(1);
+            for k in 1..nb {
+                b.push((k * chunk).min(n));
+            }
+        }
+    }
+    b.push(n);
+    b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Blocks of equal work: with pairs piled on the first atoms (wall atoms of few
+    /// pairs after them) the boundaries move to where the work is half, every
+    /// atom is in one block, and without offsets the counts are equal.
+    #[test]
+    fn block_bounds_split_the_work_evenly() {
+        let n = 10_000;
+        // 60 pairs an atom on the first 2000 atoms, 2 on the rest
+        let mut off = vec![0usize];
+        for i in 0..n {
+            off.push(off[i] + if i < 2000 { 60 } else { 2 });
+        }
+        for nb in [1, 2, 3, 7] {
+            let b = block_bounds(n, nb, Some(&off));
+            assert_eq!(b.len(), nb + 1);
+            assert_eq!((b[0], b[nb]), (0, n));
+            assert!(b.windows(2).all(|w| w[0] <= w[1]));
+            let work = |lo: usize, hi: usize| off[hi] - off[lo] + PAIRS_PER_ATOM * (hi - lo);
+            let total = work(0, n);
+            for k in 0..nb {
+                let w = work(b[k], b[k + 1]);
+                // within one atom's work of the share
+                assert!(
+                    w.abs_diff(total / nb) <= 64 + PAIRS_PER_ATOM,
+                    "{nb} {k} {w} {total}"
+                );
+            }
+        }
+        assert_eq!(block_bounds(n, 2, Some(&off))[1], 1375);
+        assert_eq!(block_bounds(n, 4, None), vec![0, 2500, 5000, 7500, n]);
+        // short offsets: equal counts; no atoms
+        assert_eq!(block_bounds(n, 2, Some(&off[..10])), vec![0, 5000, n]);
+        assert_eq!(block_bounds(0, 3, Some(&[0])), vec![0, 0, 0, 0]);
     }
 }

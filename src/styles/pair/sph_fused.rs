@@ -558,8 +558,10 @@ pub fn run(
     let inum = list.inum().min(nall);
     let out = sc
         .blocks
-        .run_with(inum, nall, |lo, hi, acc| dispatch(&inp, kinds, lo, hi, acc));
-    super::sph_common::add_accumulators(sim, sc.blocks.bufs());
+        .run_with(inum, nall, &list.offsets, |lo, hi, acc| {
+            dispatch(&inp, kinds, lo, hi, acc)
+        });
+    super::sph_common::add_accumulators(sim, &mut sc.blocks);
     for (vir, e) in &out {
         for k in 0..6 {
             sim.force.virial[k] += vir[k];
@@ -737,7 +739,7 @@ mod tests {
                     .unwrap();
                 let (got, e) = pool.install(|| {
                     let mut b = Blocks::<SphAcc>::default();
-                    let out = b.run_with(n, n, |lo, hi, acc| {
+                    let out = b.run_with(n, n, &list.offsets, |lo, hi, acc| {
                         dispatch(&inp, (true, morris, true, true), lo, hi, acc)
                     });
                     let mut got = vec![SphAcc::default(); n];

@@ -92,7 +92,7 @@ impl PairSphHeatconduction {
             n1: co.n + 1,
         };
         let n = list.inum().min(nall);
-        self.blocks.run(n, nall, |lo, hi, acc| {
+        self.blocks.run(n, nall, &list.offsets, |lo, hi, acc| {
             super::sph_simd::heat(&inp, lo, hi, acc);
             [0.0; 6]
         });

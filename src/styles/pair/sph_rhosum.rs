@@ -281,7 +281,7 @@ impl Pair for PairSphRhosum {
                     }),
                     tight: &out,
                 };
-                self.blocks.run(n, nlocal, |lo, hi, acc| {
+                self.blocks.run(n, nlocal, &list.offsets, |lo, hi, acc| {
                     super::sph_simd::rho(&inp, lo, hi, acc);
                     [0.0; 6]
                 });
@@ -300,7 +300,7 @@ impl Pair for PairSphRhosum {
                     mass: &mass,
                     list,
                 };
-                self.blocks.run(n, nlocal, |lo, hi, acc| {
+                self.blocks.run(n, nlocal, &list.offsets, |lo, hi, acc| {
                     rho_block_best(&inp, lo, hi, acc);
                     [0.0; 6]
                 });

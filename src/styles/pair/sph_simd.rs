@@ -1231,7 +1231,9 @@ pub(crate) mod tests {
             }),
         };
         let mut b = Blocks::default();
-        b.run(n, n, |lo, hi, acc| morris::<true>(&inp, lo, hi, acc));
+        b.run(n, n, &list.offsets, |lo, hi, acc| {
+            morris::<true>(&inp, lo, hi, acc)
+        });
         close(&want, &total(&b, n));
         // the AVX2 build (what CPUs without AVX-512 run) gives the same bits
         #[cfg(target_arch = "x86_64")]
@@ -1338,7 +1340,9 @@ pub(crate) mod tests {
                 orient: None,
             };
             let mut b = Blocks::default();
-            b.run(n, n, |lo, hi, acc| monaghan::<true>(&inp, lo, hi, acc));
+            b.run(n, n, &list.offsets, |lo, hi, acc| {
+                monaghan::<true>(&inp, lo, hi, acc)
+            });
             close(&want, &total(&b, n));
             // heat: esph = s0 of the cloud, 1/ρ from rho
             let hp: Vec<[f64; 8]> = (0..n)
@@ -1364,7 +1368,7 @@ pub(crate) mod tests {
                 n1: 3,
             };
             let mut hb = Blocks::<f64>::default();
-            hb.run(n, n, |lo, hi, acc| {
+            hb.run(n, n, &list.offsets, |lo, hi, acc| {
                 heat(&hin, lo, hi, acc);
                 [0.0; 6]
             });
@@ -1440,7 +1444,9 @@ pub(crate) mod tests {
                     typed: None,
                 };
                 let mut b = Blocks::default();
-                b.run(n, n, |lo, hi, acc| morris::<true>(&inp, lo, hi, acc));
+                b.run(n, n, &list.offsets, |lo, hi, acc| {
+                    morris::<true>(&inp, lo, hi, acc)
+                });
                 close(&want, &total(&b, n));
                 // with the tight list that the density loop hands over
                 let mut tight = TightList::default();
@@ -1459,7 +1465,7 @@ pub(crate) mod tests {
                     tight: &out,
                 };
                 let mut rb = Blocks::<f64>::default();
-                rb.run(n, n, |lo, hi, acc| {
+                rb.run(n, n, &list.offsets, |lo, hi, acc| {
                     rho(&rin, lo, hi, acc);
                     [0.0; 6]
                 });
@@ -1488,7 +1494,9 @@ pub(crate) mod tests {
                     tight: Some(&tight),
                     ..inp
                 };
-                b.run(n, n, |lo, hi, acc| morris::<true>(&inp, lo, hi, acc));
+                b.run(n, n, &list.offsets, |lo, hi, acc| {
+                    morris::<true>(&inp, lo, hi, acc)
+                });
                 close(&want, &total(&b, n));
             });
         }

@@ -89,14 +89,14 @@ pub fn monaghan_step(
     };
     let ev = sim.force.evflag;
     let n = list.inum().min(nall);
-    let vir = blocks.run(n, nall, |lo, hi, acc| {
+    let vir = blocks.run(n, nall, &list.offsets, |lo, hi, acc| {
         if ev {
             super::sph_simd::monaghan::<true>(&inp, lo, hi, acc)
         } else {
             super::sph_simd::monaghan::<false>(&inp, lo, hi, acc)
         }
     });
-    super::sph_common::add_accumulators(sim, blocks.bufs());
+    super::sph_common::add_accumulators(sim, blocks);
     for k in 0..6 {
         sim.force.virial[k] += vir[k];
     }
