@@ -703,6 +703,8 @@ pub fn build_lists(sim: &mut Sim, count: bool) -> Result<()> {
     } else {
         Vec::new()
     };
+    sim.neighbor.bond_ends =
+        super::neighbor::BondEnds::new(&sim.neighbor.bondlist, sim.atoms.len()).unwrap_or_default();
     let (lo, hi) = (sim.domain.boxlo, sim.domain.boxhi);
     let step = sim.update.ntimestep;
     let n = &mut sim.neighbor;

@@ -104,6 +104,41 @@ fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()>
     } else {
         terms.extend(list.iter().map(term));
     }
+    let ends = &sim.neighbor.bond_ends;
+    if !vflag_atom
+        && !uses_ghosts
+        && list.len() >= PAR_BONDS
+        && rayon::current_num_threads() > 1
+        && ends.nbonds == list.len()
+        && ends.nlocal == nlocal
+        && terms.iter().all(|t| t.is_some())
+    {
+        // the loop below without per-atom virials: energy and virial summed in list
+        // order, each atom's forces in list order, atom by atom in parallel
+        for (del, fbond, e) in terms.iter().flatten() {
+            ebond += e;
+            v[0] += del.x * del.x * fbond;
+            v[1] += del.y * del.y * fbond;
+            v[2] += del.z * del.z * fbond;
+            v[3] += del.x * del.y * fbond;
+            v[4] += del.x * del.z * fbond;
+            v[5] += del.y * del.z * fbond;
+        }
+        gather_bond_forces(&mut sim.atoms.f, ends, &terms);
+        for k in 0..6 {
+            sim.force.virial[k] += v[k];
+        }
+        sim.neighbor.bondlist = list;
+        sim.neighbor.bond_terms = terms;
+        sim.force.eng_bond = ebond;
+        if !ebond.is_finite() {
+            bail!(
+                "Non-numeric bond energy at step {} - simulation unstable",
+                sim.update.ntimestep
+            );
+        }
+        return Ok(());
+    }
     let mut result = Ok(());
     for (b, t) in list.iter().zip(&terms) {
         let Some((del, fbond, e)) = *t else {
@@ -178,4 +213,111 @@ fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()>
         );
     }
     Ok(())
+}
+
+/// Add each bond's force `del * fbond` to its `i` atom and subtract it from its `j`
+/// atom, atom by atom (`ends`: each atom's bonds in list order, so that every atom
+/// gets the additions of one loop over the list, in the same order), in parallel
+/// over chunks of the atoms with bonds.
+fn gather_bond_forces(
+    f: &mut [Vec3],
+    ends: &super::neighbor::BondEnds,
+    terms: &[Option<(Vec3, f64, f64)>],
+) {
+    use rayon::prelude::*;
+    const CH: usize = 1024;
+    // chunks of CH atoms with bonds, each with its stretch of f (the atoms ascend)
+    let mut parts = Vec::with_capacity(ends.atom.len().div_ceil(CH));
+    let mut rest = &mut f[..];
+    let mut base = 0usize;
+    for (c, atoms) in ends.atom.chunks(CH).enumerate() {
+        let hi = atoms[atoms.len() - 1] as usize + 1;
+        let (head, tail) = std::mem::take(&mut rest).split_at_mut(hi - base);
+        parts.push((c * CH, head, base));
+        rest = tail;
+        base = hi;
+    }
+    parts.into_par_iter().for_each(|(k0, fs, base)| {
+        let n = CH.min(ends.atom.len() - k0);
+        for k in k0..k0 + n {
+            let fa = &mut fs[ends.atom[k] as usize - base];
+            let (s, e) = (ends.start[k] as usize, ends.start[k + 1] as usize);
+            for &x in &ends.ends[s..e] {
+                if let Some((del, fbond, _)) = terms[(x / 2) as usize] {
+                    if x % 2 == 0 {
+                        *fa += del * fbond;
+                    } else {
+                        *fa -= del * fbond;
+                    }
+                }
+            }
+        }
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::neighbor::BondEnds;
+
+    /// The atom-by-atom sums give the bits of one loop over the bond list.
+    #[test]
+    fn gathered_bond_forces_match_the_list_loop() {
+        let n = 3000;
+        let mut list = Vec::new();
+        let mut r = 12345u64;
+        let mut next = |m: usize| {
+            r = r
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (r >> 33) as usize % m
+        };
+        for k in 0..9000 {
+            let i = next(n);
+            let mut j = next(n);
+            if j == i {
+                j = (i + 1) % n;
+            }
+            list.push(BondEntry {
+                i,
+                j,
+                btype: 1 + k % 2,
+            });
+        }
+        let terms: Vec<Option<(Vec3, f64, f64)>> = (0..list.len())
+            .map(|k| {
+                let a = k as f64;
+                Some((
+                    Vec3::new(a.sin(), a.cos(), 0.3 * a.sin()),
+                    1.0 / (1.0 + a),
+                    a,
+                ))
+            })
+            .collect();
+        let f0: Vec<Vec3> = (0..n).map(|i| Vec3::new(i as f64, 1e-3, -2.0)).collect();
+        let mut want = f0.clone();
+        for (b, t) in list.iter().zip(&terms) {
+            let (del, fbond, _) = t.unwrap();
+            let f = del * fbond;
+            want[b.i] += f;
+            want[b.j] -= f;
+        }
+        let ends = BondEnds::new(&list, n).unwrap();
+        for threads in [1, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let mut got = f0.clone();
+            pool.install(|| gather_bond_forces(&mut got, &ends, &terms));
+            assert_eq!(got, want);
+        }
+        // a ghost partner: no gather
+        list.push(BondEntry {
+            i: 0,
+            j: n,
+            btype: 1,
+        });
+        assert!(BondEnds::new(&list, n).is_none());
+    }
 }

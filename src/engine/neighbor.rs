@@ -133,6 +133,67 @@ impl TightList {
     }
 }
 
+/// The owned atoms that are an end of a bond of a bond list, each with its bonds in
+/// list order: the bond compute adds each atom's bond forces in the order of one loop
+/// over the list, atom by atom and so in parallel, with the same sums.
+#[derive(Debug, Clone, Default)]
+pub struct BondEnds {
+    /// Length of the bond list and number of owned atoms it was made for.
+    pub nbonds: usize,
+    pub nlocal: usize,
+    /// The atoms with bonds, ascending.
+    pub atom: Vec<u32>,
+    /// `ends[start[k]..start[k + 1]]` are the bonds of `atom[k]`.
+    pub start: Vec<u32>,
+    /// Bond index times 2, plus 1 where the atom is the bond's `j` (its force is
+    /// subtracted).
+    pub ends: Vec<u32>,
+}
+
+impl BondEnds {
+    /// The ends of `list`'s bonds among atoms `0..nlocal`. `None` when a partner is
+    /// a ghost (`j >= nlocal`) or the list is too long for 32-bit indices.
+    pub fn new(list: &[BondEntry], nlocal: usize) -> Option<BondEnds> {
+        if list.len() >= (u32::MAX / 2) as usize || nlocal >= u32::MAX as usize {
+            return None;
+        }
+        let mut count = vec![0u32; nlocal + 1];
+        for b in list {
+            if b.i >= nlocal || b.j >= nlocal {
+                return None;
+            }
+            count[b.i] += 1;
+            count[b.j] += 1;
+        }
+        let mut e = BondEnds {
+            nbonds: list.len(),
+            nlocal,
+            ..Default::default()
+        };
+        // first slot of each atom in `ends`
+        let mut at = vec![0u32; nlocal];
+        let mut total = 0u32;
+        for (a, &c) in count[..nlocal].iter().enumerate() {
+            if c > 0 {
+                e.atom.push(a as u32);
+                e.start.push(total);
+                at[a] = total;
+                total += c;
+            }
+        }
+        e.start.push(total);
+        e.ends = vec![0; total as usize];
+        for (k, b) in list.iter().enumerate() {
+            let k = k as u32;
+            e.ends[at[b.i] as usize] = 2 * k;
+            at[b.i] += 1;
+            e.ends[at[b.j] as usize] = 2 * k + 1;
+            at[b.j] += 1;
+        }
+        Some(e)
+    }
+}
+
 /// One active bond of the bond list: the owning local atom `i`, the partner's
 /// closest image `j` (a local index, or `nlocal + g` for ghost `g` of
 /// [`crate::engine::comm::Comm`]) and the (positive) bond type.
@@ -256,6 +317,9 @@ pub struct Neighbor {
     /// Per-bond separation, force factor and energy of the last bond compute (kept
     /// so that a step allocates nothing).
     pub bond_terms: Vec<Option<(crate::system::Vec3, f64, f64)>>,
+    /// Each owned atom's bonds of `bondlist`, in list order (made with it), for the
+    /// parallel force sums of the bond compute.
+    pub bond_ends: BondEnds,
     /// A fix asked for a rebuild on this step (LAMMPS's `next_reneighbor` of a fix
     /// with `force_reneighbor`, e.g. fix bond/break after a break); -1: none.
     pub force_rebuild_at: i64,
@@ -331,6 +395,7 @@ impl Default for Neighbor {
             list: NeighList::default(),
             bondlist: Vec::new(),
             bond_terms: Vec::new(),
+            bond_ends: BondEnds::default(),
             force_rebuild_at: -1,
             nghost: None,
             comm: Default::default(),

@@ -17,10 +17,13 @@ pub use units::Units;
 pub use update::Update;
 
 /// Atoms per rayon task of a streaming per-atom loop (clearing forces, the rebuild
-/// and finite checks): such a loop costs 1-2 ns an atom, so below this a task would
-/// cost less than waking a second thread for it (tens of microseconds), and the
-/// 12k-30k-atom scenes run these loops on one thread without a join.
-pub const PAR_STREAM: usize = 32768;
+/// and finite checks; half of it for the SPH integration): such a loop costs 1-2 ns
+/// an atom, so a task is some 10-15 µs of work. Through the time steps the other
+/// workers poll for work ([`crate::engine::workers`]), so a task starts within a
+/// microsecond or so and the 12k-30k-atom scenes split these loops in two to four;
+/// a sleeping worker (`OMP_WAIT_POLICY=passive`) takes tens of microseconds to
+/// start, and the thread that split the loop then runs most of it itself.
+pub const PAR_STREAM: usize = 8192;
 
 /// Three-vector used for positions, velocities and forces.
 pub type Vec3 = nalgebra::Vector3<f64>;
