@@ -273,7 +273,7 @@ pub fn steps(sim: &mut Sim, n: i64) -> Result<f64> {
     let mut progress =
         crate::output::progress::Progress::new(sim.update.ntimestep, sim.update.ntimestep + n);
     // the other workers poll for the steps' parallel sweeps (see [`super::workers`])
-    super::workers::hot(|| steps_loop(sim, n, &mut progress))?;
+    super::workers::hot(|w| steps_loop(sim, n, &mut progress, w))?;
     progress.finish();
     Ok(t0.elapsed().as_secs_f64())
 }
@@ -283,9 +283,11 @@ fn steps_loop(
     sim: &mut Sim,
     n: i64,
     progress: &mut crate::output::progress::Progress,
+    workers: &super::workers::Pollers,
 ) -> Result<()> {
     use super::timer::Section::{Comm, Modify, Output};
     for _ in 0..n {
+        workers.arm();
         sim.update.ntimestep += 1;
         sim.timer.stamp();
         call_fixes(sim, mask::INITIAL_INTEGRATE, |f, s| f.initial_integrate(s))?;
@@ -307,6 +309,7 @@ fn steps_loop(
         sim.timer.stamp_to(Modify);
         sim.force.evflag = needs_ev(sim);
         sim.force.vflag_atom = sim.modify.vflag_atom(sim.update.ntimestep);
+        workers.arm();
         let r = forces::compute(sim)
             .and_then(|_| call_fixes(sim, mask::POST_FORCE, |f, s| f.post_force(s)));
         sim.force.evflag = true;

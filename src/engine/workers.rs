@@ -7,15 +7,20 @@
 //! wake, then a wait for the scheduler): on a busy machine the woken thread often
 //! starts after the thread that split the sweep has run both halves itself, and the
 //! second core adds nothing. [`hot`] runs the step loop with every other worker
-//! polling for work (`rayon::yield_now`) until the loop ends, so a split sweep's
+//! polling for work (`rayon::yield_now`), from each step's start and each force
+//! evaluation until no work came for a quarter millisecond, so a split sweep's
 //! second half is taken at once. `OMP_WAIT_POLICY=passive` (as for OpenMP) turns
 //! it off. Nothing computed depends on it: the same blocks run, on other threads.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
 
-/// Polls without finding work after which a polling worker also yields its core to
-/// the operating system between polls (about 50 µs of spinning).
-const SPIN_POLLS: u32 = 2000;
+/// How long a poller waits for work before it ends (its worker then sleeps as rayon
+/// workers do, until [`Pollers::arm`] starts the pollers again): short serial
+/// stretches (a fix, the bonds) keep the workers hot, long ones (output, atom-style
+/// variables over every atom) do not hold a core that other processes could use,
+/// as OpenMP runtimes spin for a while before they block.
+const IDLE: Duration = Duration::from_micros(250);
 
 /// Is the active wait policy on: more than one rayon thread, called on a worker of
 /// the pool, and `OMP_WAIT_POLICY` not `passive`.
@@ -25,17 +30,57 @@ fn active() -> bool {
         && !std::env::var("OMP_WAIT_POLICY").is_ok_and(|v| v.trim().eq_ignore_ascii_case("passive"))
 }
 
-/// Run `f` on the current thread while every other worker of the current rayon pool
-/// polls for work (runs the jobs `f`'s parallel loops leave) until `f` returns.
-/// Without the active policy (see [`active`]) just `f()`.
-pub fn hot<R>(f: impl FnOnce() -> R) -> R {
-    if !active() {
-        return f();
+/// The pollers of a [`hot`] region: [`Pollers::arm`] starts one on every other
+/// worker unless they still run.
+pub struct Pollers<'a, 's> {
+    /// `None`: the policy is off, arming does nothing.
+    scope: Option<&'a rayon::Scope<'s>>,
+    stop: &'s AtomicBool,
+    /// Pollers running (or queued).
+    live: &'s AtomicUsize,
+    /// The index of the worker that runs the region's body.
+    me: usize,
+}
+
+impl Pollers<'_, '_> {
+    /// Start a poller on every other worker, unless some still run: each runs the
+    /// pool's pending jobs until the region ends or it found none for [`IDLE`].
+    /// Called where parallel work is coming (a step's start, a force evaluation).
+    pub fn arm(&self) {
+        let Some(s) = self.scope else { return };
+        if self.live.load(Ordering::Acquire) > 0 {
+            return;
+        }
+        let others = rayon::current_num_threads().saturating_sub(1);
+        self.live.store(others, Ordering::Release);
+        let (stop, live, me) = (self.stop, self.live, self.me);
+        // one job per worker, each in that worker's own queue (a worker never runs
+        // another's); this thread's copy returns at once when it comes to it
+        s.spawn_broadcast(move |_, ctx| {
+            if ctx.index() != me {
+                poll(stop);
+                live.fetch_sub(1, Ordering::AcqRel);
+            }
+        });
     }
-    let Some(me) = rayon::current_thread_index() else {
-        return f();
-    };
+}
+
+/// Run `body` on the current thread; while it runs, [`Pollers::arm`] (it is armed
+/// once at the start) keeps the other workers of the current rayon pool polling
+/// for the jobs `body`'s parallel loops leave. Without the active policy (see
+/// [`active`]) just `body` with pollers that do nothing.
+pub fn hot<R>(body: impl FnOnce(&Pollers) -> R) -> R {
     let stop = AtomicBool::new(false);
+    let live = AtomicUsize::new(0);
+    let me = rayon::current_thread_index();
+    let (true, Some(me)) = (active(), me) else {
+        return body(&Pollers {
+            scope: None,
+            stop: &stop,
+            live: &live,
+            me: 0,
+        });
+    };
     // set on every exit of the body, a panic included, so that the pollers end and
     // the scope can close
     struct Stop<'a>(&'a AtomicBool);
@@ -45,32 +90,35 @@ pub fn hot<R>(f: impl FnOnce() -> R) -> R {
         }
     }
     rayon::in_place_scope(|s| {
-        // one job per worker, each in that worker's own queue (a worker never runs
-        // another's); this thread's copy returns at once when it comes to it
-        s.spawn_broadcast(|_, ctx| {
-            if ctx.index() != me {
-                poll(&stop);
-            }
-        });
         let _stop = Stop(&stop);
-        f()
+        let p = Pollers {
+            scope: Some(s),
+            stop: &stop,
+            live: &live,
+            me,
+        };
+        p.arm();
+        body(&p)
     })
 }
 
-/// Run the pool's pending jobs until `stop` is set.
+/// Run the pool's pending jobs until `stop` is set or none came for [`IDLE`].
 fn poll(stop: &AtomicBool) {
+    let mut last = Instant::now();
     let mut idle = 0u32;
     while !stop.load(Ordering::Acquire) {
         match rayon::yield_now() {
-            Some(rayon::Yield::Executed) => idle = 0,
+            Some(rayon::Yield::Executed) => {
+                idle = 0;
+                last = Instant::now();
+            }
             Some(rayon::Yield::Idle) => {
-                idle = idle.saturating_add(1);
-                if idle < SPIN_POLLS {
-                    for _ in 0..16 {
-                        std::hint::spin_loop();
-                    }
-                } else {
-                    std::thread::yield_now();
+                idle = idle.wrapping_add(1);
+                for _ in 0..16 {
+                    std::hint::spin_loop();
+                }
+                if idle % 64 == 0 && last.elapsed() >= IDLE {
+                    return;
                 }
             }
             None => return,
@@ -96,7 +144,8 @@ mod tests {
                 .build()
                 .unwrap();
             let got = pool.install(|| {
-                hot(|| {
+                hot(|p| {
+                    p.arm();
                     let mut s = 0;
                     for _ in 0..50 {
                         s = (0..100_000u32)
@@ -111,7 +160,7 @@ mod tests {
             assert_eq!(got, want);
         }
         // outside a pool's worker: just the body
-        assert_eq!(hot(|| 5), 5);
+        assert_eq!(hot(|_| 5), 5);
     }
 
     /// A panic in the body ends the pollers and reaches the caller.
@@ -122,7 +171,7 @@ mod tests {
             .build()
             .unwrap();
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            pool.install(|| hot(|| panic!("body")))
+            pool.install(|| hot(|_| panic!("body")))
         }));
         assert!(r.is_err());
     }
