@@ -105,42 +105,27 @@ fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()>
         terms.extend(list.iter().map(term));
     }
     let ends = &sim.neighbor.bond_ends;
-    if !vflag_atom
+    // without per-atom virials and ghost partners: energy and virial summed in list
+    // order, each atom's forces in list order, atom by atom in parallel (the sums of
+    // the loop below)
+    let gather = !vflag_atom
         && !uses_ghosts
         && list.len() >= PAR_BONDS
         && rayon::current_num_threads() > 1
         && ends.nbonds == list.len()
         && ends.nlocal == nlocal
-        && terms.iter().all(|t| t.is_some())
-    {
-        // the loop below without per-atom virials: energy and virial summed in list
-        // order, each atom's forces in list order, atom by atom in parallel
+        && terms.iter().all(|t| t.is_some());
+    let mut result = Ok(());
+    if gather {
         for (del, fbond, e) in terms.iter().flatten() {
             ebond += e;
-            v[0] += del.x * del.x * fbond;
-            v[1] += del.y * del.y * fbond;
-            v[2] += del.z * del.z * fbond;
-            v[3] += del.x * del.y * fbond;
-            v[4] += del.x * del.z * fbond;
-            v[5] += del.y * del.z * fbond;
+            add_virial(&mut v, del, *fbond);
         }
-        gather_bond_forces(&mut sim.atoms.f, ends, &terms);
-        for k in 0..6 {
-            sim.force.virial[k] += v[k];
-        }
-        sim.neighbor.bondlist = list;
-        sim.neighbor.bond_terms = terms;
-        sim.force.eng_bond = ebond;
-        if !ebond.is_finite() {
-            bail!(
-                "Non-numeric bond energy at step {} - simulation unstable",
-                sim.update.ntimestep
-            );
-        }
-        return Ok(());
+        gather_bond_forces(&mut sim.atoms.f, &sim.neighbor.bond_ends, &terms);
     }
-    let mut result = Ok(());
-    for (b, t) in list.iter().zip(&terms) {
+    // the loop over the list, unless the forces were gathered
+    let serial: &[BondEntry] = if gather { &[] } else { &list };
+    for (b, t) in serial.iter().zip(&terms) {
         let Some((del, fbond, e)) = *t else {
             result = Err(crate::err!(
                 "Bond list is out of date at step {}",
@@ -186,12 +171,7 @@ fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()>
                 }
             }
         }
-        v[0] += del.x * del.x * fbond;
-        v[1] += del.y * del.y * fbond;
-        v[2] += del.z * del.z * fbond;
-        v[3] += del.x * del.y * fbond;
-        v[4] += del.x * del.z * fbond;
-        v[5] += del.y * del.z * fbond;
+        add_virial(&mut v, &del, fbond);
     }
     for k in 0..6 {
         sim.force.virial[k] += v[k];
@@ -213,6 +193,17 @@ fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()>
         );
     }
     Ok(())
+}
+
+/// Add a bond's virial `del del fbond` (xx, yy, zz, xy, xz, yz) to `v`.
+#[inline]
+fn add_virial(v: &mut [f64; 6], del: &Vec3, fbond: f64) {
+    v[0] += del.x * del.x * fbond;
+    v[1] += del.y * del.y * fbond;
+    v[2] += del.z * del.z * fbond;
+    v[3] += del.x * del.y * fbond;
+    v[4] += del.x * del.z * fbond;
+    v[5] += del.y * del.z * fbond;
 }
 
 /// Add each bond's force `del * fbond` to its `i` atom and subtract it from its `j`
