@@ -134,7 +134,9 @@ fn benchmark_decks_run() {
             .and_then(|v| v.trim().parse().ok())
             .unwrap_or_else(|| panic!("{deck}: no neighbour total: {t}"))
     };
-    let small = ["-var", "n", "8", "-var", "steps", "4", "-var", "disorder", "0.05"];
+    let small = [
+        "-var", "n", "8", "-var", "steps", "4", "-var", "disorder", "0.05",
+    ];
     let with = |r: &'static str| {
         let mut v = small.to_vec();
         v.extend(["-var", "rhosum", r]);

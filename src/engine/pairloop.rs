@@ -285,20 +285,26 @@ pub fn vatom_loop<K: PairKernel>(
     let nall = x.len().min(vatom.len());
     let n = list.inum().min(nall);
     let need = need.filter(|(m, _)| m.len() >= nall);
-    vatom_drive(n, &mut vatom[..nall], blocks, |lo, hi, acc| {
-        vatom_block(x, list, tight, need, k, lo, hi, acc)
-    });
+    vatom_drive(
+        n,
+        &mut vatom[..nall],
+        blocks,
+        &list.offsets,
+        |lo, hi, acc| vatom_block(x, list, tight, need, k, lo, hi, acc),
+    );
 }
 
 /// The parallel frame of a per-atom virial pass: `blk(lo, hi, acc)` adds the
 /// contributions of the pairs of atoms `lo..hi` into `acc` (indexed by atom). With one
 /// thread (or below 4000 atoms) one call over `0..n` adds straight into `vatom`; else
 /// each contiguous block of atoms gets zeroed accumulators of `blocks`, added to
-/// `vatom` in block order.
+/// `vatom` in block order; the blocks are split at about equal work by `offsets` (the
+/// walked list's pair prefix sums, see [`crate::styles::pair::sph_common::Blocks::run`]).
 pub fn vatom_drive(
     n: usize,
     vatom: &mut [[f64; 6]],
     blocks: &mut crate::styles::pair::sph_common::Blocks<[f64; 6]>,
+    offsets: &[usize],
     blk: impl Fn(usize, usize, &mut [[f64; 6]]) + Sync,
 ) {
     use rayon::prelude::*;
@@ -308,7 +314,7 @@ pub fn vatom_drive(
         blk(0, n, vatom);
         return;
     }
-    blocks.run_with(n, nall, &blk);
+    blocks.run_with(n, nall, offsets, &blk);
     let bufs = blocks.bufs();
     const RB: usize = 2048;
     vatom.par_chunks_mut(RB).enumerate().for_each(|(c, vs)| {

@@ -586,10 +586,12 @@ pub fn run(
     let kinds = (ev, morris, heat.is_some(), soft.is_some());
     let isa = Isa::best();
     let inum = list.inum().min(nall);
-    let out = sc.blocks.run_with(inum, nall, |lo, hi, acc| {
-        dispatch(&inp, isa, kinds, lo, hi, acc)
-    });
-    super::sph_common::add_accumulators(sim, sc.blocks.bufs());
+    let out = sc
+        .blocks
+        .run_with(inum, nall, &list.offsets, |lo, hi, acc| {
+            dispatch(&inp, isa, kinds, lo, hi, acc)
+        });
+    super::sph_common::add_accumulators(sim, &mut sc.blocks);
     for (vir, e) in &out {
         for k in 0..6 {
             sim.force.virial[k] += vir[k];
@@ -770,7 +772,7 @@ mod tests {
                     .unwrap();
                 let (got, e) = pool.install(|| {
                     let mut b = Blocks::<SphAcc>::default();
-                    let out = b.run_with(n, n, |lo, hi, acc| {
+                    let out = b.run_with(n, n, &list.offsets, |lo, hi, acc| {
                         dispatch(&inp, isa, (true, morris, true, true), lo, hi, acc)
                     });
                     let mut got = vec![SphAcc::default(); n];

@@ -1215,7 +1215,9 @@ pub(crate) mod tests {
             }),
         };
         let mut b = Blocks::default();
-        b.run(n, n, |lo, hi, acc| morris::<true>(&inp, lo, hi, acc));
+        b.run(n, n, &list.offsets, |lo, hi, acc| {
+            morris::<true>(&inp, lo, hi, acc)
+        });
         close(&want, &total(&b, n));
         // the AVX2 build (what CPUs without AVX-512 run) gives the same bits
         #[cfg(target_arch = "x86_64")]
@@ -1322,7 +1324,9 @@ pub(crate) mod tests {
                 orient: None,
             };
             let mut b = Blocks::default();
-            b.run(n, n, |lo, hi, acc| monaghan::<true>(&inp, lo, hi, acc));
+            b.run(n, n, &list.offsets, |lo, hi, acc| {
+                monaghan::<true>(&inp, lo, hi, acc)
+            });
             close(&want, &total(&b, n));
             // heat: esph = s0 of the cloud, 1/ρ from rho
             let hp: Vec<[f64; 8]> = (0..n)
@@ -1348,7 +1352,7 @@ pub(crate) mod tests {
                 n1: 3,
             };
             let mut hb = Blocks::<f64>::default();
-            hb.run(n, n, |lo, hi, acc| {
+            hb.run(n, n, &list.offsets, |lo, hi, acc| {
                 heat(&hin, lo, hi, acc);
                 [0.0; 6]
             });
@@ -1424,7 +1428,9 @@ pub(crate) mod tests {
                     typed: None,
                 };
                 let mut b = Blocks::default();
-                b.run(n, n, |lo, hi, acc| morris::<true>(&inp, lo, hi, acc));
+                b.run(n, n, &list.offsets, |lo, hi, acc| {
+                    morris::<true>(&inp, lo, hi, acc)
+                });
                 close(&want, &total(&b, n));
                 // with the tight list that the density loop hands over
                 let mut tight = TightList::default();
@@ -1443,7 +1449,7 @@ pub(crate) mod tests {
                     tight: &out,
                 };
                 let mut rb = Blocks::<f64>::default();
-                rb.run(n, n, |lo, hi, acc| {
+                rb.run(n, n, &list.offsets, |lo, hi, acc| {
                     rho(&rin, lo, hi, acc);
                     [0.0; 6]
                 });
@@ -1472,7 +1478,9 @@ pub(crate) mod tests {
                     tight: Some(&tight),
                     ..inp
                 };
-                b.run(n, n, |lo, hi, acc| morris::<true>(&inp, lo, hi, acc));
+                b.run(n, n, &list.offsets, |lo, hi, acc| {
+                    morris::<true>(&inp, lo, hi, acc)
+                });
                 close(&want, &total(&b, n));
             });
         }
