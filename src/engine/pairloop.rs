@@ -36,6 +36,19 @@ pub struct PairOut {
     pub e: f64,
 }
 
+impl PairOut {
+    /// The output of a central force `del * fpair` and nothing else (the kernels of
+    /// the per-atom virial passes, which compute only `fpair`).
+    #[inline(always)]
+    pub fn central(del: &Vec3, fpair: f64) -> PairOut {
+        PairOut {
+            f: del * fpair,
+            fpair,
+            ..Default::default()
+        }
+    }
+}
+
 /// One pair interaction.
 pub trait PairKernel: Sync {
     /// The kernel writes forces.

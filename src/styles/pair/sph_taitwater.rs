@@ -245,11 +245,7 @@ impl PairKernel for PackedMonaghan<'_> {
         rsq: f64,
     ) -> Option<PairOut> {
         let fpair = self.fpair(i, j, image, s, del, rsq)?;
-        Some(PairOut {
-            f: del * fpair,
-            fpair,
-            ..Default::default()
-        })
+        Some(PairOut::central(del, fpair))
     }
     #[inline(always)]
     fn fpair(&self, i: usize, j: usize, _image: bool, _s: u8, del: &Vec3, rsq: f64) -> Option<f64> {

@@ -106,11 +106,7 @@ impl PairKernel for MorrisCentral<'_> {
         rsq: f64,
     ) -> Option<PairOut> {
         let fpair = self.fpair(i, j, image, s, del, rsq)?;
-        Some(PairOut {
-            f: del * fpair,
-            fpair,
-            ..Default::default()
-        })
+        Some(PairOut::central(del, fpair))
     }
     #[inline(always)]
     fn fpair(
