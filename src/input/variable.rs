@@ -105,7 +105,7 @@ pub(crate) struct Scope {
     /// [`pure_var`] of the variables asked about.
     pure: Vec<(String, bool)>,
     /// The local atoms of the groups asked about ([`group_members`]).
-    members: Vec<(u32, Vec<usize>)>,
+    members: Vec<(u32, Arc<[usize]>)>,
 }
 
 /// Run `f` with a [`Scope`] open (or inside the one already open): for a group of
@@ -884,17 +884,18 @@ pub fn evaluate_atom(sim: &mut Sim, name: &str, groupbit: u32) -> Result<Vec<f64
 
 /// The local atoms (ascending) whose mask has `groupbit`; inside a [`with_scope`] found
 /// once per group (the masks do not change there).
-pub fn group_members(sim: &mut Sim, groupbit: u32) -> Vec<usize> {
+pub fn group_members(sim: &mut Sim, groupbit: u32) -> Arc<[usize]> {
     if let Some(sc) = &sim.vars.scope {
         if let Some((_, m)) = sc.members.iter().find(|(g, _)| *g == groupbit) {
-            return m.clone();
+            return Arc::clone(m);
         }
     }
     let mask = &sim.atoms.mask;
-    let mut sel = Vec::with_capacity(mask.len());
-    sel.extend((0..mask.len()).filter(|&i| mask[i] & groupbit != 0));
+    let sel: Arc<[usize]> = (0..mask.len())
+        .filter(|&i| mask[i] & groupbit != 0)
+        .collect();
     if let Some(sc) = &mut sim.vars.scope {
-        sc.members.push((groupbit, sel.clone()));
+        sc.members.push((groupbit, Arc::clone(&sel)));
     }
     sel
 }

@@ -206,7 +206,7 @@ impl Fix for FixAddForce {
         let domain = &sim.domain;
         let a = &mut sim.atoms;
         // the group's atoms in atom order (as a scan of the masks)
-        for &i in &members {
+        for &i in members.iter() {
             if let Some(r) = &region {
                 if !r.matches(&a.x[i]) {
                     continue;

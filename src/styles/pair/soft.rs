@@ -48,12 +48,11 @@ struct SoftKernel<'a> {
     special_lj: [f64; 4],
 }
 
-impl PairKernel for SoftKernel<'_> {
-    const FORCE: bool = true;
-    const A: bool = false;
-    const B: bool = false;
+impl SoftKernel<'_> {
+    /// The pair's `fpair`, special factor, prefactor and `pi r / rc` (inside the
+    /// cutoff): what [`PairKernel::pair`] and [`PairKernel::fpair`] share.
     #[inline(always)]
-    fn pair(&self, i: usize, j: usize, _im: bool, s: u8, del: &Vec3, rsq: f64) -> Option<PairOut> {
+    fn terms(&self, i: usize, j: usize, s: u8, rsq: f64) -> Option<(f64, f64, f64, f64)> {
         let ti = self.typ[i] as usize;
         let tj = self.typ[j] as usize;
         let (cutsq, pre, cut) = self.tab[ti * (self.n + 1) + tj];
@@ -72,6 +71,17 @@ impl PairKernel for SoftKernel<'_> {
         } else {
             0.0
         };
+        Some((fpair, factor, pre, arg))
+    }
+}
+
+impl PairKernel for SoftKernel<'_> {
+    const FORCE: bool = true;
+    const A: bool = false;
+    const B: bool = false;
+    #[inline(always)]
+    fn pair(&self, i: usize, j: usize, _im: bool, s: u8, del: &Vec3, rsq: f64) -> Option<PairOut> {
+        let (fpair, factor, pre, arg) = self.terms(i, j, s, rsq)?;
         Some(PairOut {
             f: del * fpair,
             fpair,
@@ -82,24 +92,7 @@ impl PairKernel for SoftKernel<'_> {
     #[inline(always)]
     fn fpair(&self, i: usize, j: usize, _im: bool, s: u8, _del: &Vec3, rsq: f64) -> Option<f64> {
         // `pair` without the energy
-        let ti = self.typ[i] as usize;
-        let tj = self.typ[j] as usize;
-        let (cutsq, pre, cut) = self.tab[ti * (self.n + 1) + tj];
-        if !(rsq < cutsq) {
-            return None;
-        }
-        let factor = if s == 0 {
-            1.0
-        } else {
-            self.special_lj[s as usize]
-        };
-        let r = rsq.sqrt();
-        let arg = PI * r / cut;
-        Some(if r > 0.0 {
-            factor * pre * arg.sin() * PI / cut / r
-        } else {
-            0.0
-        })
+        self.terms(i, j, s, rsq).map(|t| t.0)
     }
 }
 
