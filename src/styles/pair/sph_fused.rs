@@ -262,8 +262,20 @@ mod x86 {
                         tj[l] = (*typ.get_unchecked(g.j[l]) as usize).min(n1 - 1);
                     }
                 }
+                // all lanes of one type (a fluid's bulk; padded lanes repeat the last):
+                // that type's row and mass, broadcast, instead of a transpose
+                let one_type = (1..L::N).all(|l| tj[l] == tj[0]);
                 let (cutsq, h, kw, visc, vmj) = if uni.is_some() {
                     (ucut, uh, ukw, uvisc, umj)
+                } else if one_type {
+                    let r = frow.add(tj[0] * 4);
+                    (
+                        L::splat(*r),
+                        L::splat(*r.add(1)),
+                        L::splat(*r.add(2)),
+                        L::splat(*r.add(3)),
+                        L::splat(*inp.mass.get_unchecked(tj[0])),
+                    )
                 } else {
                     let [cutsq, h, kw, visc] = L::rows(|l| frow.add(tj[l] * 4));
                     let m = L::set(|l| *inp.mass.get_unchecked(tj[l]));
@@ -326,8 +338,18 @@ mod x86 {
                 // sph/heatconduction: de to i, -de to j
                 let mut dej = de;
                 if heat_i {
-                    let [hc, hh, hkw, d] = L::rows(|l| hrow.add(tj[l] * 4));
-                    let mred = L::set(|l| *inp.mred.get_unchecked(row + tj[l]));
+                    let ([hc, hh, hkw, d], mred) = if one_type {
+                        let r = hrow.add(tj[0] * 4);
+                        (
+                            [0, 1, 2, 3].map(|c| L::splat(*r.add(c))),
+                            L::splat(*inp.mred.get_unchecked(row + tj[0])),
+                        )
+                    } else {
+                        (
+                            L::rows(|l| hrow.add(tj[l] * 4)),
+                            L::set(|l| *inp.mred.get_unchecked(row + tj[l])),
+                        )
+                    };
                     let hin = L::and(L::lt(rsq, hc), lanes);
                     let hw = L::sub(hh, r);
                     let hwfd = L::mul(L::mul(hw, hw), hkw);
@@ -799,6 +821,10 @@ mod tests {
 
 /// Timing of the fused loop per build and style combination (not a check; run with
 /// `cargo test --release --lib fused_timing -- --ignored --nocapture`).
+#[cfg(test)]
+#[path = "sph_cluster_proto.rs"]
+mod cluster_proto;
+
 #[cfg(test)]
 mod timing {
     use super::*;
