@@ -127,7 +127,8 @@ impl PairSoft {
             sub.offsets.push(sub.entries.len());
         }
         sub.stamp = list.stamp;
-        self.share = sub.entries.len() as f64 / list.entries.len().max(1) as f64;
+        // list.total(): a built list keeps its entries in segments, not in `entries`
+        self.share = sub.entries.len() as f64 / list.total().max(1) as f64;
     }
 
     /// The list a pass runs over (the skip list when some type pair has no soft term)
