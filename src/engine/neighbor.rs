@@ -82,17 +82,25 @@ impl NeighList {
     }
 
     /// Atom i's pairs: those of `tight` when given (the in-cutoff pairs of this
-    /// list), else all of the list's.
+    /// list: the first `tight.count[i]` of its entries), else all of the list's.
     #[inline]
     pub fn pairs<'a>(&'a self, tight: Option<&'a TightList>, i: usize) -> &'a [NeighEntry] {
+        let e = self.neighbors(i);
         match tight {
             Some(t) => {
-                let (o, n) = (t.start[i], t.count[i] as usize);
-                let e = &t.entries[o..o + n];
-                // SAFETY: the scan that set start[i] and count[i] wrote these n entries
-                unsafe { std::slice::from_raw_parts(e.as_ptr() as *const NeighEntry, n) }
+                let n = t.count.get(i).map_or(0, |&c| c as usize);
+                &e[..n.min(e.len())]
             }
-            None => self.neighbors(i),
+            None => e,
+        }
+    }
+
+    /// Raw pointers to the list's entries, for a pass that reorders each atom's
+    /// entries in place (see [`EntriesMut`]).
+    pub fn entries_mut(&mut self) -> EntriesMut {
+        EntriesMut {
+            segs: self.segments.iter_mut().map(|s| s.as_mut_ptr()).collect(),
+            flat: self.entries.as_mut_ptr(),
         }
     }
 
@@ -102,16 +110,53 @@ impl NeighList {
     }
 }
 
+/// Where each atom's entries of a [`NeighList`] lie, as raw pointers (made by
+/// [`NeighList::entries_mut`]): a pass over disjoint blocks of atoms, running in
+/// parallel, may then reorder each of its atoms' entries in place while the list's
+/// offsets and shifts are read through a shared reference. Valid as long as the list
+/// is neither rebuilt nor dropped.
+#[derive(Debug)]
+pub struct EntriesMut {
+    segs: Vec<*mut NeighEntry>,
+    flat: *mut NeighEntry,
+}
+
+// SAFETY: users write only the entries of their own atoms (disjoint ranges)
+unsafe impl Send for EntriesMut {}
+unsafe impl Sync for EntriesMut {}
+
+impl EntriesMut {
+    /// Atom i's entries of `list` (the list these pointers were taken from): the
+    /// first one and their number; `(null, 0)` for an atom the list does not cover.
+    ///
+    /// # Safety
+    /// `list` is the list of [`NeighList::entries_mut`], unchanged since.
+    #[inline]
+    pub unsafe fn atom(&self, list: &NeighList, i: usize) -> (*mut NeighEntry, usize) {
+        if i + 1 >= list.offsets.len() {
+            return (std::ptr::null_mut(), 0);
+        }
+        let (a, b) = (list.offsets[i], list.offsets[i + 1]);
+        if self.segs.is_empty() {
+            return (self.flat.add(a), b - a);
+        }
+        let k = i / NeighList::SEGMENT;
+        let base = list.offsets[k * NeighList::SEGMENT];
+        (self.segs[k].add(a - base), b - a)
+    }
+}
+
 /// The pairs of the half list that lie inside one cutoff at the current positions,
 /// found by the first style that scanned the list in a force evaluation (sph/rhosum)
 /// and reused by the next one with the same cutoff (sph/taitwater/morris under
 /// hybrid/overlay), so that it skips the skin's pairs.
 ///
-/// Atom i's pairs are `entries[start[i]..start[i] + count[i]]`. The array is sized
-/// like the half list, and each block of atoms `lo..hi` of the scan packs its atoms'
-/// pairs one after the other from `list.offsets[lo]`, so blocks running in parallel
-/// write disjoint ranges. The rest of the array (the skin's share, about half) is
-/// never written, so its memory pages are never touched (the array is not cleared).
+/// The scan reorders each atom's entries of the half list in place: those inside the
+/// cutoff first, then the skin's, each in their previous order. Atom i's pairs are
+/// then the first `count[i]` of its entries (no copy: the list costs 4 bytes per
+/// atom). The next scan starts from that order, so the pairs' order (and with it the
+/// summation order of the sums over pairs) depends on the list's history only, not
+/// on the number of threads.
 #[derive(Debug, Clone, Default)]
 pub struct TightList {
     /// Force evaluation the list belongs to (`Force::neval`); 0: none.
@@ -119,10 +164,8 @@ pub struct TightList {
     /// Every pair within this cutoff squared is in the list (the smallest cutoff
     /// of the type pairs it was filtered with).
     pub cutsq: f64,
+    /// Atom i's first `count[i]` entries of the half list are its pairs.
     pub count: Vec<u32>,
-    pub start: Vec<usize>,
-    /// Written only where `start`/`count` say (see the type's docs).
-    pub entries: Vec<std::mem::MaybeUninit<NeighEntry>>,
 }
 
 impl TightList {

@@ -178,9 +178,9 @@ pub fn build_half(
         (o, ghosts.shift[g], typ[o as usize])
     });
     // binned position of each owned atom
-    let mut slot = vec![0usize; nlocal];
+    let mut slot = vec![0u32; nlocal];
     for (at, &j) in loc.j.iter().enumerate() {
-        slot[j as usize] = at;
+        slot[j as usize] = at as u32;
     }
     let flags = [
         1u8,
@@ -316,7 +316,7 @@ pub fn build_half(
                 let Some((x0, x1)) = xs(by, bz) else { continue };
                 let row = (bz * nb[1] + by) * nb[0];
                 let from = if (bz, by) == (c[2], c[1]) {
-                    slot[i] + 1
+                    slot[i] as usize + 1
                 } else {
                     loc.start[row + x0]
                 };
@@ -361,7 +361,9 @@ pub fn build_half(
     segs.truncate(nblk);
     // An atom with more than `one` neighbours is LAMMPS's overflow error (and keeps a
     // huge cutoff from filling memory).
-    let counts: Vec<Vec<usize>> = segs
+    // (per block, the running count after each atom: a block's entries fit in 32
+    // bits, as `one` bounds each atom's)
+    let counts: Vec<Vec<u32>> = segs
         .par_iter_mut()
         .enumerate()
         .map(|(blk, ents)| {
@@ -372,10 +374,10 @@ pub fn build_half(
             for i in lo_i..hi_i {
                 let before = ents.len();
                 neighbours_of(i, ents);
-                if ents.len() - before > one {
+                if ents.len() - before > one || ents.len() > u32::MAX as usize {
                     crate::bail!("{}", super::lmplist::OVERFLOW);
                 }
-                counts.push(ents.len());
+                counts.push(ents.len() as u32);
             }
             // a buffer grown by doubling holds up to twice its entries: give back what
             // is far beyond them (a reused buffer seldom grows again)
@@ -387,7 +389,7 @@ pub fn build_half(
         .collect::<crate::error::Result<_>>()?;
     let mut base = 0;
     for (c, ents) in counts.iter().zip(&segs) {
-        list.offsets.extend(c.iter().map(|c| base + c));
+        list.offsets.extend(c.iter().map(|&c| base + c as usize));
         base += ents.len();
     }
     list.entries = Vec::new();

@@ -200,8 +200,7 @@ pub fn half_loop<K: PairKernel>(
     ev: bool,
 ) -> Tallies {
     let n = list.inum().min(x.len());
-    let tight = tight
-        .filter(|t| t.count.len() >= n && t.start.len() >= n && t.entries.len() >= list.total());
+    let tight = tight.filter(|t| t.count.len() >= n);
     let nthreads = rayon::current_num_threads();
     if nthreads <= 1 || n < PAR_MIN {
         return block(x, list, tight, k, 0, n, out.f, out.a, out.b, ev);
@@ -353,9 +352,7 @@ pub fn vatom_pairs(sim: &crate::sim::Sim, maxsq: f64) -> (&NeighList, Option<&Ti
     }
 
     let (t, list) = (&nb.tight, &nb.list);
-    let sized = t.count.len() >= list.inum()
-        && t.start.len() >= list.inum()
-        && t.entries.len() >= list.total();
+    let sized = t.count.len() >= list.inum();
     (
         list,
         (sized && t.covers(sim.force.neval, maxsq)).then_some(t),

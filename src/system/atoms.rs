@@ -115,7 +115,8 @@ pub struct Atoms {
     /// Molecule IDs (atom styles with bonds; all zero otherwise).
     pub molecule: Vec<i64>,
     /// Bonds owned by each atom: (bond type, partner tag). A negative type is a bond
-    /// turned off by `delete_bonds` without `remove`.
+    /// turned off by `delete_bonds` without `remove`. Empty (no entry per atom) in a
+    /// style that is not molecular, as `special` and `nspecial`.
     pub bonds: Vec<Vec<(i32, i64)>>,
     /// 1-2, 1-3 and 1-4 special neighbours (tags), in that order; `nspecial` gives the
     /// cumulative counts.
@@ -208,9 +209,13 @@ impl Atoms {
         self.v.push(a.v);
         self.f.push(Vec3::zeros());
         self.molecule.push(a.molecule);
-        self.bonds.push(Vec::new());
-        self.special.push(Vec::new());
-        self.nspecial.push([0; 3]);
+        // bonds and special lists exist only in a molecular style (an atomic one
+        // leaves the arrays empty: 72 bytes per atom less)
+        if self.style.molecular {
+            self.bonds.push(Vec::new());
+            self.special.push(Vec::new());
+            self.nspecial.push([0; 3]);
+        }
         if self.style.sph {
             self.rho.push(a.rho);
             self.drho.push(0.0);

@@ -35,7 +35,11 @@ impl Bond for BondHarmonic {
             if !self.setflag[bt] || self.k[bt] <= 0.0 {
                 continue;
             }
-            let in_bond = |i: usize| a.bonds[i].iter().any(|&(t, _)| t == bt as i32);
+            let in_bond = |i: usize| {
+                a.bonds
+                    .get(i)
+                    .is_some_and(|b| b.iter().any(|&(t, _)| t == bt as i32))
+            };
             let Some(m) = crate::engine::stability::lightest(sim, in_bond) else {
                 continue;
             };

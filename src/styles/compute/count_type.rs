@@ -61,7 +61,7 @@ impl ComputeCountType {
         }
         let mut missing = false;
         for i in 0..a.len() {
-            for &(t, partner) in &a.bonds[i] {
+            for &(t, partner) in a.bonds.get(i).map_or(&[][..], |b| &b[..]) {
                 if t == 0 {
                     continue;
                 }

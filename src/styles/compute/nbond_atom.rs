@@ -47,7 +47,7 @@ impl Compute for ComputeNBondAtom {
         let mut nb = vec![0.0; a.len()];
         let newton = sim.force.newton_bond;
         for i in 0..a.len() {
-            for &(t, partner) in &a.bonds[i] {
+            for &(t, partner) in a.bonds.get(i).map_or(&[][..], |b| &b[..]) {
                 if t <= 0 || self.btype.is_some_and(|b| b != t) {
                     continue;
                 }

@@ -434,9 +434,7 @@ pub fn tight_for<'a>(
 ) -> Option<&'a crate::engine::neighbor::TightList> {
     let maxsq = co.tab.iter().map(|t| t.cutsq).fold(0.0, f64::max);
     let (t, list) = (&sim.neighbor.tight, &sim.neighbor.list);
-    let sized = t.count.len() >= list.inum()
-        && t.start.len() >= list.inum()
-        && t.entries.len() >= list.total();
+    let sized = t.count.len() >= list.inum();
     (sized && t.covers(sim.force.neval, maxsq)).then_some(t)
 }
 

@@ -232,11 +232,16 @@ impl Pair for PairSphRhosum {
         let mass = type_masses(sim);
         let nlocal = sim.atoms.len();
         {
-            let (x, typ, list) = (&sim.atoms.x, &sim.atoms.typ, &sim.neighbor.list);
             sim.neighbor.tight.neval = 0;
+            // the density loop reorders each atom's entries in place (see TightList):
+            // pointers to them, taken before the list is borrowed for reading
+            let n = sim.neighbor.list.inum().min(nlocal);
+            let out = super::sph_simd::available().then(|| {
+                super::sph_simd::TightOut::new(&mut sim.neighbor.tight, &mut sim.neighbor.list, n)
+            });
+            let (x, typ, list) = (&sim.atoms.x, &sim.atoms.typ, &sim.neighbor.list);
             let (qk, n1) = (&self.qk[..], self.co.n + 1);
-            let n = list.inum().min(nlocal);
-            if super::sph_simd::available() {
+            if let Some(out) = out {
                 use rayon::prelude::*;
                 let xs = &mut self.xs;
                 x.par_iter()
@@ -262,7 +267,6 @@ impl Pair for PairSphRhosum {
                         .collect()
                 };
                 let tight = &mut sim.neighbor.tight;
-                let out = super::sph_simd::TightOut::new(tight, list, n);
                 let inp = super::sph_simd::RhoIn {
                     xs,
                     list,

@@ -494,8 +494,8 @@ pub(crate) mod x86 {
         let vm = _mm256_set1_pd(k.m);
         let one = _mm256_set1_pd(1.0);
         let ap = acc.as_mut_ptr();
-        // this block's in-cutoff pairs are packed from the start of its list range
-        let mut cursor = list.offsets.get(lo).copied().unwrap_or(0);
+        // the skin's pairs of the current atom, moved behind its in-cutoff ones
+        let mut stash: Vec<NeighEntry> = Vec::new();
         for i in lo..hi.min(nall) {
             let p = xs[i];
             let (xi, yi, zi) = (
@@ -504,8 +504,26 @@ pub(crate) mod x86 {
                 _mm256_set1_pd(p[2]),
             );
             let mut sai = _mm256_setzero_pd();
-            let base = cursor;
-            let mut m = 0usize;
+            // i's entries, reordered in place: the in-cutoff ones are packed from
+            // the first (a write never passes the entry being read), the skin's
+            // stashed and put behind them
+            let (src, len) = tight.ents.atom(list, i);
+            if src.is_null() {
+                continue;
+            }
+            if stash.len() < len {
+                stash.resize(
+                    len,
+                    NeighEntry {
+                        j: 0,
+                        shift: 0,
+                        special: 0,
+                    },
+                );
+            }
+            let sp = stash.as_mut_ptr();
+            let (mut m, mut s) = (0usize, 0usize);
+            let nbrs = std::slice::from_raw_parts(src as *const NeighEntry, len);
             // with several types: i's row of the table and i's mass
             let (row, vmi) = if TYPED {
                 let ti = (*ty.typ.get_unchecked(i) as usize).min(ty.n1 - 1);
@@ -516,7 +534,7 @@ pub(crate) mod x86 {
             } else {
                 (std::ptr::null(), vm)
             };
-            for g in groups(list.neighbors(i), nall, shifts.len()) {
+            for g in groups(nbrs, nall, shifts.len()) {
                 let mut r = [_mm256_setzero_pd(); 4];
                 for l in 0..4 {
                     let s = _mm256_loadu_pd(shifts.get_unchecked(g.sh[l]).as_ptr());
@@ -549,8 +567,12 @@ pub(crate) mod x86 {
                 // branch-free compaction of the pairs inside the cutoff
                 let bits = _mm256_movemask_pd(inside) as usize;
                 for l in 0..g.n {
-                    tight.entries.add(base + m).write(g.e[l]);
-                    m += (bits >> l) & 1;
+                    let e = *g.e.get_unchecked(l);
+                    let inside = (bits >> l) & 1;
+                    src.add(m).write(e);
+                    sp.add(s).write(e);
+                    m += inside;
+                    s += 1 - inside;
                 }
                 let mut av = [0.0f64; 4];
                 _mm256_storeu_pd(av.as_mut_ptr(), aj);
@@ -559,9 +581,8 @@ pub(crate) mod x86 {
                 }
             }
             acc[i] += hsum(sai);
+            std::ptr::copy_nonoverlapping(sp, src.add(m), s);
             *tight.count.add(i) = m as u32;
-            *tight.start.add(i) = base;
-            cursor += m;
         }
     }
 
@@ -841,14 +862,14 @@ pub(crate) mod x86 {
     }
 }
 
-/// Where [`rho`] writes the in-cutoff pairs: the count and entry arrays of a
-/// [`TightList`] sized like the half list. Each block of atoms `lo..hi` writes only
-/// `count[lo..hi]` and `entries[offsets[lo]..offsets[hi]]`, so blocks running in
-/// parallel never touch the same element.
+/// Where [`rho`] puts the in-cutoff pairs: the counts of a [`TightList`], and the
+/// half list's entries, which it reorders in place (each atom's pairs inside the
+/// cutoff first, see [`TightList`]). Each block of atoms `lo..hi` writes only
+/// `count[lo..hi]` and the entries of its atoms, so blocks running in parallel never
+/// touch the same element.
 pub struct TightOut {
     count: *mut u32,
-    start: *mut usize,
-    entries: *mut NeighEntry,
+    ents: crate::engine::neighbor::EntriesMut,
 }
 
 // SAFETY: see the type's docs: concurrent users write disjoint ranges
@@ -856,23 +877,14 @@ unsafe impl Send for TightOut {}
 unsafe impl Sync for TightOut {}
 
 impl TightOut {
-    /// Size `t` for `list` (n atoms) and point at its arrays.
-    pub fn new(t: &mut TightList, list: &NeighList, n: usize) -> TightOut {
-        // every count and start is written by the loop, and entries past an atom's
-        // count are never read: only grow the arrays, and leave the entries
-        // uninitialised (no clearing: pages the scan never writes stay untouched)
+    /// Size `t` for `list` (n atoms) and point at its counts and at the list's
+    /// entries (`list` is then passed, unchanged, as [`RhoIn::list`]).
+    pub fn new(t: &mut TightList, list: &mut NeighList, n: usize) -> TightOut {
+        // every count is written by the loop
         t.count.resize(n, 0);
-        t.start.resize(n, 0);
-        let need = list.total().max(list.offsets.get(n).copied().unwrap_or(0));
-        if t.entries.len() < need {
-            t.entries.reserve_exact(need - t.entries.len());
-            // SAFETY: MaybeUninit needs no initialisation; the capacity was reserved
-            unsafe { t.entries.set_len(need) };
-        }
         TightOut {
             count: t.count.as_mut_ptr(),
-            start: t.start.as_mut_ptr(),
-            entries: t.entries.as_mut_ptr() as *mut NeighEntry,
+            ents: list.entries_mut(),
         }
     }
 }
@@ -929,12 +941,12 @@ macro_rules! tight_dispatch {
     ($inp:expr, $lo:expr, $hi:expr, $acc:expr, $f:ident $(, $g:ident)*) => {{
         #[cfg(target_arch = "x86_64")]
         if available() {
-            let (list, hi) = ($inp.list, $hi.min($inp.list.inum()));
+            let hi = $hi.min($inp.list.inum());
             // SAFETY: AVX2 is present; indices are clamped to the arrays inside, and a
             // tight list covers the atoms of the list (checked here)
             return unsafe {
                 match $inp.tight {
-                    Some(t) if t.count.len() >= hi && t.start.len() >= hi && t.entries.len() >= list.total() => {
+                    Some(t) if t.count.len() >= hi => {
                         x86::$f::<$($g,)* true>($inp, t, $lo, hi, $acc)
                     }
                     _ => x86::$f::<$($g,)* false>($inp, &TightList::default(), $lo, hi, $acc),
@@ -1433,11 +1445,13 @@ pub(crate) mod tests {
                 });
                 close(&want, &total(&b, n));
                 // with the tight list that the density loop hands over
+                // (on a copy of the list: the density loop reorders its entries)
+                let mut tl = list.clone();
                 let mut tight = TightList::default();
-                let out = TightOut::new(&mut tight, &list, n);
+                let out = TightOut::new(&mut tight, &mut tl, n);
                 let rin = RhoIn {
                     xs: &xs,
-                    list: &list,
+                    list: &tl,
                     shifts: &shifts,
                     k: RhoConst {
                         cutsq: K.cutsq,
@@ -1474,8 +1488,25 @@ pub(crate) mod tests {
                 }
                 let inside: usize = tight.count.iter().map(|&c| c as usize).sum();
                 assert!(inside < list.total() && inside > 0);
+                // each atom's entries: the same ones, those inside the cutoff first,
+                // each part in the list's order
+                for i in 0..n {
+                    let rsq = |e: &NeighEntry| {
+                        (ps[i].x - (ps[e.j as usize].x + list.shifts[e.shift as usize]))
+                            .norm_squared()
+                    };
+                    let old = list.neighbors(i);
+                    let (ins, out): (Vec<NeighEntry>, Vec<NeighEntry>) =
+                        old.iter().partition(|e| rsq(e) < K.cutsq);
+                    let c = tight.count[i] as usize;
+                    assert_eq!(c, ins.len());
+                    assert_eq!(&tl.neighbors(i)[..c], &ins[..]);
+                    assert_eq!(&tl.neighbors(i)[c..], &out[..]);
+                    assert_eq!(tl.pairs(Some(&tight), i), &ins[..]);
+                }
                 let inp = MorrisIn {
                     tight: Some(&tight),
+                    list: &tl,
                     ..inp
                 };
                 b.run(n, n, &list.offsets, |lo, hi, acc| {
