@@ -582,6 +582,82 @@ pub fn check_lost(sim: &mut crate::sim::Sim) -> crate::error::Result<()> {
 mod tests {
     use super::*;
 
+    /// A list with periodic images, an atom with its own image, a special pair and
+    /// atoms without neighbours, in the pushed (one array) and the segmented form.
+    fn lists() -> Vec<NeighList> {
+        let n = 2 * NeighList::SEGMENT + 5;
+        let e = |j: usize, shift: u16, special: u8| NeighEntry {
+            j: j as u32,
+            shift,
+            special,
+        };
+        let per_atom = |i: usize| -> Vec<NeighEntry> {
+            match i % 4 {
+                0 => vec![],
+                1 => vec![e((i + 1) % n, 0, 0), e(i, 3, 0), e((i + 7) % n, 1, 2)],
+                2 => vec![e((i + 2) % n, 0, 1)],
+                _ => (0..9)
+                    .map(|k| e((i + k + 1) % n, (k % 4) as u16, 0))
+                    .collect(),
+            }
+        };
+        let mut flat = NeighList {
+            shifts: vec![Vec3::zeros(); 4],
+            offsets: vec![0],
+            ..Default::default()
+        };
+        let mut seg = flat.clone();
+        for i in 0..n {
+            flat.entries.extend(per_atom(i));
+            flat.offsets.push(flat.entries.len());
+        }
+        let mut buf = Vec::new();
+        for i in 0..n {
+            buf.extend(per_atom(i));
+            let base = seg.offsets[(i / NeighList::SEGMENT) * NeighList::SEGMENT];
+            seg.offsets.push(base + buf.len());
+            if (i + 1) % NeighList::SEGMENT == 0 || i + 1 == n {
+                seg.segments.push(std::mem::take(&mut buf));
+            }
+        }
+        vec![flat, seg]
+    }
+
+    /// `entries_mut` points at each atom's own entries (both storage forms; none for
+    /// an atom outside the list), and `pairs` gives the first `count[i]` of them,
+    /// clamped to the atom's entries.
+    #[test]
+    fn entries_mut_and_tight_pairs() {
+        for mut list in lists() {
+            let n = list.inum();
+            let w = list.entries_mut();
+            for i in 0..n {
+                let (p, len) = unsafe { w.atom(&list, i) };
+                let e = list.neighbors(i);
+                assert_eq!(len, e.len());
+                if len > 0 {
+                    assert_eq!(p as *const NeighEntry, e.as_ptr());
+                }
+            }
+            assert_eq!(unsafe { w.atom(&list, n) }.1, 0);
+            assert!(unsafe { w.atom(&NeighList::default(), 0) }.0.is_null());
+            let tight = TightList {
+                neval: 1,
+                cutsq: 1.0,
+                count: (0..n as u32).map(|i| i % 3).collect(),
+            };
+            for i in 0..n {
+                let all = list.neighbors(i);
+                let c = ((i % 3) as usize).min(all.len());
+                assert_eq!(list.pairs(Some(&tight), i), &all[..c]);
+                assert_eq!(list.pairs(None, i), all);
+            }
+            // an atom past the counts, and an empty list
+            assert!(list.pairs(Some(&TightList::default()), 1).is_empty());
+            assert!(NeighList::default().pairs(Some(&tight), 0).is_empty());
+        }
+    }
+
     #[test]
     fn decide_every_delay_check() {
         let mut n = Neighbor {

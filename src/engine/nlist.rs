@@ -170,6 +170,14 @@ pub fn build_half(
         list.offsets.resize(nlocal + 1, 0);
         return Ok(list);
     }
+    // the list holds atom indices in 32 bits
+    if nlocal >= u32::MAX as usize || ghosts.x.len() >= u32::MAX as usize {
+        crate::bail!(
+            "Too many atoms for the neighbor list ({} owned, {} images)",
+            nlocal,
+            ghosts.x.len()
+        );
+    }
     let grid = Grid::new(domain, cutneighmax, &atoms.x, &ghosts.x);
     let typ = &atoms.typ;
     let loc = Binned::new(&grid, &atoms.x, |k| (k as u32, 0, typ[k]));
