@@ -523,6 +523,11 @@ pub(crate) mod x86 {
             }
             let sp = stash.as_mut_ptr();
             let (mut m, mut s) = (0usize, 0usize);
+            // while the entries read so far are in order (those inside the cutoff
+            // first: the last scan's order, which most atoms keep from one step to
+            // the next), nothing is written; from the first one out of order on,
+            // every entry is written (the skin's so far, in place, stashed first)
+            let mut moved = false;
             let nbrs = std::slice::from_raw_parts(src as *const NeighEntry, len);
             // with several types: i's row of the table and i's mass
             let (row, vmi) = if TYPED {
@@ -565,14 +570,29 @@ pub(crate) mod x86 {
                     a
                 };
                 // branch-free compaction of the pairs inside the cutoff
-                let bits = _mm256_movemask_pd(inside) as usize;
-                for l in 0..g.n {
-                    let e = *g.e.get_unchecked(l);
-                    let inside = (bits >> l) & 1;
-                    src.add(m).write(e);
-                    sp.add(s).write(e);
-                    m += inside;
-                    s += 1 - inside;
+                let bits = _mm256_movemask_pd(inside) as usize & ((1usize << g.n) - 1);
+                if !moved {
+                    if s == 0 && bits & (bits + 1) == 0 {
+                        // the first lanes inside, the rest (if any) outside
+                        let k = bits.count_ones() as usize;
+                        m += k;
+                        s += g.n - k;
+                    } else if bits == 0 {
+                        s += g.n;
+                    } else {
+                        moved = true;
+                        std::ptr::copy_nonoverlapping(src.add(m), sp, s);
+                    }
+                }
+                if moved {
+                    for l in 0..g.n {
+                        let e = *g.e.get_unchecked(l);
+                        let inside = (bits >> l) & 1;
+                        src.add(m).write(e);
+                        sp.add(s).write(e);
+                        m += inside;
+                        s += 1 - inside;
+                    }
                 }
                 let mut av = [0.0f64; 4];
                 _mm256_storeu_pd(av.as_mut_ptr(), aj);
@@ -581,7 +601,9 @@ pub(crate) mod x86 {
                 }
             }
             acc[i] += hsum(sai);
-            std::ptr::copy_nonoverlapping(sp, src.add(m), s);
+            if moved {
+                std::ptr::copy_nonoverlapping(sp, src.add(m), s);
+            }
             *tight.count.add(i) = m as u32;
         }
     }
@@ -1445,64 +1467,67 @@ pub(crate) mod tests {
                 });
                 close(&want, &total(&b, n));
                 // with the tight list that the density loop hands over
-                // (on a copy of the list: the density loop reorders its entries)
+                // (on a copy of the list: the density loop reorders its entries; a
+                // second pass starts from the first one's order)
                 let mut tl = list.clone();
                 let mut tight = TightList::default();
-                let out = TightOut::new(&mut tight, &mut tl, n);
-                let rin = RhoIn {
-                    xs: &xs,
-                    list: &tl,
-                    shifts: &shifts,
-                    k: RhoConst {
-                        cutsq: K.cutsq,
-                        ihsq: 1.0 / K.cutsq,
-                        c: 1.0,
-                        m: K.m,
-                    },
-                    typed: None,
-                    tight: &out,
-                };
-                let mut rb = Blocks::<f64>::default();
-                rb.run(n, n, &list.offsets, |lo, hi, acc| {
-                    rho(&rin, lo, hi, acc);
-                    [0.0; 6]
-                });
-                // the density sums, pair by pair: m (1 - r²/cutsq)^4 to both atoms
-                let mut rho_want = vec![0.0; n];
-                for i in 0..n {
-                    for e in list.neighbors(i) {
-                        let d = ps[i].x - (ps[e.j as usize].x + list.shifts[e.shift as usize]);
-                        let rsq = d.norm_squared();
-                        if rsq < K.cutsq {
-                            let w = (1.0 - rsq / K.cutsq).powi(4) * K.m;
-                            rho_want[i] += w;
-                            rho_want[e.j as usize] += w;
+                for _pass in 0..2 {
+                    let out = TightOut::new(&mut tight, &mut tl, n);
+                    let rin = RhoIn {
+                        xs: &xs,
+                        list: &tl,
+                        shifts: &shifts,
+                        k: RhoConst {
+                            cutsq: K.cutsq,
+                            ihsq: 1.0 / K.cutsq,
+                            c: 1.0,
+                            m: K.m,
+                        },
+                        typed: None,
+                        tight: &out,
+                    };
+                    let mut rb = Blocks::<f64>::default();
+                    rb.run(n, n, &list.offsets, |lo, hi, acc| {
+                        rho(&rin, lo, hi, acc);
+                        [0.0; 6]
+                    });
+                    // the density sums, pair by pair: m (1 - r²/cutsq)^4 to both atoms
+                    let mut rho_want = vec![0.0; n];
+                    for i in 0..n {
+                        for e in list.neighbors(i) {
+                            let d = ps[i].x - (ps[e.j as usize].x + list.shifts[e.shift as usize]);
+                            let rsq = d.norm_squared();
+                            if rsq < K.cutsq {
+                                let w = (1.0 - rsq / K.cutsq).powi(4) * K.m;
+                                rho_want[i] += w;
+                                rho_want[e.j as usize] += w;
+                            }
                         }
                     }
-                }
-                let rho_got: Vec<f64> = (0..n)
-                    .map(|i| rb.bufs().iter().map(|a| a[i]).sum())
-                    .collect();
-                for (a, b) in rho_want.iter().zip(&rho_got) {
-                    assert!((a - b).abs() <= 1e-12 * a.abs().max(1.0), "{a} {b}");
-                }
-                let inside: usize = tight.count.iter().map(|&c| c as usize).sum();
-                assert!(inside < list.total() && inside > 0);
-                // each atom's entries: the same ones, those inside the cutoff first,
-                // each part in the list's order
-                for i in 0..n {
-                    let rsq = |e: &NeighEntry| {
-                        (ps[i].x - (ps[e.j as usize].x + list.shifts[e.shift as usize]))
-                            .norm_squared()
-                    };
-                    let old = list.neighbors(i);
-                    let (ins, out): (Vec<NeighEntry>, Vec<NeighEntry>) =
-                        old.iter().partition(|e| rsq(e) < K.cutsq);
-                    let c = tight.count[i] as usize;
-                    assert_eq!(c, ins.len());
-                    assert_eq!(&tl.neighbors(i)[..c], &ins[..]);
-                    assert_eq!(&tl.neighbors(i)[c..], &out[..]);
-                    assert_eq!(tl.pairs(Some(&tight), i), &ins[..]);
+                    let rho_got: Vec<f64> = (0..n)
+                        .map(|i| rb.bufs().iter().map(|a| a[i]).sum())
+                        .collect();
+                    for (a, b) in rho_want.iter().zip(&rho_got) {
+                        assert!((a - b).abs() <= 1e-12 * a.abs().max(1.0), "{a} {b}");
+                    }
+                    let inside: usize = tight.count.iter().map(|&c| c as usize).sum();
+                    assert!(inside < list.total() && inside > 0);
+                    // each atom's entries: the same ones, those inside the cutoff
+                    // first, each part in the list's order
+                    for i in 0..n {
+                        let rsq = |e: &NeighEntry| {
+                            (ps[i].x - (ps[e.j as usize].x + list.shifts[e.shift as usize]))
+                                .norm_squared()
+                        };
+                        let old = list.neighbors(i);
+                        let (ins, out): (Vec<NeighEntry>, Vec<NeighEntry>) =
+                            old.iter().partition(|e| rsq(e) < K.cutsq);
+                        let c = tight.count[i] as usize;
+                        assert_eq!(c, ins.len());
+                        assert_eq!(&tl.neighbors(i)[..c], &ins[..]);
+                        assert_eq!(&tl.neighbors(i)[c..], &out[..]);
+                        assert_eq!(tl.pairs(Some(&tight), i), &ins[..]);
+                    }
                 }
                 let inp = MorrisIn {
                     tight: Some(&tight),
