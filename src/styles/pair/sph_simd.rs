@@ -1074,7 +1074,8 @@ pub fn morris<const EV: bool>(
 }
 
 /// The density sums of atoms `lo..hi` with one set of constants, added to `acc`;
-/// the pairs inside the cutoff go to `inp.tight` (made by [`TightOut::new`] for this
+/// each atom's pairs inside the cutoff are moved to the front of its entries of the
+/// list, and their number goes to `inp.tight` (made by [`TightOut::new`] for this
 /// list). Call only when [`available`] says so.
 pub fn rho(inp: &RhoIn, lo: usize, hi: usize, acc: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
