@@ -648,7 +648,7 @@ mod tests {
             };
             for i in 0..n {
                 let all = list.neighbors(i);
-                let c = ((i % 3) as usize).min(all.len());
+                let c = (i % 3).min(all.len());
                 assert_eq!(list.pairs(Some(&tight), i), &all[..c]);
                 assert_eq!(list.pairs(None, i), all);
             }
