@@ -82,17 +82,25 @@ impl NeighList {
     }
 
     /// Atom i's pairs: those of `tight` when given (the in-cutoff pairs of this
-    /// list), else all of the list's.
+    /// list: the first `tight.count[i]` of its entries), else all of the list's.
     #[inline]
     pub fn pairs<'a>(&'a self, tight: Option<&'a TightList>, i: usize) -> &'a [NeighEntry] {
+        let e = self.neighbors(i);
         match tight {
             Some(t) => {
-                let (o, n) = (t.start[i], t.count[i] as usize);
-                let e = &t.entries[o..o + n];
-                // SAFETY: the scan that set start[i] and count[i] wrote these n entries
-                unsafe { std::slice::from_raw_parts(e.as_ptr() as *const NeighEntry, n) }
+                let n = t.count.get(i).map_or(0, |&c| c as usize);
+                &e[..n.min(e.len())]
             }
-            None => self.neighbors(i),
+            None => e,
+        }
+    }
+
+    /// Raw pointers to the list's entries, for a pass that reorders each atom's
+    /// entries in place (see [`EntriesMut`]).
+    pub fn entries_mut(&mut self) -> EntriesMut {
+        EntriesMut {
+            segs: self.segments.iter_mut().map(|s| s.as_mut_ptr()).collect(),
+            flat: self.entries.as_mut_ptr(),
         }
     }
 
@@ -102,16 +110,53 @@ impl NeighList {
     }
 }
 
+/// Where each atom's entries of a [`NeighList`] lie, as raw pointers (made by
+/// [`NeighList::entries_mut`]): a pass over disjoint blocks of atoms, running in
+/// parallel, may then reorder each of its atoms' entries in place while the list's
+/// offsets and shifts are read through a shared reference. Valid as long as the list
+/// is neither rebuilt nor dropped.
+#[derive(Debug)]
+pub struct EntriesMut {
+    segs: Vec<*mut NeighEntry>,
+    flat: *mut NeighEntry,
+}
+
+// SAFETY: users write only the entries of their own atoms (disjoint ranges)
+unsafe impl Send for EntriesMut {}
+unsafe impl Sync for EntriesMut {}
+
+impl EntriesMut {
+    /// Atom i's entries of `list` (the list these pointers were taken from): the
+    /// first one and their number; `(null, 0)` for an atom the list does not cover.
+    ///
+    /// # Safety
+    /// `list` is the list of [`NeighList::entries_mut`], unchanged since.
+    #[inline]
+    pub unsafe fn atom(&self, list: &NeighList, i: usize) -> (*mut NeighEntry, usize) {
+        if i + 1 >= list.offsets.len() {
+            return (std::ptr::null_mut(), 0);
+        }
+        let (a, b) = (list.offsets[i], list.offsets[i + 1]);
+        if self.segs.is_empty() {
+            return (self.flat.add(a), b - a);
+        }
+        let k = i / NeighList::SEGMENT;
+        let base = list.offsets[k * NeighList::SEGMENT];
+        (self.segs[k].add(a - base), b - a)
+    }
+}
+
 /// The pairs of the half list that lie inside one cutoff at the current positions,
 /// found by the first style that scanned the list in a force evaluation (sph/rhosum)
 /// and reused by the next one with the same cutoff (sph/taitwater/morris under
 /// hybrid/overlay), so that it skips the skin's pairs.
 ///
-/// Atom i's pairs are `entries[start[i]..start[i] + count[i]]`. The array is sized
-/// like the half list, and each block of atoms `lo..hi` of the scan packs its atoms'
-/// pairs one after the other from `list.offsets[lo]`, so blocks running in parallel
-/// write disjoint ranges. The rest of the array (the skin's share, about half) is
-/// never written, so its memory pages are never touched (the array is not cleared).
+/// The scan reorders each atom's entries of the half list in place: those inside the
+/// cutoff first, then the skin's, each in their previous order. Atom i's pairs are
+/// then the first `count[i]` of its entries (no copy: the list costs 4 bytes per
+/// atom). The next scan starts from that order, so the pairs' order (and with it the
+/// summation order of the sums over pairs) depends on the list's history only, not
+/// on the number of threads.
 #[derive(Debug, Clone, Default)]
 pub struct TightList {
     /// Force evaluation the list belongs to (`Force::neval`); 0: none.
@@ -119,10 +164,8 @@ pub struct TightList {
     /// Every pair within this cutoff squared is in the list (the smallest cutoff
     /// of the type pairs it was filtered with).
     pub cutsq: f64,
+    /// Atom i's first `count[i]` entries of the half list are its pairs.
     pub count: Vec<u32>,
-    pub start: Vec<usize>,
-    /// Written only where `start`/`count` say (see the type's docs).
-    pub entries: Vec<std::mem::MaybeUninit<NeighEntry>>,
 }
 
 impl TightList {
@@ -538,6 +581,82 @@ pub fn check_lost(sim: &mut crate::sim::Sim) -> crate::error::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A list with periodic images, an atom with its own image, a special pair and
+    /// atoms without neighbours, in the pushed (one array) and the segmented form.
+    fn lists() -> Vec<NeighList> {
+        let n = 2 * NeighList::SEGMENT + 5;
+        let e = |j: usize, shift: u16, special: u8| NeighEntry {
+            j: j as u32,
+            shift,
+            special,
+        };
+        let per_atom = |i: usize| -> Vec<NeighEntry> {
+            match i % 4 {
+                0 => vec![],
+                1 => vec![e((i + 1) % n, 0, 0), e(i, 3, 0), e((i + 7) % n, 1, 2)],
+                2 => vec![e((i + 2) % n, 0, 1)],
+                _ => (0..9)
+                    .map(|k| e((i + k + 1) % n, (k % 4) as u16, 0))
+                    .collect(),
+            }
+        };
+        let mut flat = NeighList {
+            shifts: vec![Vec3::zeros(); 4],
+            offsets: vec![0],
+            ..Default::default()
+        };
+        let mut seg = flat.clone();
+        for i in 0..n {
+            flat.entries.extend(per_atom(i));
+            flat.offsets.push(flat.entries.len());
+        }
+        let mut buf = Vec::new();
+        for i in 0..n {
+            buf.extend(per_atom(i));
+            let base = seg.offsets[(i / NeighList::SEGMENT) * NeighList::SEGMENT];
+            seg.offsets.push(base + buf.len());
+            if (i + 1) % NeighList::SEGMENT == 0 || i + 1 == n {
+                seg.segments.push(std::mem::take(&mut buf));
+            }
+        }
+        vec![flat, seg]
+    }
+
+    /// `entries_mut` points at each atom's own entries (both storage forms; none for
+    /// an atom outside the list), and `pairs` gives the first `count[i]` of them,
+    /// clamped to the atom's entries.
+    #[test]
+    fn entries_mut_and_tight_pairs() {
+        for mut list in lists() {
+            let n = list.inum();
+            let w = list.entries_mut();
+            for i in 0..n {
+                let (p, len) = unsafe { w.atom(&list, i) };
+                let e = list.neighbors(i);
+                assert_eq!(len, e.len());
+                if len > 0 {
+                    assert_eq!(p as *const NeighEntry, e.as_ptr());
+                }
+            }
+            assert_eq!(unsafe { w.atom(&list, n) }.1, 0);
+            assert!(unsafe { w.atom(&NeighList::default(), 0) }.0.is_null());
+            let tight = TightList {
+                neval: 1,
+                cutsq: 1.0,
+                count: (0..n as u32).map(|i| i % 3).collect(),
+            };
+            for i in 0..n {
+                let all = list.neighbors(i);
+                let c = (i % 3).min(all.len());
+                assert_eq!(list.pairs(Some(&tight), i), &all[..c]);
+                assert_eq!(list.pairs(None, i), all);
+            }
+            // an atom past the counts, and an empty list
+            assert!(list.pairs(Some(&TightList::default()), 1).is_empty());
+            assert!(NeighList::default().pairs(Some(&tight), 0).is_empty());
+        }
+    }
 
     #[test]
     fn decide_every_delay_check() {
