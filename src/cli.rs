@@ -1,7 +1,12 @@
 //! The `lmp`-style command line: `-in/-i FILE`, `-var/-v NAME VALUE...`,
 //! `-log/-l FILE|none`, `-screen/-sc FILE|none`, `-echo/-e MODE`, `-nocite/-nc`,
-//! `-help/-h`. LAMMPS's single-dash long options are rewritten to clap's `--name` form
-//! before parsing.
+//! `-help/-h`, `-suffix/-sf NAME` (or `hybrid NAME1 NAME2`). LAMMPS's single-dash long
+//! options are rewritten to clap's `--name` form before parsing (the suffix words are
+//! taken out first: LAMMPS takes the next word whatever it is).
+//!
+//! The suffix picks accelerator variants of styles in LAMMPS (`pair_style X` runs
+//! `X/suffix` where that style exists, else `X`); rlmp's one variant is `mixed`
+//! ([`suffix_effect`]): the SPH pair sweep in mixed precision.
 
 use clap::{Arg, ArgAction, Command};
 
@@ -20,6 +25,8 @@ pub struct Options {
     pub echo: Option<String>,
     pub nocite: bool,
     pub help: bool,
+    /// `-suffix/-sf` words (one name, or two after `hybrid`), the last one given.
+    pub suffix: Vec<String>,
 }
 
 /// A command-line error: the offending argument (LAMMPS prints
@@ -53,6 +60,8 @@ const ALIASES: &[(&str, &str)] = &[
     ("-nc", "--nocite"),
     ("-help", "--help"),
     ("-h", "--help"),
+    ("-suffix", "--suffix"),
+    ("-sf", "--suffix"),
 ];
 
 fn command() -> Command {
@@ -92,14 +101,38 @@ fn command() -> Command {
 
 /// Parse the arguments after the program name.
 pub fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<Options, CliError> {
-    let raw: Vec<String> = args.into_iter().collect();
+    let all: Vec<String> = args.into_iter().collect();
+    // the suffix words out first (LAMMPS takes the next word whatever it is)
+    let mut raw = Vec::with_capacity(all.len());
+    let mut suffix = Vec::new();
+    let mut i = 0;
+    while i < all.len() {
+        if all[i] == "-suffix" || all[i] == "-sf" {
+            let n = if all.get(i + 1).map(String::as_str) == Some("hybrid") {
+                3
+            } else {
+                1
+            };
+            if i + n >= all.len() {
+                return Err(CliError(String::new()));
+            }
+            suffix = all[i + 1..=i + n].to_vec();
+            if n == 3 {
+                suffix.remove(0);
+            }
+            i += n + 1;
+        } else {
+            raw.push(all[i].clone());
+            i += 1;
+        }
+    }
     // Check option positions as LAMMPS does, so the offending word is reported whole.
     let mut i = 0;
     while i < raw.len() {
         let a = &raw[i];
         let long = match ALIASES.iter().find(|(l, _)| l == a) {
-            Some((_, long)) => *long,
-            None => return Err(CliError(a.clone())),
+            Some((_, long)) if *long != "--suffix" => *long,
+            _ => return Err(CliError(a.clone())),
         };
         i += match long {
             "--in" | "--log" | "--screen" | "--echo" => 2,
@@ -154,6 +187,7 @@ pub fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<Options, CliErro
         nocite: m.get_flag("nocite"),
         help: m.get_flag("help"),
         vars: Vec::new(),
+        suffix,
     };
     if let Some(groups) = m.get_occurrences::<String>("var") {
         for g in groups {
@@ -167,6 +201,30 @@ pub fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<Options, CliErro
         o.input = None;
     }
     Ok(o)
+}
+
+/// What the `-suffix` words ask of rlmp: `Ok((mixed, warnings))`, `mixed` when one of
+/// them is `mixed` (the SPH pair sweep in mixed precision,
+/// [`crate::styles::pair::sph_fused::Precision::Mixed`]), with a WARNING text for every
+/// other suffix (LAMMPS accepts any suffix and runs the plain style where no
+/// `style/suffix` exists; rlmp has no variants of that name); `Err` with LAMMPS's ERROR
+/// text for the suffixes LAMMPS refuses without their package (gpu, intel, kk).
+pub fn suffix_effect(suffix: &[String]) -> Result<(bool, Vec<String>), String> {
+    let mut mixed = false;
+    let mut warnings = Vec::new();
+    for s in suffix {
+        match s.as_str() {
+            "mixed" => mixed = true,
+            "gpu" => return Err("Using suffix gpu without GPU package installed".into()),
+            "intel" => return Err("Using suffix intel without INTEL package installed".into()),
+            "kk" => return Err("Using suffix kk without KOKKOS package enabled".into()),
+            other => warnings.push(format!(
+                "rlmp has no /{other} style variants: -suffix {other} is ignored (the plain \
+                 styles run; rlmp's one suffix is mixed)"
+            )),
+        }
+    }
+    Ok((mixed, warnings))
 }
 
 /// The `-help` text: options, then every command and style rlmp supports.
@@ -184,6 +242,7 @@ pub fn help_text() -> String {
         "-log none/filename          : where to send log output (-l)",
         "-nocite                     : disable citation reminder (-nc)",
         "-screen none/filename       : where to send screen output (-sc)",
+        "-suffix mixed               : SPH pair sweep in mixed precision (-sf)",
         "-var varname value          : set index style variable (-v)",
     ] {
         s.push_str(line);
@@ -250,5 +309,26 @@ mod tests {
         assert!(p(&["--in", "x"]).is_err());
         assert!(p(&["-echo", "loud"]).is_err());
         assert!(p(&["-in"]).is_err());
+    }
+
+    #[test]
+    fn suffix() {
+        let o = p(&["-sf", "mixed", "-in", "a.in"]).unwrap();
+        assert_eq!(o.suffix, vec!["mixed".to_string()]);
+        assert_eq!(o.input.as_deref(), Some("a.in"));
+        let o = p(&["-in", "a.in", "-suffix", "hybrid", "omp", "mixed"]).unwrap();
+        assert_eq!(o.suffix, vec!["omp".to_string(), "mixed".to_string()]);
+        assert_eq!(p(&[]).unwrap().suffix, Vec::<String>::new());
+        assert!(p(&["-sf"]).is_err());
+        assert!(p(&["-sf", "hybrid", "omp"]).is_err());
+        let s = |v: &[&str]| suffix_effect(&v.iter().map(|w| w.to_string()).collect::<Vec<_>>());
+        assert_eq!(s(&["mixed"]), Ok((true, vec![])));
+        let (m, w) = s(&["opt"]).unwrap();
+        assert!(!m && w.len() == 1 && w[0].contains("-suffix opt is ignored"));
+        assert_eq!(
+            s(&["gpu"]),
+            Err("Using suffix gpu without GPU package installed".into())
+        );
+        assert!(s(&["kk"]).is_err() && s(&["intel"]).is_err());
     }
 }

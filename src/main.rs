@@ -98,6 +98,21 @@ fn run(opts: &cli::Options, start: Instant) -> i32 {
     };
     let mut sim = Sim::new(Output::new(console));
     sim.message(&format!("rlmp (LAMMPS {} compatible)", rlmp::VERSION));
+    match cli::suffix_effect(&opts.suffix) {
+        Ok((mixed, warnings)) => {
+            for w in warnings {
+                sim.warning(&w);
+            }
+            if mixed {
+                sim.force.precision = rlmp::styles::pair::sph_fused::Precision::Mixed;
+            }
+        }
+        Err(msg) => {
+            sim.message(&format!("ERROR: {msg}"));
+            sim.output.console.flush_all();
+            return 1;
+        }
+    }
     let result = setup_and_run(&mut sim, opts);
     let code = match result {
         Ok(()) => {

@@ -65,6 +65,8 @@ pub struct Force {
     pub vatom_pair: Vec<[f64; 6]>,
     /// Per-atom bond virial (same layout).
     pub vatom_bond: Vec<[f64; 6]>,
+    /// The precision of the SPH pair sweep (`-sf mixed` on the command line).
+    pub precision: crate::styles::pair::sph_fused::Precision,
 }
 
 impl Default for Force {
@@ -95,6 +97,7 @@ impl Default for Force {
             vatom_step: None,
             vatom_pair: Vec::new(),
             vatom_bond: Vec::new(),
+            precision: Default::default(),
         }
     }
 }

@@ -215,6 +215,7 @@ pub fn setup(sim: &mut Sim) -> Result<()> {
     sim.force.vflag_atom = false;
     r?;
     super::stability::report(sim);
+    crate::styles::pair::report_precision(sim);
     // LAMMPS prints the setup thermo row (and may stop on lost atoms) whatever the
     // values are; rlmp then stops on a non-finite one, naming atom and cause
     crate::output::setup(sim)?;

@@ -322,6 +322,43 @@ impl Pair for PairHybrid {
         })
     }
 
+    fn mixed_line(&self) -> String {
+        use super::sph_fused::Part;
+        let all = self.names.join(" + ");
+        let Some(plan) = self.fused.filter(|_| super::sph_simd::available()) else {
+            // not one sweep: the sub-styles that run in mixed precision on their own
+            let (mut m, mut d) = (Vec::new(), Vec::new());
+            for (p, name) in self.styles.iter().zip(&self.names) {
+                if p.runs_mixed() { &mut m } else { &mut d }.push(name.as_str());
+            }
+            let name = self.name();
+            return if m.is_empty() {
+                format!("rlmp: -sf mixed: pair {name} ({all}) runs in double precision")
+            } else {
+                format!(
+                    "rlmp: pair {name} ({all}): {} in mixed precision (f32 lanes, f64 \
+                     accumulation), {} in double precision",
+                    m.join(" + "),
+                    d.join(" + ")
+                )
+            };
+        };
+        let sparse = plan
+            .soft
+            .and_then(|m| match self.styles.get(m)?.fused_part() {
+                Some(Part::Soft { share, .. }) if share < super::sph_fused::SOFT_SHARE_MIN => {
+                    Some(self.names[m].clone())
+                }
+                _ => None,
+            });
+        let mut line = super::sph_fused::mixed_line(&format!("{} ({all})", self.name()));
+        if let Some(name) = sparse {
+            line.push_str(&format!(
+                "; {name}, on its own skip list after the sweep, in double precision"
+            ));
+        }
+        line
+    }
     fn compute(&mut self, sim: &mut Sim) -> Result<()> {
         sim.neighbor.halffull = self.names.iter().any(|n| n == "sph/rhosum");
         let r = self.compute_subs(sim);

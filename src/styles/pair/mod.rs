@@ -152,6 +152,26 @@ pub trait Pair: Send {
         None
     }
 
+    /// With `-sf mixed`: whether the style's pair loop runs in mixed precision during
+    /// steps (alone or as a sub-style: through [`sph_fused::run`]).
+    fn runs_mixed(&self) -> bool {
+        false
+    }
+
+    /// With `-sf mixed`: the setup line saying in which precision the style's pair
+    /// loop runs during steps ([`report_precision`]).
+    fn mixed_line(&self) -> String {
+        if self.runs_mixed() {
+            sph_fused::mixed_line(self.style())
+        } else {
+            format!(
+                "rlmp: -sf mixed: pair {} runs in double precision (no mixed-precision \
+                 variant of it here)",
+                self.style()
+            )
+        }
+    }
+
     /// What [`Pair::compute`] adds after the forces on steps with
     /// `sim.force.vflag_atom` (the per-atom virial pass), alone: the hybrid runs it
     /// after [`sph_fused`] computed the forces of a style with a [`Pair::fused_part`].
@@ -166,6 +186,19 @@ pub trait Pair: Send {
             cut: false,
         }]
     }
+}
+
+/// With `-sf mixed` ([`sph_fused::Precision::Mixed`]): print the line naming the
+/// precision the pair style runs in (run setup, screen and log).
+pub fn report_precision(sim: &mut Sim) {
+    if sim.force.precision != sph_fused::Precision::Mixed {
+        return;
+    }
+    let line = match &sim.force.pair {
+        Some(p) => p.mixed_line(),
+        None => "rlmp: -sf mixed: no pair style, nothing runs in mixed precision".to_string(),
+    };
+    sim.message(&line);
 }
 
 /// Creates a pair style (before `settings` is called).

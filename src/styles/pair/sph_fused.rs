@@ -94,27 +94,95 @@ pub struct Scratch {
     blocks: Blocks<SphAcc>,
     ps: Vec<SphP>,
     ex: Vec<[f64; 4]>,
+    /// Mixed precision: the records and `ex` in f32 (positions relative to the box
+    /// centre, esph relative to atom 0's).
+    pf: Vec<[f32; 8]>,
+    exf: Vec<[f32; 4]>,
 }
 
-/// The inputs of the fused loop.
-pub(crate) struct In<'a> {
+/// The precision of the fused sweep's pair arithmetic, chosen on the command line
+/// (`-sf mixed`, [`crate::cli`]; [`crate::engine::force::Force::precision`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Precision {
+    /// Everything in f64 (the default: the agreement tests' results).
+    #[default]
+    Double,
+    /// Pair arithmetic in f32 lanes (eight per AVX2 register instead of four), the
+    /// per-atom sums leaving the lanes as f64, accumulation and integration in f64.
+    /// f32 positions are taken relative to the box centre, esph relative to one
+    /// atom's, so that differences keep their digits.
+    Mixed,
+}
+
+/// The setup line naming mixed precision (with `-sf mixed`, where the sweep runs in
+/// it) for a pair style whose loop is the fused sweep over `what`.
+pub fn mixed_line(what: &str) -> String {
+    format!("rlmp: pair {what} in mixed precision (f32 lanes, f64 accumulation)")
+}
+
+/// A [`SphP`] slice as rows of eight f64 (x, v, s0, s1), the fused loop's records.
+fn records(ps: &[SphP]) -> &[[f64; 8]] {
+    const _: () = assert!(std::mem::size_of::<SphP>() == 64 && std::mem::align_of::<SphP>() == 8);
+    // SAFETY: SphP is repr(C), eight f64 without padding (asserted above)
+    unsafe { std::slice::from_raw_parts(ps.as_ptr() as *const [f64; 8], ps.len()) }
+}
+
+/// A table of rows of four f64 in f32.
+fn narrow4(t: &[[f64; 4]]) -> Vec<[f32; 4]> {
+    t.iter().map(|r| r.map(|v| v as f32)).collect()
+}
+
+impl<'a> In<'a, f64> {
+    /// The same inputs with the records and tables the lanes load in f32.
+    fn narrowed<'b>(
+        &self,
+        ps: &'b [[f32; 8]],
+        ex: &'b [[f32; 4]],
+        (shifts, ftab, htab): (&'b [[f32; 4]], &'b [[f32; 4]], &'b [[f32; 4]]),
+    ) -> In<'b, f32>
+    where
+        'a: 'b,
+    {
+        In {
+            ps,
+            ex,
+            list: self.list,
+            shifts,
+            typ: self.typ,
+            n1: self.n1,
+            ftab,
+            mass: self.mass,
+            funi: self.funi,
+            htab,
+            mred: self.mred,
+            stab: self.stab,
+            special_lj: self.special_lj,
+            hon: self.hon,
+            smax: self.smax,
+        }
+    }
+}
+
+/// The inputs of the fused loop, with the particle records and the tables the lanes
+/// load in element type `R` (f64; f32 in mixed precision, [`Precision::Mixed`]).
+pub(crate) struct In<'a, R> {
     /// Packed particles: x, vest, P/ρ² (`s0`), and 1/ρ (Morris) or c0 (Monaghan) in
-    /// `s1`.
-    ps: &'a [SphP],
+    /// `s1` (a [`SphP`] as eight elements).
+    ps: &'a [[R; 8]],
     /// Per particle `[esph, 1/ρ, ρ, 0]`.
-    ex: &'a [[f64; 4]],
+    ex: &'a [[R; 4]],
     list: &'a NeighList,
-    shifts: &'a [[f64; 4]],
+    shifts: &'a [[R; 4]],
     typ: &'a [i32],
     n1: usize,
     /// The force style's `[cutsq, h, kw, visc]` per type pair, and the masses.
-    ftab: &'a [[f64; 4]],
+    ftab: &'a [[R; 4]],
     mass: &'a [f64],
     /// Per type i: the one row of `ftab` and the one mass of every type j, when they
     /// are all the same (a fluid type beside wall types): no per-lane gathers then.
     funi: &'a [Option<([f64; 4], f64)>],
     /// The heat style's `[cutsq, h, kw, D]` and `2 mi mj / (mi + mj)` per type pair.
-    htab: &'a [[f64; 4]],
+    htab: &'a [[R; 4]],
     mred: &'a [f64],
     /// Soft's `(cutsq, prefactor, cut)` per type pair.
     stab: &'a [(f64, f64, f64)],
@@ -130,7 +198,7 @@ mod x86 {
     use super::In;
     use crate::styles::pair::sph_common::SphAcc;
     use crate::styles::pair::sph_lanes::x86::{
-        add_virial, dot3, groups, monaghan_fpair, virial_out, Lanes, W4, W8,
+        add_virial, dot3, groups, monaghan_fpair, virial_out, Lanes, W8s, W4, W8,
     };
     use crate::styles::pair::sph_lanes::{Group, MAX_LANES};
     use std::f64::consts::PI;
@@ -139,8 +207,8 @@ mod x86 {
     /// [`crate::styles::pair::soft`]'s kernel computes it; returns the forces per
     /// lane and the energy.
     #[inline(never)]
-    unsafe fn soft_lanes(
-        inp: &In,
+    unsafe fn soft_lanes<R>(
+        inp: &In<R>,
         row: usize,
         tj: &[usize; MAX_LANES],
         g: &Group,
@@ -182,7 +250,7 @@ mod x86 {
         const HEAT: bool,
         const SOFT: bool,
     >(
-        inp: &In,
+        inp: &In<L::R>,
         lo: usize,
         hi: usize,
         acc: &mut [SphAcc],
@@ -202,24 +270,28 @@ mod x86 {
         {
             return ([0.0; 6], 0.0);
         }
-        let (pp, xp) = (ps.as_ptr() as *const f64, ex.as_ptr() as *const f64);
-        let sp = shifts.as_ptr() as *const f64;
+        let (pp, xp) = (ps.as_ptr() as *const L::R, ex.as_ptr() as *const L::R);
+        let sp = shifts.as_ptr() as *const L::R;
         let ap = acc.as_mut_ptr() as *mut f64;
         let zero = L::zero();
         let (two, half) = (L::splat(2.0), L::splat(-0.5));
         let mut vir = [zero; 6];
+        // narrow lanes: the virial's lane sums flushed to f64 per atom i
+        let mut vir_wide = [0.0f64; 6];
         let mut evdwl = 0.0;
         for i in lo..hi.min(nall) {
-            let pi = ps[i];
-            let (xi, yi, zi) = (L::splat(pi.x.x), L::splat(pi.x.y), L::splat(pi.x.z));
-            let (vxi, vyi, vzi) = (L::splat(pi.v.x), L::splat(pi.v.y), L::splat(pi.v.z));
-            let (s0i, s1i) = (L::splat(pi.s0), L::splat(pi.s1));
+            let pi = *ps.get_unchecked(i);
+            let c = |k: usize| L::splat(pi[k].into());
+            let (xi, yi, zi) = (c(0), c(1), c(2));
+            let (vxi, vyi, vzi) = (c(3), c(4), c(5));
+            let (s0i, s1i) = (c(6), c(7));
             let exi = *ex.get_unchecked(i);
-            let (ei, iri, rhoi) = (L::splat(exi[0]), L::splat(exi[1]), L::splat(exi[2]));
+            let e = |k: usize| L::splat(exi[k].into());
+            let (ei, iri, rhoi) = (e(0), e(1), e(2));
             let ti = (*typ.get_unchecked(i) as usize).min(n1 - 1);
             let row = ti * n1;
-            let frow = inp.ftab.as_ptr().add(row) as *const f64;
-            let hrow = inp.htab.as_ptr().add(if HEAT { row } else { 0 }) as *const f64;
+            let frow = inp.ftab.as_ptr().add(row) as *const L::R;
+            let hrow = inp.htab.as_ptr().add(if HEAT { row } else { 0 }) as *const L::R;
             let mi = *inp.mass.get_unchecked(ti);
             let (vmi, nmi) = (L::splat(mi), L::splat(-mi));
             let uni = *inp.funi.get_unchecked(ti);
@@ -286,8 +358,11 @@ mod x86 {
                 let (ej, irj, rhoj) = if !MORRIS {
                     let [a, b, c, _] = L::rows(|l| xp.add(g.j[l] * 4));
                     (a, b, c)
+                } else if heat_i && !L::WIDE {
+                    // f32 rows: one transpose is cheaper than eight inserts
+                    (L::rows(|l| xp.add(g.j[l] * 4))[0], s1j, zero)
                 } else if heat_i {
-                    (L::set(|l| *xp.add(g.j[l] * 4)), s1j, zero)
+                    (L::set(|l| (*xp.add(g.j[l] * 4)).into()), s1j, zero)
                 } else {
                     (zero, zero, zero)
                 };
@@ -379,8 +454,18 @@ mod x86 {
             if heat_i {
                 q.de += L::hsum(odh);
             }
+            if EV && !L::WIDE {
+                for k in 0..6 {
+                    vir_wide[k] += L::hsum(vir[k]);
+                    vir[k] = zero;
+                }
+            }
         }
-        (virial_out::<L>(&vir, EV), evdwl)
+        let mut out = virial_out::<L>(&vir, EV);
+        if !L::WIDE {
+            out = vir_wide;
+        }
+        (out, evdwl)
     }
 
     /// Defines one build of [`body`]: lanes `$l` compiled with the features `$f`.
@@ -394,7 +479,7 @@ mod x86 {
                 const HEAT: bool,
                 const SOFT: bool,
             >(
-                inp: &In,
+                inp: &In<<$l as Lanes>::R>,
                 lo: usize,
                 hi: usize,
                 acc: &mut [SphAcc],
@@ -416,37 +501,78 @@ mod x86 {
         /// The AVX-512F build (8 lanes).
         body_avx512, W8, "avx2,avx512f"
     );
+    build!(
+        /// Mixed precision: 8 f32 lanes, AVX2.
+        body_mixed_avx2, W8s, "avx2"
+    );
 }
 
-/// The fused loop over atoms `lo..hi` in build `isa` (which this CPU must run:
-/// [`Isa::runs`]).
-fn launch<const EV: bool, const MORRIS: bool, const HEAT: bool, const SOFT: bool>(
-    inp: &In,
-    isa: Isa,
-    lo: usize,
-    hi: usize,
-    acc: &mut [SphAcc],
-) -> ([f64; 6], f64) {
-    #[cfg(target_arch = "x86_64")]
-    if isa.runs() {
-        let hi = hi.min(inp.list.inum());
-        // SAFETY: the CPU has the build's instruction set; every index is clamped to
-        // the arrays inside the loop
-        return unsafe {
-            match isa {
-                Isa::Avx512 => x86::body_avx512::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc),
-                Isa::Avx2 => x86::body_avx2::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc),
-                Isa::Avx512Vl => x86::body_avx512vl::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc),
-            }
-        };
+/// The element type of the fused loop's lanes and records: f64 (the default) or f32
+/// (mixed precision); each picks its builds of the loop.
+pub(crate) trait Real: Copy + Into<f64> {
+    /// The fused loop over atoms `lo..hi` in build `isa` (which this CPU must run:
+    /// [`Isa::runs`]).
+    fn launch<const EV: bool, const MORRIS: bool, const HEAT: bool, const SOFT: bool>(
+        inp: &In<Self>,
+        isa: Isa,
+        lo: usize,
+        hi: usize,
+        acc: &mut [SphAcc],
+    ) -> ([f64; 6], f64);
+}
+
+impl Real for f64 {
+    fn launch<const EV: bool, const MORRIS: bool, const HEAT: bool, const SOFT: bool>(
+        inp: &In<f64>,
+        isa: Isa,
+        lo: usize,
+        hi: usize,
+        acc: &mut [SphAcc],
+    ) -> ([f64; 6], f64) {
+        #[cfg(target_arch = "x86_64")]
+        if isa.runs() {
+            let hi = hi.min(inp.list.inum());
+            // SAFETY: the CPU has the build's instruction set; every index is clamped
+            // to the arrays inside the loop
+            return unsafe {
+                match isa {
+                    Isa::Avx512 => x86::body_avx512::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc),
+                    Isa::Avx2 => x86::body_avx2::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc),
+                    Isa::Avx512Vl => x86::body_avx512vl::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc),
+                }
+            };
+        }
+        let _ = (inp, lo, hi, acc);
+        unreachable!("sph_fused without {isa:?}")
     }
-    let _ = (inp, lo, hi, acc);
-    unreachable!("sph_fused without {isa:?}")
 }
 
-/// [`launch`] for the style combination (`ev`, Morris, heat, soft) given at run time.
-fn dispatch(
-    inp: &In,
+impl Real for f32 {
+    /// 8 f32 lanes, the AVX2 build whatever `isa` (built with AVX-512VL the loop was
+    /// slower where heat conduction takes part: 6.6 against 5.7 ns per pair in the
+    /// timing test; as fast without).
+    fn launch<const EV: bool, const MORRIS: bool, const HEAT: bool, const SOFT: bool>(
+        inp: &In<f32>,
+        isa: Isa,
+        lo: usize,
+        hi: usize,
+        acc: &mut [SphAcc],
+    ) -> ([f64; 6], f64) {
+        #[cfg(target_arch = "x86_64")]
+        if isa.runs() {
+            let hi = hi.min(inp.list.inum());
+            // SAFETY: as for f64
+            return unsafe { x86::body_mixed_avx2::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc) };
+        }
+        let _ = (inp, lo, hi, acc);
+        unreachable!("sph_fused without {isa:?}")
+    }
+}
+
+/// [`Real::launch`] for the style combination (`ev`, Morris, heat, soft) given at run
+/// time.
+fn dispatch<R: Real>(
+    inp: &In<R>,
     isa: Isa,
     (ev, morris, heat, soft): (bool, bool, bool, bool),
     lo: usize,
@@ -456,10 +582,10 @@ fn dispatch(
     macro_rules! pick {
         ($ev:literal, $m:literal) => {
             match (heat, soft) {
-                (true, true) => launch::<$ev, $m, true, true>(inp, isa, lo, hi, acc),
-                (true, false) => launch::<$ev, $m, true, false>(inp, isa, lo, hi, acc),
-                (false, true) => launch::<$ev, $m, false, true>(inp, isa, lo, hi, acc),
-                (false, false) => launch::<$ev, $m, false, false>(inp, isa, lo, hi, acc),
+                (true, true) => R::launch::<$ev, $m, true, true>(inp, isa, lo, hi, acc),
+                (true, false) => R::launch::<$ev, $m, true, false>(inp, isa, lo, hi, acc),
+                (false, true) => R::launch::<$ev, $m, false, true>(inp, isa, lo, hi, acc),
+                (false, false) => R::launch::<$ev, $m, false, false>(inp, isa, lo, hi, acc),
             }
         };
     }
@@ -506,25 +632,51 @@ pub fn run(
     }
     // one pass over the atoms: x, vest, P/ρ² (LAMMPS's operation order), 1/ρ or c0;
     // and esph, 1/ρ, ρ
-    (0..nall)
-        .into_par_iter()
-        .with_min_len(4096)
-        .map(|i| {
-            let t = (a.typ[i] as usize).min(n);
-            let rho = a.rho[i];
-            SphP {
-                x: a.x[i],
-                v: a.vest[i],
-                s0: super::sph_taitwater::tait_p_over_rho2_one(force, t, rho),
-                s1: if morris { 1.0 / rho } else { force.c0[t] },
-            }
-        })
-        .collect_into_vec(&mut sc.ps);
-    (0..nall)
-        .into_par_iter()
-        .with_min_len(4096)
-        .map(|i| [a.esph[i], 1.0 / a.rho[i], a.rho[i], 0.0])
-        .collect_into_vec(&mut sc.ex);
+    let rec = |i: usize| {
+        let t = (a.typ[i] as usize).min(n);
+        let rho = a.rho[i];
+        SphP {
+            x: a.x[i],
+            v: a.vest[i],
+            s0: super::sph_taitwater::tait_p_over_rho2_one(force, t, rho),
+            s1: if morris { 1.0 / rho } else { force.c0[t] },
+        }
+    };
+    let exr = |i: usize| [a.esph[i], 1.0 / a.rho[i], a.rho[i], 0.0];
+    let mixed = sim.force.precision == Precision::Mixed;
+    if mixed {
+        let o = 0.5 * (sim.domain.boxlo + sim.domain.boxhi);
+        let e0 = a.esph.first().copied().unwrap_or(0.0);
+        (0..nall)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|i| {
+                let p = rec(i);
+                let x = p.x - o;
+                [x.x, x.y, x.z, p.v.x, p.v.y, p.v.z, p.s0, p.s1].map(|v| v as f32)
+            })
+            .collect_into_vec(&mut sc.pf);
+        (0..nall)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|i| {
+                let mut r = exr(i);
+                r[0] -= e0;
+                r.map(|v| v as f32)
+            })
+            .collect_into_vec(&mut sc.exf);
+    } else {
+        (0..nall)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(rec)
+            .collect_into_vec(&mut sc.ps);
+        (0..nall)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(exr)
+            .collect_into_vec(&mut sc.ex);
+    }
     let mut mred = Vec::new();
     let mut hon = Vec::new();
     if let Some(h) = heat {
@@ -566,7 +718,7 @@ pub fn run(
     let list = nb.inner.get(&nb.list, sim.force.neval).unwrap_or(&nb.list);
     let shifts = super::sph_simd::padded_shifts(list);
     let inp = In {
-        ps: &sc.ps,
+        ps: records(&sc.ps),
         ex: &sc.ex,
         list,
         shifts: &shifts,
@@ -586,11 +738,23 @@ pub fn run(
     let kinds = (ev, morris, heat.is_some(), soft.is_some());
     let isa = Isa::best();
     let inum = list.inum().min(nall);
-    let out = sc
-        .blocks
-        .run_with(inum, nall, &list.offsets, |lo, hi, acc| {
-            dispatch(&inp, isa, kinds, lo, hi, acc)
-        });
+    let out = if mixed {
+        let tabs = (
+            &narrow4(&shifts)[..],
+            &narrow4(inp.ftab)[..],
+            &narrow4(inp.htab)[..],
+        );
+        let inp = inp.narrowed(&sc.pf, &sc.exf, tabs);
+        sc.blocks
+            .run_with(inum, nall, &list.offsets, |lo, hi, acc| {
+                dispatch(&inp, isa, kinds, lo, hi, acc)
+            })
+    } else {
+        sc.blocks
+            .run_with(inum, nall, &list.offsets, |lo, hi, acc| {
+                dispatch(&inp, isa, kinds, lo, hi, acc)
+            })
+    };
     super::sph_common::add_accumulators(sim, &mut sc.blocks);
     for (vir, e) in &out {
         for k in 0..6 {
@@ -742,7 +906,7 @@ mod tests {
                 }
             }
             let inp = In {
-                ps: &ps,
+                ps: records(&ps),
                 ex: &ex,
                 list: &list,
                 shifts: &shifts,
@@ -850,7 +1014,7 @@ mod timing {
         let hon = [true; 3];
         let smax = [0.5; 3];
         let inp = In {
-            ps: &ps,
+            ps: records(&ps),
             ex: &ex,
             list: &list,
             shifts: &shifts,
@@ -866,6 +1030,10 @@ mod timing {
             hon: &hon,
             smax: &smax,
         };
+        let ps32: Vec<[f32; 8]> = records(&ps).iter().map(|r| r.map(|v| v as f32)).collect();
+        let ex32: Vec<[f32; 4]> = ex.iter().map(|r| r.map(|v| v as f32)).collect();
+        let (sh32, ft32, ht32) = (narrow4(&shifts), narrow4(&ftab), narrow4(&htab));
+        let inp32 = inp.narrowed(&ps32, &ex32, (&sh32, &ft32, &ht32));
         let pairs = list.entries.len();
         println!("{n} atoms, {:.1} pairs/atom", pairs as f64 / n as f64);
         for kinds in [
@@ -875,17 +1043,23 @@ mod timing {
             (false, false, true, true),
         ] {
             for isa in Isa::all_here() {
-                let mut acc = vec![SphAcc::default(); n];
-                let mut best = f64::MAX;
-                for _ in 0..15 {
-                    let t = std::time::Instant::now();
-                    dispatch(&inp, isa, kinds, 0, n, &mut acc);
-                    best = best.min(t.elapsed().as_secs_f64());
+                for mixed in [false, true] {
+                    let mut acc = vec![SphAcc::default(); n];
+                    let mut best = f64::MAX;
+                    for _ in 0..15 {
+                        let t = std::time::Instant::now();
+                        if mixed {
+                            dispatch(&inp32, isa, kinds, 0, n, &mut acc);
+                        } else {
+                            dispatch(&inp, isa, kinds, 0, n, &mut acc);
+                        }
+                        best = best.min(t.elapsed().as_secs_f64());
+                    }
+                    println!(
+                        "{kinds:?} {isa:?} mixed {mixed}: {:.2} ns/pair",
+                        best * 1e9 / pairs as f64
+                    );
                 }
-                println!(
-                    "{kinds:?} {isa:?}: {:.2} ns/pair",
-                    best * 1e9 / pairs as f64
-                );
             }
         }
     }

@@ -117,7 +117,15 @@ pub(crate) mod x86 {
     pub(crate) trait Lanes: Copy {
         /// The number of lanes.
         const N: usize;
-        /// A vector of `N` doubles.
+        /// The element type of the lanes and of the records [`Lanes::rows`] reads
+        /// (f64, or f32 in the mixed-precision widths). Values given or taken as f64
+        /// ([`Lanes::splat`], [`Lanes::set`], [`Lanes::hsum`], [`Lanes::store`],
+        /// [`Lanes::load`], [`Lanes::scatter`]'s accumulators) are converted.
+        type R: Copy + Into<f64>;
+        /// The lanes hold doubles: sums kept in lanes over many atoms (the virial) are
+        /// exact enough; f32 lanes flush them to f64 per atom instead.
+        const WIDE: bool;
+        /// A vector of `N` elements.
         type V: Copy;
         /// A lane mask.
         type M: Copy;
@@ -147,12 +155,12 @@ pub(crate) mod x86 {
         unsafe fn load(p: *const f64) -> Self::V;
         /// The vector of lanes `f(0), ..., f(N - 1)`.
         unsafe fn set(f: impl Fn(usize) -> f64) -> Self::V;
-        /// Lane l's row of four doubles at `p(l)`, as four columns.
-        unsafe fn rows(p: impl Fn(usize) -> *const f64) -> [Self::V; 4];
+        /// Lane l's row of four elements at `p(l)`, as four columns.
+        unsafe fn rows(p: impl Fn(usize) -> *const Self::R) -> [Self::V; 4];
         /// [`Lanes::rows`] plus, per lane, the row of four at `s(l)` (a shift).
         unsafe fn rows_plus(
-            p: impl Fn(usize) -> *const f64,
-            s: impl Fn(usize) -> *const f64,
+            p: impl Fn(usize) -> *const Self::R,
+            s: impl Fn(usize) -> *const Self::R,
         ) -> [Self::V; 4];
         /// Add `[c0, c1, c2, c3]` and `de` of lane l to the record of five doubles at
         /// `ap + 5 g.j[l]`, for the group's valid lanes, one after the other.
@@ -229,6 +237,8 @@ pub(crate) mod x86 {
 
     impl Lanes for W4 {
         const N: usize = 4;
+        type R = f64;
+        const WIDE: bool = true;
         type V = __m256d;
         type M = __m256d;
         #[inline(always)]
@@ -374,6 +384,8 @@ pub(crate) mod x86 {
 
     impl Lanes for W8 {
         const N: usize = 8;
+        type R = f64;
+        const WIDE: bool = true;
         type V = __m512d;
         type M = __mmask8;
         #[inline(always)]
@@ -517,6 +529,166 @@ pub(crate) mod x86 {
             _mm512_storeu_si512(g.j.as_mut_ptr() as *mut __m512i, j);
             _mm512_storeu_si512(g.sh.as_mut_ptr() as *mut __m512i, sh);
             g
+        }
+    }
+
+    /// Mixed precision (`-sf mixed`): eight f32 lanes in a `__m256` (AVX2), masks as
+    /// all-ones lanes. Records are rows of f32 (a particle: 32 bytes), so a transpose
+    /// moves half the bytes of [`W4`]'s per lane; sums leave the lanes as f64
+    /// ([`Lanes::hsum`], [`Lanes::scatter`]). The groups are cut out of the list lane
+    /// by lane: [`W8`]'s AVX-512 loads made the loop slower (7.0 against 4.6 ns per
+    /// pair in `sph_fused`'s timing test: 512-bit instructions close port 1's vector
+    /// unit).
+    #[derive(Clone, Copy)]
+    pub(crate) struct W8s;
+
+    /// Four 256-bit rows `[r_l | r_{l+4}]` (l = 0..3; r: four f32) to the four columns
+    /// of the eight r's, or back (its own inverse): the 4x4 transpose in each half.
+    #[inline(always)]
+    unsafe fn transpose8s(a: [__m256; 4]) -> [__m256; 4] {
+        let t0 = _mm256_unpacklo_ps(a[0], a[1]);
+        let t1 = _mm256_unpackhi_ps(a[0], a[1]);
+        let t2 = _mm256_unpacklo_ps(a[2], a[3]);
+        let t3 = _mm256_unpackhi_ps(a[2], a[3]);
+        [
+            _mm256_shuffle_ps::<0x44>(t0, t2),
+            _mm256_shuffle_ps::<0xEE>(t0, t2),
+            _mm256_shuffle_ps::<0x44>(t1, t3),
+            _mm256_shuffle_ps::<0xEE>(t1, t3),
+        ]
+    }
+
+    /// The rows of four f32 at `p` and `q` in one register: `[*p | *q]`.
+    #[inline(always)]
+    unsafe fn pair_s(p: *const f32, q: *const f32) -> __m256 {
+        _mm256_insertf128_ps::<1>(_mm256_castps128_ps256(_mm_loadu_ps(p)), _mm_loadu_ps(q))
+    }
+
+    impl Lanes for W8s {
+        const N: usize = 8;
+        type R = f32;
+        const WIDE: bool = false;
+        type V = __m256;
+        type M = __m256;
+        #[inline(always)]
+        unsafe fn splat(x: f64) -> __m256 {
+            _mm256_set1_ps(x as f32)
+        }
+        #[inline(always)]
+        unsafe fn zero() -> __m256 {
+            _mm256_setzero_ps()
+        }
+        #[inline(always)]
+        unsafe fn add(a: __m256, b: __m256) -> __m256 {
+            _mm256_add_ps(a, b)
+        }
+        #[inline(always)]
+        unsafe fn sub(a: __m256, b: __m256) -> __m256 {
+            _mm256_sub_ps(a, b)
+        }
+        #[inline(always)]
+        unsafe fn mul(a: __m256, b: __m256) -> __m256 {
+            _mm256_mul_ps(a, b)
+        }
+        #[inline(always)]
+        unsafe fn div(a: __m256, b: __m256) -> __m256 {
+            _mm256_div_ps(a, b)
+        }
+        #[inline(always)]
+        unsafe fn sqrt(a: __m256) -> __m256 {
+            _mm256_sqrt_ps(a)
+        }
+        #[inline(always)]
+        unsafe fn neg(a: __m256) -> __m256 {
+            _mm256_xor_ps(a, _mm256_set1_ps(-0.0))
+        }
+        #[inline(always)]
+        unsafe fn lt(a: __m256, b: __m256) -> __m256 {
+            _mm256_cmp_ps::<_CMP_LT_OQ>(a, b)
+        }
+        #[inline(always)]
+        unsafe fn and(a: __m256, b: __m256) -> __m256 {
+            _mm256_and_ps(a, b)
+        }
+        #[inline(always)]
+        unsafe fn first(n: usize) -> __m256 {
+            let idx = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+            _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(n.min(8) as i32), idx))
+        }
+        #[inline(always)]
+        unsafe fn keep(m: __m256, a: __m256) -> __m256 {
+            _mm256_and_ps(m, a)
+        }
+        #[inline(always)]
+        unsafe fn bits(m: __m256) -> usize {
+            _mm256_movemask_ps(m) as usize
+        }
+        #[inline(always)]
+        unsafe fn hsum(a: __m256) -> f64 {
+            let lo = _mm256_cvtps_pd(_mm256_castps256_ps128(a));
+            let hi = _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(a));
+            s4::hsum(_mm256_add_pd(lo, hi))
+        }
+        #[inline(always)]
+        unsafe fn store(a: __m256, p: *mut f64) {
+            _mm256_storeu_pd(p, _mm256_cvtps_pd(_mm256_castps256_ps128(a)));
+            _mm256_storeu_pd(p.add(4), _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(a)));
+        }
+        #[inline(always)]
+        unsafe fn load(p: *const f64) -> __m256 {
+            let lo = _mm256_cvtpd_ps(_mm256_loadu_pd(p));
+            let hi = _mm256_cvtpd_ps(_mm256_loadu_pd(p.add(4)));
+            _mm256_insertf128_ps::<1>(_mm256_castps128_ps256(lo), hi)
+        }
+        #[inline(always)]
+        unsafe fn set(f: impl Fn(usize) -> f64) -> __m256 {
+            let g = |l: usize| f(l) as f32;
+            _mm256_set_ps(g(7), g(6), g(5), g(4), g(3), g(2), g(1), g(0))
+        }
+        #[inline(always)]
+        unsafe fn rows(p: impl Fn(usize) -> *const f32) -> [__m256; 4] {
+            transpose8s([
+                pair_s(p(0), p(4)),
+                pair_s(p(1), p(5)),
+                pair_s(p(2), p(6)),
+                pair_s(p(3), p(7)),
+            ])
+        }
+        #[inline(always)]
+        unsafe fn rows_plus(
+            p: impl Fn(usize) -> *const f32,
+            s: impl Fn(usize) -> *const f32,
+        ) -> [__m256; 4] {
+            transpose8s([
+                _mm256_add_ps(pair_s(p(0), p(4)), pair_s(s(0), s(4))),
+                _mm256_add_ps(pair_s(p(1), p(5)), pair_s(s(1), s(5))),
+                _mm256_add_ps(pair_s(p(2), p(6)), pair_s(s(2), s(6))),
+                _mm256_add_ps(pair_s(p(3), p(7)), pair_s(s(3), s(7))),
+            ])
+        }
+        #[inline(always)]
+        unsafe fn scatter(ap: *mut f64, g: &Group, c: [__m256; 4], de: __m256) {
+            // rows [q_l | q_{l+4}] of (c0..c3) per lane, each widened to f64
+            let q = transpose8s(c);
+            let mut des = [0.0f64; 8];
+            Self::store(de, des.as_mut_ptr());
+            let n = g.n.min(8);
+            for l in 0..8 {
+                if l < n {
+                    let p = ap.add(g.j[l] * 5);
+                    let r = if l < 4 {
+                        _mm256_castps256_ps128(q[l])
+                    } else {
+                        _mm256_extractf128_ps::<1>(q[l - 4])
+                    };
+                    _mm256_storeu_pd(p, _mm256_add_pd(_mm256_loadu_pd(p), _mm256_cvtps_pd(r)));
+                    *p.add(4) += des[l];
+                }
+            }
+        }
+        #[inline(always)]
+        unsafe fn group<'a>(c: &'a [NeighEntry], nall: usize, nsh: usize) -> Group<'a> {
+            group_scalar(c, nall, nsh, 8)
         }
     }
 

@@ -17,6 +17,8 @@ pub struct PairSphTaitwater {
     ps: Vec<super::sph_common::SphP>,
     /// Accumulators of the per-atom virial pass.
     vblocks: super::sph_common::Blocks<[f64; 6]>,
+    /// The buffers of the fused sweep, which runs the style in mixed precision.
+    fused: super::sph_fused::Scratch,
 }
 
 /// Factory for the registry.
@@ -357,6 +359,12 @@ impl Pair for PairSphTaitwater {
     );
     fn compute(&mut self, sim: &mut Sim) -> Result<()> {
         let co = &self.co;
+        if sim.force.precision == super::sph_fused::Precision::Mixed
+            && super::sph_fused::run(sim, (co, false), None, None, &mut self.fused)
+        {
+            self.vatom_pass(sim);
+            return Ok(());
+        }
         let pr = tait_p_over_rho2(sim, co);
         use rayon::prelude::*;
         let c: Vec<f64> = sim
@@ -379,6 +387,9 @@ impl Pair for PairSphTaitwater {
     }
     fn fused_part(&self) -> Option<super::sph_fused::Part<'_>> {
         Some(super::sph_fused::Part::Tait(&self.co))
+    }
+    fn runs_mixed(&self) -> bool {
+        super::sph_simd::available()
     }
     fn vatom_pass(&mut self, sim: &mut Sim) {
         if !sim.force.vflag_atom {

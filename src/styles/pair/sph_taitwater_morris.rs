@@ -19,6 +19,8 @@ pub struct PairSphTaitwaterMorris {
     ps: Vec<SphP>,
     /// Accumulators of the per-atom virial pass.
     vblocks: super::sph_common::Blocks<[f64; 6]>,
+    /// The buffers of the fused sweep, which runs the style in mixed precision.
+    fused: super::sph_fused::Scratch,
 }
 
 /// Factory for the registry.
@@ -171,6 +173,12 @@ impl Pair for PairSphTaitwaterMorris {
     );
     fn compute(&mut self, sim: &mut Sim) -> Result<()> {
         let co = &self.co;
+        if sim.force.precision == super::sph_fused::Precision::Mixed
+            && super::sph_fused::run(sim, (co, true), None, None, &mut self.fused)
+        {
+            self.vatom_pass(sim);
+            return Ok(());
+        }
         let mass = type_masses(sim);
         if sim.neighbor.vest_ghost.is_none() {
             let a = &sim.atoms;
@@ -224,6 +232,9 @@ impl Pair for PairSphTaitwaterMorris {
     }
     fn fused_part(&self) -> Option<super::sph_fused::Part<'_>> {
         Some(super::sph_fused::Part::Morris(&self.co))
+    }
+    fn runs_mixed(&self) -> bool {
+        super::sph_simd::available()
     }
     fn vatom_pass(&mut self, sim: &mut Sim) {
         if sim.force.vflag_atom {
