@@ -35,6 +35,13 @@ The scenes and their errors (all dimensionless):
     rigid spin  the same runs: a torque-free symmetric top, max over the atoms
                 of |r - xcm - exact| / the body's half-length (2)
 
+With --mixed, rlmp also runs each point with `-sf mixed` (issue 10: the SPH pair
+sweep in mixed precision, f32 lanes and f64 accumulation) as a third program,
+`rlmp-mixed` (triangles in the plot; its own columns in wp_paired.md, and a verdict
+line per scene: its error and loop time against rlmp's). Scenes whose pair style
+has no mixed variant (heat: sph/heatconduction alone; shock; rigid) run in double
+precision there (rlmp's setup line says so), so only poiseuille differs.
+
 Time: `wall` is the whole process (start-up, setup, output), `loop` the sum of
 the log's "Loop time of" lines. rlmp runs with RAYON_NUM_THREADS=1, LAMMPS as
 one process (1 MPI rank, OMP_NUM_THREADS=1). Runs of the two programs are
@@ -44,6 +51,7 @@ fastest wall time is kept (the error is the same every time).
 Usage:
     .venv/bin/python tools/report_wp.py [--out DIR] [--scenes heat,shock,...]
                                         [--quick] [-r N] [--no-lmp] [--keep]
+                                        [--mixed]
 (also `tools/report.py wp ...`). $RLMP and $LMP override the programs
 (tools/report_common.py: rlmp_exe(), lmp_exe()).
 """
@@ -350,14 +358,17 @@ def run_point(prog: str, scene: Scene, p: Point, repeats: int, keep: bool):
     """Run one point repeats times; return a result row dict (errors, times) or
     a row with an `error` message."""
     root = rc.repo_root()
-    if prog == "rlmp":
+    pre = []
+    if prog in ("rlmp", "rlmp-mixed"):
         exe, env = rc.rlmp_exe(), {"RAYON_NUM_THREADS": "1"}
+        if prog == "rlmp-mixed":
+            pre = ["-sf", "mixed"]
     else:
         exe, env = rc.lmp_exe(), {"OMP_NUM_THREADS": "1"}
     best = None
     for _ in range(repeats):
-        code, scratch, wall = rc.run_deck(exe, scene.deck, [], deck_args(p) + list(scene.extra),
-                                          root, env=env)
+        code, scratch, wall = rc.run_deck(exe, scene.deck, [],
+                                          pre + deck_args(p) + list(scene.extra), root, env=env)
         if code != 0:
             tail = (scratch / "screen.txt").read_text(errors="replace").strip().split("\n")[-3:]
             return {"fail": f"rc {code}: {' / '.join(tail)}", "scratch": scratch}
@@ -380,7 +391,8 @@ def run_point(prog: str, scene: Scene, p: Point, repeats: int, keep: bool):
 
 COLOURS = {"heat": "tab:red", "heat h=3dx": "tab:orange", "poiseuille": "tab:blue", "shock": "tab:green",
            "rigid fall": "tab:gray", "rigid spin": "tab:purple"}
-MARKERS = {"rlmp": "o", "lammps": "s"}
+MARKERS = {"rlmp": "o", "lammps": "s", "rlmp-mixed": "^"}
+LINES = {"rlmp": "-", "lammps": "--", "rlmp-mixed": "-."}
 
 
 def plot(rows, path: Path) -> bool:
@@ -396,12 +408,12 @@ def plot(rows, path: Path) -> bool:
     for ax, key, label in ((axes[0], "wall", "wall time of the process [s]"),
                            (axes[1], "loop", "loop time (LAMMPS's \"Loop time of\") [s]")):
         for label_scene in COLOURS:
-            for prog in ("rlmp", "lammps"):
+            for prog in MARKERS:
                 pts = [r for r in rows if r["scene"] == label_scene and r["program"] == prog
                        and r.get(key) is not None and r.get("error") is not None]
                 if not pts:
                     continue
-                style = "-" if prog == "rlmp" else "--"
+                style = LINES[prog]
                 for series, fill in (("res", True), ("dt", False)):
                     # along the series: by resolution, or by decreasing dt
                     order = (lambda r: r["res"] or 0) if series == "res" else (lambda r: -r["dt"])
@@ -424,6 +436,9 @@ def plot(rows, path: Path) -> bool:
                if any(r["scene"] == s for r in rows)]
     handles += [Line2D([], [], color="k", marker="o", linestyle="-", label="rlmp (1 thread)"),
                 Line2D([], [], color="k", marker="s", linestyle="--", label="LAMMPS (1 rank)"),
+                *([Line2D([], [], color="k", marker="^", linestyle="-.",
+                          label="rlmp -sf mixed (1 thread)")]
+                  if any(r["program"] == "rlmp-mixed" for r in rows) else []),
                 Line2D([], [], color="k", marker="o", markerfacecolor="none", linestyle=":",
                        label="dt varied at one resolution (hollow)")]
     axes[1].legend(handles=handles, fontsize=8, loc="best")
@@ -492,6 +507,29 @@ def verdict(rows) -> list:
                                      np.log([r["error"] for r in pts]), 1)[0])
                 s += f"; error ~ dt^{k:.2f}"
         lines.append(s)
+    return lines + mixed_verdict(rows)
+
+
+def mixed_verdict(rows) -> list:
+    """One line per scene with rlmp-mixed points: its error against rlmp's (the
+    relative change, largest and median) and rlmp's loop time over its own."""
+    lines = []
+    for scene in COLOURS:
+        pairs = [(r, q) for r in rows if r["scene"] == scene and r["program"] == "rlmp"
+                 for q in rows if q["scene"] == scene and q["program"] == "rlmp-mixed"
+                 and q["res"] == r["res"] and q["dt"] == r["dt"]
+                 and r.get("error") is not None and q.get("error") is not None]
+        if not pairs:
+            continue
+        rel = [abs(q["error"] - r["error"]) / max(abs(r["error"]), 1e-300) for r, q in pairs]
+        loop = [r["loop"] / q["loop"] for r, q in pairs if r.get("loop") and q.get("loop")]
+        s = (f"- **{scene}, -sf mixed**: {len(pairs)} points; error against the exact solution "
+             f"changes by at most {max(rel):.1e} relative to rlmp's (median "
+             f"{float(np.median(rel)):.1e})")
+        if loop:
+            s += (f"; rlmp/rlmp-mixed loop time {min(loop):.2g}-{max(loop):.2g}x (median "
+                  f"{float(np.median(loop)):.2g}x)")
+        lines.append(s)
     return lines
 
 
@@ -505,6 +543,8 @@ def main(argv=None) -> int:
     ap.add_argument("-r", "--repeats", type=int, default=1, help="runs per point (fastest kept)")
     ap.add_argument("--no-lmp", action="store_true", help="rlmp only")
     ap.add_argument("--keep", action="store_true", help="keep the scratch directories")
+    ap.add_argument("--mixed", action="store_true",
+                    help="also run rlmp -sf mixed (a third program, rlmp-mixed)")
     args = ap.parse_args(argv)
 
     out = Path(args.out) if args.out else rc.repo_root() / "tools" / "results" / "wp"
@@ -515,6 +555,8 @@ def main(argv=None) -> int:
         log(f"report_wp: unknown scene(s) {unknown}")
         return 2
     progs = ["rlmp"] if args.no_lmp else ["rlmp", "lammps"]
+    if args.mixed:
+        progs.insert(1, "rlmp-mixed")
     if not rc.rlmp_exe().exists():
         log(f"report_wp: {rc.rlmp_exe()} missing (cargo build --release)")
         return 2
@@ -550,23 +592,32 @@ def main(argv=None) -> int:
                           title="## Work-precision (tools/report_wp.py)")
     lines = verdict(rows)
     paired = []
+    has_mixed = any(r["program"] == "rlmp-mixed" for r in rows)
     for r in rows:
         if r["program"] != "rlmp":
             continue
-        q = next((q for q in rows if q["program"] == "lammps" and q["scene"] == r["scene"]
-                  and q["res"] == r["res"] and q["dt"] == r["dt"]), None)
+        same = lambda prog: next((q for q in rows if q["program"] == prog  # noqa: E731
+                                  and q["scene"] == r["scene"] and q["res"] == r["res"]
+                                  and q["dt"] == r["dt"]), None)
+        q = same("lammps")
         if q is None:
             continue
-        paired.append([r["scene"], r["res"] if r["res"] is not None else "-", r["dt"],
-                       r["steps"], r["atoms"], r["error"], q["error"], r["wall"], q["wall"],
-                       r["loop"], q["loop"], q["wall"] / r["wall"],
-                       q["loop"] / r["loop"] if r["loop"] and q["loop"] else None])
+        row = [r["scene"], r["res"] if r["res"] is not None else "-", r["dt"],
+               r["steps"], r["atoms"], r["error"], q["error"], r["wall"], q["wall"],
+               r["loop"], q["loop"], q["wall"] / r["wall"],
+               q["loop"] / r["loop"] if r["loop"] and q["loop"] else None]
+        if has_mixed:
+            m = same("rlmp-mixed") or {}
+            row += [m.get("error"), m.get("loop"),
+                    q["loop"] / m["loop"] if m.get("loop") and q["loop"] else None]
+        paired.append(row)
     if paired:
-        side = rc.write_table(out / "wp_paired.md",
-                              ["scene", "res", "dt", "steps", "atoms", "error rlmp", "error LAMMPS",
-                               "wall rlmp [s]", "wall LAMMPS [s]", "loop rlmp [s]",
-                               "loop LAMMPS [s]", "LAMMPS/rlmp wall", "LAMMPS/rlmp loop"],
-                              paired, title="### Side by side")
+        cols = ["scene", "res", "dt", "steps", "atoms", "error rlmp", "error LAMMPS",
+                "wall rlmp [s]", "wall LAMMPS [s]", "loop rlmp [s]",
+                "loop LAMMPS [s]", "LAMMPS/rlmp wall", "LAMMPS/rlmp loop"]
+        if has_mixed:
+            cols += ["error rlmp-mixed", "loop rlmp-mixed [s]", "LAMMPS/rlmp-mixed loop"]
+        side = rc.write_table(out / "wp_paired.md", cols, paired, title="### Side by side")
     with open(out / "WP.md", "a") as f:
         if paired:
             f.write("\n" + side)

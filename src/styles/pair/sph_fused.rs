@@ -98,6 +98,10 @@ pub struct Scratch {
     /// centre, esph relative to atom 0's).
     pf: Vec<[f32; 8]>,
     exf: Vec<[f32; 4]>,
+    /// Sweep the half list as built, not the inner list: a single style's list has
+    /// its own cutoff, and filtering it cost more than the skin's pairs (callgrind,
+    /// sph_bench n 16: 34 M instructions of filter against 42 M of sweep).
+    pub half_only: bool,
 }
 
 /// The precision of the fused sweep's pair arithmetic, chosen on the command line
@@ -714,8 +718,12 @@ pub fn run(
     // the inner list (the pairs within the force cutoffs plus an inner skin) when it
     // was filtered for this evaluation, else the half list; asked for again
     let nb = &mut sim.neighbor;
-    nb.inner.wanted = true;
-    let list = nb.inner.get(&nb.list, sim.force.neval).unwrap_or(&nb.list);
+    let list = if sc.half_only {
+        &nb.list
+    } else {
+        nb.inner.wanted = true;
+        nb.inner.get(&nb.list, sim.force.neval).unwrap_or(&nb.list)
+    };
     let shifts = super::sph_simd::padded_shifts(list);
     let inp = In {
         ps: records(&sc.ps),

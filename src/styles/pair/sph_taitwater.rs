@@ -359,6 +359,7 @@ impl Pair for PairSphTaitwater {
     );
     fn compute(&mut self, sim: &mut Sim) -> Result<()> {
         let co = &self.co;
+        self.fused.half_only = true;
         if sim.force.precision == super::sph_fused::Precision::Mixed
             && super::sph_fused::run(sim, (co, false), None, None, &mut self.fused)
         {

@@ -173,6 +173,7 @@ impl Pair for PairSphTaitwaterMorris {
     );
     fn compute(&mut self, sim: &mut Sim) -> Result<()> {
         let co = &self.co;
+        self.fused.half_only = true;
         if sim.force.precision == super::sph_fused::Precision::Mixed
             && super::sph_fused::run(sim, (co, true), None, None, &mut self.fused)
         {
