@@ -20,6 +20,13 @@
 //! solid: soft's skip list below [`SOFT_SHARE_MIN`] of the pairs), soft runs on its
 //! own skip list after the sweep instead: that is cheaper than testing every group.
 //!
+//! Mixed precision (`-sf mixed`, [`Precision::Mixed`]): the same body over eight f32
+//! lanes ([`super::sph_lanes::x86::W8s`]), with f32 records built in [`run`]'s prep
+//! (positions relative to the box centre, esph relative to atom 0's); the sums per atom
+//! i (and the virial) leave the lanes per i as f64, the j terms are added to the f64
+//! accumulators, and integration is untouched. Single sph/taitwater[/morris] styles run
+//! this sweep too in that mode ([`run`] with neither heat nor soft).
+//!
 //! Run only during steps on CPUs with AVX2 ([`run`] returns false otherwise, and the
 //! hybrid style runs its sub-styles one by one as before); the build is
 //! [`super::sph_lanes::Isa::best`] (`RLMP_SIMD=avx2` forces the 4-lane one).
@@ -513,10 +520,13 @@ mod x86 {
 
 /// The element type of the fused loop's lanes and records: f64 (the default) or f32
 /// (mixed precision); each picks its builds of the loop.
-pub(crate) trait Real: Copy + Into<f64> {
-    /// The fused loop over atoms `lo..hi` in build `isa` (which this CPU must run:
-    /// [`Isa::runs`]).
-    fn launch<const EV: bool, const MORRIS: bool, const HEAT: bool, const SOFT: bool>(
+pub(crate) trait Real: Copy + Into<f64> + Sync {
+    /// The build of the fused loop over atoms `lo..hi` for `isa`.
+    ///
+    /// # Safety
+    /// The CPU must run `isa` ([`Isa::runs`]).
+    #[cfg(target_arch = "x86_64")]
+    unsafe fn build<const EV: bool, const MORRIS: bool, const HEAT: bool, const SOFT: bool>(
         inp: &In<Self>,
         isa: Isa,
         lo: usize,
@@ -526,28 +536,19 @@ pub(crate) trait Real: Copy + Into<f64> {
 }
 
 impl Real for f64 {
-    fn launch<const EV: bool, const MORRIS: bool, const HEAT: bool, const SOFT: bool>(
+    #[cfg(target_arch = "x86_64")]
+    unsafe fn build<const EV: bool, const MORRIS: bool, const HEAT: bool, const SOFT: bool>(
         inp: &In<f64>,
         isa: Isa,
         lo: usize,
         hi: usize,
         acc: &mut [SphAcc],
     ) -> ([f64; 6], f64) {
-        #[cfg(target_arch = "x86_64")]
-        if isa.runs() {
-            let hi = hi.min(inp.list.inum());
-            // SAFETY: the CPU has the build's instruction set; every index is clamped
-            // to the arrays inside the loop
-            return unsafe {
-                match isa {
-                    Isa::Avx512 => x86::body_avx512::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc),
-                    Isa::Avx2 => x86::body_avx2::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc),
-                    Isa::Avx512Vl => x86::body_avx512vl::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc),
-                }
-            };
+        match isa {
+            Isa::Avx512 => x86::body_avx512::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc),
+            Isa::Avx2 => x86::body_avx2::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc),
+            Isa::Avx512Vl => x86::body_avx512vl::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc),
         }
-        let _ = (inp, lo, hi, acc);
-        unreachable!("sph_fused without {isa:?}")
     }
 }
 
@@ -555,25 +556,39 @@ impl Real for f32 {
     /// 8 f32 lanes, the AVX2 build whatever `isa` (built with AVX-512VL the loop was
     /// slower where heat conduction takes part: 6.6 against 5.7 ns per pair in the
     /// timing test; as fast without).
-    fn launch<const EV: bool, const MORRIS: bool, const HEAT: bool, const SOFT: bool>(
+    #[cfg(target_arch = "x86_64")]
+    unsafe fn build<const EV: bool, const MORRIS: bool, const HEAT: bool, const SOFT: bool>(
         inp: &In<f32>,
-        isa: Isa,
+        _isa: Isa,
         lo: usize,
         hi: usize,
         acc: &mut [SphAcc],
     ) -> ([f64; 6], f64) {
-        #[cfg(target_arch = "x86_64")]
-        if isa.runs() {
-            let hi = hi.min(inp.list.inum());
-            // SAFETY: as for f64
-            return unsafe { x86::body_mixed_avx2::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc) };
-        }
-        let _ = (inp, lo, hi, acc);
-        unreachable!("sph_fused without {isa:?}")
+        x86::body_mixed_avx2::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc)
     }
 }
 
-/// [`Real::launch`] for the style combination (`ev`, Morris, heat, soft) given at run
+/// The fused loop over atoms `lo..hi` in build `isa` (which this CPU must run:
+/// [`Isa::runs`]) for element type `R`.
+fn launch<R: Real, const EV: bool, const MORRIS: bool, const HEAT: bool, const SOFT: bool>(
+    inp: &In<R>,
+    isa: Isa,
+    lo: usize,
+    hi: usize,
+    acc: &mut [SphAcc],
+) -> ([f64; 6], f64) {
+    #[cfg(target_arch = "x86_64")]
+    if isa.runs() {
+        let hi = hi.min(inp.list.inum());
+        // SAFETY: the CPU has the build's instruction set; every index is clamped to
+        // the arrays inside the loop
+        return unsafe { R::build::<EV, MORRIS, HEAT, SOFT>(inp, isa, lo, hi, acc) };
+    }
+    let _ = (inp, lo, hi, acc);
+    unreachable!("sph_fused without {isa:?}")
+}
+
+/// [`launch`] for the style combination (`ev`, Morris, heat, soft) given at run
 /// time.
 fn dispatch<R: Real>(
     inp: &In<R>,
@@ -586,10 +601,10 @@ fn dispatch<R: Real>(
     macro_rules! pick {
         ($ev:literal, $m:literal) => {
             match (heat, soft) {
-                (true, true) => R::launch::<$ev, $m, true, true>(inp, isa, lo, hi, acc),
-                (true, false) => R::launch::<$ev, $m, true, false>(inp, isa, lo, hi, acc),
-                (false, true) => R::launch::<$ev, $m, false, true>(inp, isa, lo, hi, acc),
-                (false, false) => R::launch::<$ev, $m, false, false>(inp, isa, lo, hi, acc),
+                (true, true) => launch::<R, $ev, $m, true, true>(inp, isa, lo, hi, acc),
+                (true, false) => launch::<R, $ev, $m, true, false>(inp, isa, lo, hi, acc),
+                (false, true) => launch::<R, $ev, $m, false, true>(inp, isa, lo, hi, acc),
+                (false, false) => launch::<R, $ev, $m, false, false>(inp, isa, lo, hi, acc),
             }
         };
     }
@@ -599,6 +614,21 @@ fn dispatch<R: Real>(
         (false, true) => pick!(false, true),
         (false, false) => pick!(false, false),
     }
+}
+
+/// [`dispatch`] over atoms `0..inum` in blocks ([`Blocks::run_with`]): the virial
+/// and soft's energy per block.
+fn sweep<R: Real>(
+    blocks: &mut Blocks<SphAcc>,
+    inp: &In<R>,
+    isa: Isa,
+    kinds: (bool, bool, bool, bool),
+    inum: usize,
+) -> Vec<([f64; 6], f64)> {
+    let nall = inp.ps.len();
+    blocks.run_with(inum, nall, &inp.list.offsets, |lo, hi, acc| {
+        dispatch(inp, isa, kinds, lo, hi, acc)
+    })
 }
 
 /// The forces, drho and desph of the plan's sub-styles in one sweep, added to the
@@ -752,16 +782,15 @@ pub fn run(
             &narrow4(inp.ftab)[..],
             &narrow4(inp.htab)[..],
         );
-        let inp = inp.narrowed(&sc.pf, &sc.exf, tabs);
-        sc.blocks
-            .run_with(inum, nall, &list.offsets, |lo, hi, acc| {
-                dispatch(&inp, isa, kinds, lo, hi, acc)
-            })
+        sweep(
+            &mut sc.blocks,
+            &inp.narrowed(&sc.pf, &sc.exf, tabs),
+            isa,
+            kinds,
+            inum,
+        )
     } else {
-        sc.blocks
-            .run_with(inum, nall, &list.offsets, |lo, hi, acc| {
-                dispatch(&inp, isa, kinds, lo, hi, acc)
-            })
+        sweep(&mut sc.blocks, &inp, isa, kinds, inum)
     };
     super::sph_common::add_accumulators(sim, &mut sc.blocks);
     for (vir, e) in &out {

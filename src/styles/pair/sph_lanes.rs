@@ -1,7 +1,8 @@
 //! The lane width of the hand-vectorised SPH pair loops, behind one small trait of
 //! vector operations ([`x86::Lanes`]): [`x86::W4`] (AVX2, `__m256d`, four
 //! neighbours per group) and [`x86::W8`] (AVX-512F, `__m512d`, eight neighbours per
-//! group, masks in `k` registers). A loop body written against the trait is built
+//! group, masks in `k` registers), and for mixed precision (`-sf mixed`) [`x86::W8s`]
+//! (AVX2, `__m256`, eight f32 lanes). A loop body written against the trait is built
 //! once per width inside a `#[target_feature]` function (the trait's methods are
 //! `#[inline(always)]`, so they compile to the width's instructions there).
 //!
