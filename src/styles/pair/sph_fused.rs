@@ -555,7 +555,7 @@ impl Real for f64 {
 impl Real for f32 {
     /// 8 f32 lanes, the AVX2 build whatever `isa` (built with AVX-512VL the loop was
     /// slower where heat conduction takes part: 6.6 against 5.7 ns per pair in the
-    /// timing test; as fast without).
+    /// timing test; as fast without), with denormals flushed.
     #[cfg(target_arch = "x86_64")]
     unsafe fn build<const EV: bool, const MORRIS: bool, const HEAT: bool, const SOFT: bool>(
         inp: &In<f32>,
@@ -564,7 +564,20 @@ impl Real for f32 {
         hi: usize,
         acc: &mut [SphAcc],
     ) -> ([f64; 6], f64) {
-        x86::body_mixed_avx2::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc)
+        // Flush-to-zero and denormals-are-zero (MXCSR bits 15 and 6) for the sweep,
+        // restored after it: f32 products of SI-unit decks fall below f32's normal
+        // range (1.2e-38; e.g. a heat term with D = 1e-30, mini_usp2's spin-up), and
+        // denormal operands made the loop three times slower (timing test, D = 1e-36:
+        // 18.0 against 5.7 ns per pair). Those terms count as zero (as do f64 values
+        // below 2.2e-308 in the sweep's f64 sums).
+        #[allow(deprecated)]
+        let csr = std::arch::x86_64::_mm_getcsr();
+        #[allow(deprecated)]
+        std::arch::x86_64::_mm_setcsr(csr | 0x8040);
+        let r = x86::body_mixed_avx2::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc);
+        #[allow(deprecated)]
+        std::arch::x86_64::_mm_setcsr(csr);
+        r
     }
 }
 
