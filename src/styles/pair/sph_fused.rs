@@ -143,13 +143,16 @@ fn narrow4(t: &[[f64; 4]]) -> Vec<[f32; 4]> {
     t.iter().map(|r| r.map(|v| v as f32)).collect()
 }
 
+/// The shifts, the force style's and the heat style's tables in f32.
+type Tables32<'b> = (&'b [[f32; 4]], &'b [[f32; 4]], &'b [[f32; 4]]);
+
 impl<'a> In<'a, f64> {
     /// The same inputs with the records and tables the lanes load in f32.
     fn narrowed<'b>(
         &self,
         ps: &'b [[f32; 8]],
         ex: &'b [[f32; 4]],
-        (shifts, ftab, htab): (&'b [[f32; 4]], &'b [[f32; 4]], &'b [[f32; 4]]),
+        (shifts, ftab, htab): Tables32<'b>,
     ) -> In<'b, f32>
     where
         'a: 'b,
