@@ -102,7 +102,11 @@ pub fn hot<R>(body: impl FnOnce(&Pollers) -> R) -> R {
     })
 }
 
-/// Run the pool's pending jobs until `stop` is set or none came for [`IDLE`].
+/// Run the pool's pending jobs until `stop` is set or none came for [`IDLE`]. Between
+/// two looks at the queues it yields its core (`sched_yield`): on this project's
+/// shared 2-core machines another process often holds one core, and a poller that
+/// only spun then took half of the other core from the thread whose serial work
+/// (bonds, fixes) it waits for, doubling those sections at two threads.
 fn poll(stop: &AtomicBool) {
     let mut last = Instant::now();
     let mut idle = 0u32;
@@ -114,9 +118,11 @@ fn poll(stop: &AtomicBool) {
             }
             Some(rayon::Yield::Idle) => {
                 idle = idle.wrapping_add(1);
-                for _ in 0..16 {
-                    std::hint::spin_loop();
-                }
+                // give the core away if another thread waits for it (the body's own
+                // thread, when the scheduler put both on one core, or another
+                // process): a spinning poller must not slow down the serial work it
+                // waits for; alone on its core this returns at once
+                std::thread::yield_now();
                 if idle % 64 == 0 && last.elapsed() >= IDLE {
                     return;
                 }

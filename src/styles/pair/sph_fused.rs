@@ -471,6 +471,45 @@ fn dispatch(
     }
 }
 
+/// Atoms per task of [`pack`].
+const PACK_CHUNK: usize = 4096;
+
+/// The sweep's per-atom inputs of atoms `0..nall`, in one parallel pass (one
+/// synchronisation, each atom's ρ read once): `ps` x, vest, P/ρ² (LAMMPS's operation
+/// order) and 1/ρ (Morris) or c0 (Monaghan); `ex` esph, 1/ρ, ρ. Each atom's values
+/// depend on that atom only, so they are the same bits for any thread count.
+fn pack(
+    a: &crate::system::Atoms,
+    (force, morris): (&SphCoeffs, bool),
+    nall: usize,
+    ps: &mut Vec<SphP>,
+    ex: &mut Vec<[f64; 4]>,
+) {
+    use rayon::prelude::*;
+    let n = force.n;
+    ps.resize(nall, SphP::default());
+    ex.resize(nall, [0.0; 4]);
+    ps[..nall]
+        .par_chunks_mut(PACK_CHUNK)
+        .zip(ex[..nall].par_chunks_mut(PACK_CHUNK))
+        .enumerate()
+        .for_each(|(c, (ps, ex))| {
+            let base = c * PACK_CHUNK;
+            for (o, (p, e)) in ps.iter_mut().zip(ex.iter_mut()).enumerate() {
+                let i = base + o;
+                let t = (a.typ[i] as usize).min(n);
+                let rho = a.rho[i];
+                *p = SphP {
+                    x: a.x[i],
+                    v: a.vest[i],
+                    s0: super::sph_taitwater::tait_p_over_rho2_one(force, t, rho),
+                    s1: if morris { 1.0 / rho } else { force.c0[t] },
+                };
+                *e = [a.esph[i], 1.0 / rho, rho, 0.0];
+            }
+        });
+}
+
 /// The forces, drho and desph of the plan's sub-styles in one sweep, added to the
 /// atoms, with the virial and soft's energy added to `sim.force` (when
 /// `sim.force.evflag`). `force`: the SPH force style's coefficients and whether it is
@@ -484,7 +523,6 @@ pub fn run(
     soft: Option<(usize, &[(f64, f64, f64)])>,
     sc: &mut Scratch,
 ) -> bool {
-    use rayon::prelude::*;
     let n = force.n;
     let n1 = n + 1;
     let sized = |co: &SphCoeffs| co.n == n && co.lanes.len() == n1 * n1;
@@ -504,27 +542,7 @@ pub fn run(
     if a.rho.len() < nall || a.esph.len() < nall || a.vest.len() < nall {
         return false;
     }
-    // one pass over the atoms: x, vest, P/ρ² (LAMMPS's operation order), 1/ρ or c0;
-    // and esph, 1/ρ, ρ
-    (0..nall)
-        .into_par_iter()
-        .with_min_len(4096)
-        .map(|i| {
-            let t = (a.typ[i] as usize).min(n);
-            let rho = a.rho[i];
-            SphP {
-                x: a.x[i],
-                v: a.vest[i],
-                s0: super::sph_taitwater::tait_p_over_rho2_one(force, t, rho),
-                s1: if morris { 1.0 / rho } else { force.c0[t] },
-            }
-        })
-        .collect_into_vec(&mut sc.ps);
-    (0..nall)
-        .into_par_iter()
-        .with_min_len(4096)
-        .map(|i| [a.esph[i], 1.0 / a.rho[i], a.rho[i], 0.0])
-        .collect_into_vec(&mut sc.ex);
+    pack(a, (force, morris), nall, &mut sc.ps, &mut sc.ex);
     let mut mred = Vec::new();
     let mut hon = Vec::new();
     if let Some(h) = heat {
@@ -621,6 +639,61 @@ mod tests {
             }
         }
         t
+    }
+
+    /// The packing pass gives the plain per-atom values, bit for bit, at 1, 2 and 3
+    /// threads (several tasks: more atoms than [`PACK_CHUNK`]), Morris and Monaghan,
+    /// and resizes kept buffers of another length.
+    #[test]
+    fn pack_is_the_plain_map_at_any_thread_count() {
+        let nall = 3 * PACK_CHUNK + 123;
+        let mut a = crate::system::Atoms::new();
+        for i in 0..nall {
+            let f = i as f64;
+            a.x.push(Vec3::new(f, 0.5 * f, -f));
+            a.vest.push(Vec3::new(0.1 * f, 1.0, 2.0));
+            a.rho.push(990.0 + (i % 17) as f64);
+            a.esph.push(0.25 * f);
+            a.typ.push(1 + (i % 2) as i32);
+        }
+        let mut co = SphCoeffs::default();
+        co.n = 2;
+        co.rho0 = vec![0.0, 1000.0, 1500.0];
+        co.c0 = vec![0.0, 10.0, 20.0];
+        co.b = vec![0.0, 3.0e4, 4.0e4];
+        for morris in [true, false] {
+            let want: Vec<(SphP, [f64; 4])> = (0..nall)
+                .map(|i| {
+                    let (t, rho) = (a.typ[i] as usize, a.rho[i]);
+                    let p = SphP {
+                        x: a.x[i],
+                        v: a.vest[i],
+                        s0: crate::styles::pair::sph_taitwater::tait_p_over_rho2_one(&co, t, rho),
+                        s1: if morris { 1.0 / rho } else { co.c0[t] },
+                    };
+                    (p, [a.esph[i], 1.0 / rho, rho, 0.0])
+                })
+                .collect();
+            for (threads, kept) in [(1, 0), (2, nall + 50), (3, 7)] {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                let mut ps = vec![SphP::default(); kept];
+                let mut ex = vec![[9.0; 4]; kept];
+                pool.install(|| pack(&a, (&co, morris), nall, &mut ps, &mut ex));
+                assert_eq!((ps.len(), ex.len()), (nall, nall));
+                for (i, (p, e)) in want.iter().enumerate() {
+                    let q = &ps[i];
+                    let same = |u: f64, v: f64| u.to_bits() == v.to_bits();
+                    assert!(
+                        q.x == p.x && q.v == p.v && same(q.s0, p.s0) && same(q.s1, p.s1),
+                        "{threads} {i}"
+                    );
+                    assert!(e.iter().zip(&ex[i]).all(|(u, v)| same(*u, *v)));
+                }
+            }
+        }
     }
 
     /// The fused loop against the pair terms written out plainly, sub-style by
