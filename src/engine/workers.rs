@@ -105,8 +105,9 @@ pub fn hot<R>(body: impl FnOnce(&Pollers) -> R) -> R {
 /// Run the pool's pending jobs until `stop` is set or none came for [`IDLE`]. Between
 /// two looks at the queues it yields its core (`sched_yield`): on this project's
 /// shared 2-core machines another process often holds one core, and a poller that
-/// only spun then took half of the other core from the thread whose serial work
-/// (bonds, fixes) it waits for, doubling those sections at two threads.
+/// only spun then took a share of the other core from the thread whose serial work
+/// (bonds, fixes) it waits for (mini_usp2's bond section, both threads on one core:
+/// 17-37 ms spinning, 9-20 ms yielding, 6-10 ms on one thread).
 fn poll(stop: &AtomicBool) {
     let mut last = Instant::now();
     let mut idle = 0u32;
