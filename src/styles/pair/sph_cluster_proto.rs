@@ -359,7 +359,7 @@ fn cluster_timing() {
         let (ftab, mass) = (vec![row; 4], [1.0; 2]);
         let funi = vec![None, Some((row, 1.0))];
         let inp = In {
-            ps: &sorted,
+            ps: records(&sorted),
             ex: &ex,
             list: &list,
             shifts: &shifts,
