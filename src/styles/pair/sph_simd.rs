@@ -494,8 +494,10 @@ pub(crate) mod x86 {
         let vm = _mm256_set1_pd(k.m);
         let one = _mm256_set1_pd(1.0);
         let ap = acc.as_mut_ptr();
-        // the skin's pairs of the current atom, moved behind its in-cutoff ones
+        // the current atom's entries from the first one out of order on: the
+        // in-cutoff ones (`ins`) and the skin's (`stash`), written back after its loop
         let mut stash: Vec<NeighEntry> = Vec::new();
+        let mut ins: Vec<NeighEntry> = Vec::new();
         for i in lo..hi.min(nall) {
             let p = xs[i];
             let (xi, yi, zi) = (
@@ -504,30 +506,31 @@ pub(crate) mod x86 {
                 _mm256_set1_pd(p[2]),
             );
             let mut sai = _mm256_setzero_pd();
-            // i's entries, reordered in place: the in-cutoff ones are packed from
-            // the first (a write never passes the entry being read), the skin's
-            // stashed and put behind them
+            // i's entries, reordered: the in-cutoff ones first, then the skin's,
+            // each in their order; written back once i's groups are done (never
+            // while they are read)
             let (src, len) = tight.ents.atom(list, i);
             if src.is_null() {
                 continue;
             }
             if stash.len() < len {
-                stash.resize(
-                    len,
-                    NeighEntry {
-                        j: 0,
-                        shift: 0,
-                        special: 0,
-                    },
-                );
+                let none = NeighEntry {
+                    j: 0,
+                    shift: 0,
+                    special: 0,
+                };
+                stash.resize(len, none);
+                ins.resize(len, none);
             }
-            let sp = stash.as_mut_ptr();
+            let (sp, ip) = (stash.as_mut_ptr(), ins.as_mut_ptr());
             let (mut m, mut s) = (0usize, 0usize);
             // while the entries read so far are in order (those inside the cutoff
             // first: the last scan's order, which most atoms keep from one step to
-            // the next), nothing is written; from the first one out of order on,
-            // every entry is written (the skin's so far, in place, stashed first)
+            // the next), nothing is copied; from the first one out of order on (the
+            // first `m0` in-cutoff ones stay where they are), every entry is copied
+            // to `ins` or `stash` (the skin's so far first)
             let mut moved = false;
+            let mut m0 = 0usize;
             let nbrs = std::slice::from_raw_parts(src as *const NeighEntry, len);
             // with several types: i's row of the table and i's mass
             let (row, vmi) = if TYPED {
@@ -581,14 +584,15 @@ pub(crate) mod x86 {
                         s += g.n;
                     } else {
                         moved = true;
-                        std::ptr::copy_nonoverlapping(src.add(m), sp, s);
+                        m0 = m;
+                        std::ptr::copy_nonoverlapping(nbrs.as_ptr().add(m), sp, s);
                     }
                 }
                 if moved {
                     for l in 0..g.n {
                         let e = *g.e.get_unchecked(l);
                         let inside = (bits >> l) & 1;
-                        src.add(m).write(e);
+                        ip.add(m - m0).write(e);
                         sp.add(s).write(e);
                         m += inside;
                         s += 1 - inside;
@@ -602,6 +606,8 @@ pub(crate) mod x86 {
             }
             acc[i] += hsum(sai);
             if moved {
+                // `nbrs` is not read any more
+                std::ptr::copy_nonoverlapping(ip, src.add(m0), m - m0);
                 std::ptr::copy_nonoverlapping(sp, src.add(m), s);
             }
             *tight.count.add(i) = m as u32;
