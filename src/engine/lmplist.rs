@@ -142,40 +142,36 @@ pub fn full_list(
             }
         }
         let mut counted = 0usize;
-        for dz in -sten[2]..=sten[2] {
-            for dy in -sten[1]..=sten[1] {
-                for dx in -sten[0]..=sten[0] {
-                    let key = [c[0] + dx, c[1] + dy, c[2] + dz];
-                    let Some((s, e)) = bins_of.get(key) else {
-                        continue;
-                    };
-                    for &k in &order[s..e] {
-                        if k == i {
-                            continue;
-                        }
-                        let j = own(k);
-                        let xj = pos(k);
-                        let tj = atoms.typ[j] as usize;
-                        let cut = cutneighsq
-                            .get(ti)
-                            .and_then(|r| r.get(tj))
-                            .copied()
-                            .unwrap_or(0.0);
-                        if (xi - xj).norm_squared() > cut {
-                            continue;
-                        }
-                        let lvl = special_level(atoms, i, atoms.tag[j]);
-                        if flags[lvl] == 0 {
-                            continue;
-                        }
-                        if store {
-                            list.push(FullNeighbor { j, x: xj });
-                        } else {
-                            counted += 1;
-                        }
-                    }
+        for key in stencil() {
+            let Some((s, e)) = bins_of.get(key) else {
+                continue;
+            };
+            for &k in &order[s..e] {
+                if k == i {
+                    continue;
+                }
+                let j = own(k);
+                let xj = pos(k);
+                let tj = atoms.typ[j] as usize;
+                let cut = cutneighsq
+                    .get(ti)
+                    .and_then(|r| r.get(tj))
+                    .copied()
+                    .unwrap_or(0.0);
+                if (xi - xj).norm_squared() > cut {
+                    continue;
+                }
+                let lvl = special_level(atoms, i, atoms.tag[j]);
+                if flags[lvl] == 0 {
+                    continue;
+                }
+                if store {
+                    list.push(FullNeighbor { j, x: xj });
+                } else {
+                    counted += 1;
                 }
             }
+            // the counts only grow: checked per bin, the error is the final count's
             if list.len() + counted > one {
                 crate::bail!("{OVERFLOW}");
             }

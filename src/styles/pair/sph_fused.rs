@@ -672,21 +672,52 @@ fn sweep<R: Real>(
 /// Atoms per task of [`pack`].
 const PACK_CHUNK: usize = 4096;
 
-/// The sweep's per-atom inputs of atoms `0..nall`, in one parallel pass (one
-/// synchronisation, each atom's ρ read once): `ps` x, vest, P/ρ² (LAMMPS's operation
-/// order) and 1/ρ (Morris) or c0 (Monaghan); `ex` esph, 1/ρ, ρ. Each atom's values
-/// depend on that atom only, so they are the same bits for any thread count.
-fn pack(
+/// Atom i's inputs of the sweep: the record (x, vest, P/ρ² in LAMMPS's operation
+/// order, and 1/ρ (Morris) or c0 (Monaghan)) and `[esph, 1/ρ, ρ, 0]`.
+#[inline(always)]
+fn record(
     a: &crate::system::Atoms,
     (force, morris): (&SphCoeffs, bool),
+    i: usize,
+) -> (SphP, [f64; 4]) {
+    let t = (a.typ[i] as usize).min(force.n);
+    let rho = a.rho[i];
+    let p = SphP {
+        x: a.x[i],
+        v: a.vest[i],
+        s0: super::sph_taitwater::tait_p_over_rho2_one(force, t, rho),
+        s1: if morris { 1.0 / rho } else { force.c0[t] },
+    };
+    (p, [a.esph[i], 1.0 / rho, rho, 0.0])
+}
+
+/// The sweep's per-atom inputs of atoms `0..nall` ([`record`]), in one parallel pass
+/// (one synchronisation, each atom's ρ read once). Each atom's values depend on that
+/// atom only, so they are the same bits for any thread count.
+fn pack(
+    a: &crate::system::Atoms,
+    fm: (&SphCoeffs, bool),
     nall: usize,
     ps: &mut Vec<SphP>,
     ex: &mut Vec<[f64; 4]>,
 ) {
+    pack_with(nall, ps, ex, |i| record(a, fm, i));
+}
+
+/// `ps[i], ex[i] = f(i)` for atoms `0..nall`, in parallel chunks of [`PACK_CHUNK`]
+/// (kept buffers resized).
+fn pack_with<P, E>(
+    nall: usize,
+    ps: &mut Vec<P>,
+    ex: &mut Vec<E>,
+    f: impl Fn(usize) -> (P, E) + Sync,
+) where
+    P: Clone + Default + Send,
+    E: Clone + Default + Send,
+{
     use rayon::prelude::*;
-    let n = force.n;
-    ps.resize(nall, SphP::default());
-    ex.resize(nall, [0.0; 4]);
+    ps.resize(nall, P::default());
+    ex.resize(nall, E::default());
     ps[..nall]
         .par_chunks_mut(PACK_CHUNK)
         .zip(ex[..nall].par_chunks_mut(PACK_CHUNK))
@@ -694,16 +725,7 @@ fn pack(
         .for_each(|(c, (ps, ex))| {
             let base = c * PACK_CHUNK;
             for (o, (p, e)) in ps.iter_mut().zip(ex.iter_mut()).enumerate() {
-                let i = base + o;
-                let t = (a.typ[i] as usize).min(n);
-                let rho = a.rho[i];
-                *p = SphP {
-                    x: a.x[i],
-                    v: a.vest[i],
-                    s0: super::sph_taitwater::tait_p_over_rho2_one(force, t, rho),
-                    s1: if morris { 1.0 / rho } else { force.c0[t] },
-                };
-                *e = [a.esph[i], 1.0 / rho, rho, 0.0];
+                (*p, *e) = f(base + o);
             }
         });
 }
@@ -740,42 +762,20 @@ pub fn run(
     if a.rho.len() < nall || a.esph.len() < nall || a.vest.len() < nall {
         return false;
     }
-    // mixed: the records of `pack` in f32 (positions from the box centre, esph from
-    // atom 0's)
-    let rec = |i: usize| {
-        let t = (a.typ[i] as usize).min(n);
-        let rho = a.rho[i];
-        SphP {
-            x: a.x[i],
-            v: a.vest[i],
-            s0: super::sph_taitwater::tait_p_over_rho2_one(force, t, rho),
-            s1: if morris { 1.0 / rho } else { force.c0[t] },
-        }
-    };
-    let exr = |i: usize| [a.esph[i], 1.0 / a.rho[i], a.rho[i], 0.0];
     let mixed = sim.force.precision == Precision::Mixed;
     if mixed {
-        use rayon::prelude::*;
+        // the records in f32: positions from the box centre, esph from atom 0's
         let o = 0.5 * (sim.domain.boxlo + sim.domain.boxhi);
         let e0 = a.esph.first().copied().unwrap_or(0.0);
-        (0..nall)
-            .into_par_iter()
-            .with_min_len(4096)
-            .map(|i| {
-                let p = rec(i);
-                let x = p.x - o;
-                [x.x, x.y, x.z, p.v.x, p.v.y, p.v.z, p.s0, p.s1].map(|v| v as f32)
-            })
-            .collect_into_vec(&mut sc.pf);
-        (0..nall)
-            .into_par_iter()
-            .with_min_len(4096)
-            .map(|i| {
-                let mut r = exr(i);
-                r[0] -= e0;
-                r.map(|v| v as f32)
-            })
-            .collect_into_vec(&mut sc.exf);
+        pack_with(nall, &mut sc.pf, &mut sc.exf, |i| {
+            let (p, mut e) = record(a, (force, morris), i);
+            let x = p.x - o;
+            e[0] -= e0;
+            (
+                [x.x, x.y, x.z, p.v.x, p.v.y, p.v.z, p.s0, p.s1].map(|v| v as f32),
+                e.map(|v| v as f32),
+            )
+        });
     } else {
         pack(a, (force, morris), nall, &mut sc.ps, &mut sc.ex);
     }
