@@ -319,7 +319,6 @@ pub fn vatom_drive(
     offsets: &[usize],
     blk: impl Fn(usize, usize, &mut [[f64; 6]]) + Sync,
 ) {
-    use rayon::prelude::*;
     let nall = vatom.len();
     let n = n.min(nall);
     if rayon::current_num_threads() <= 1 || n < PAR_MIN {
@@ -327,13 +326,18 @@ pub fn vatom_drive(
         return;
     }
     blocks.run_with(n, nall, offsets, &blk);
-    let bufs = blocks.bufs();
+    add_vatom_blocks(vatom, blocks.bufs());
+}
+
+/// Add per-block per-atom virial accumulators (indexed by atom) to `vatom`, atom by atom in block order (in parallel over atoms: the same bits for
+/// any thread count).
+pub fn add_vatom_blocks(vatom: &mut [[f64; 6]], bufs: &[Vec<[f64; 6]>]) {
+    use rayon::prelude::*;
     const RB: usize = 2048;
     vatom.par_chunks_mut(RB).enumerate().for_each(|(c, vs)| {
         let base = c * RB;
         for (o, v) in vs.iter_mut().enumerate() {
-            for b in bufs {
-                let a = &b[base + o];
+            for a in bufs.iter().filter_map(|b| b.get(base + o)) {
                 for c in 0..6 {
                     v[c] += a[c];
                 }

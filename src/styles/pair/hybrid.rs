@@ -89,7 +89,8 @@ impl PairHybrid {
 
     /// The plan's sub-styles in one sweep ([`super::sph_fused::run`]; a sparse soft
     /// term, below [`super::sph_fused::SOFT_SHARE_MIN`], on its own after it), then
-    /// their per-atom virial passes; false (nothing done) where the sweep does not run.
+    /// their per-atom virial passes (the force style's in the sweep, where it ran
+    /// there); false (nothing done) where the sweep does not run.
     fn compute_fused(&mut self, sim: &mut Sim, plan: super::sph_fused::Plan) -> Result<bool> {
         use super::sph_fused::Part;
         let styles = &self.styles;
@@ -113,9 +114,9 @@ impl PairHybrid {
             None if plan.soft.is_none() => (None, false),
             _ => return Ok(false),
         };
-        if !super::sph_fused::run(sim, force, heat, soft, &mut self.scratch) {
+        let Some(swept) = super::sph_fused::run(sim, force, heat, soft, &mut self.scratch) else {
             return Ok(false);
-        }
+        };
         if sep {
             if let Some(m) = plan.soft {
                 self.styles[m].compute(sim)?;
@@ -123,7 +124,9 @@ impl PairHybrid {
         }
         if sim.force.vflag_atom {
             for (m, p) in self.styles.iter_mut().enumerate() {
-                if !(sep && Some(m) == plan.soft) {
+                // soft on its own skip list tallied its own; the force style's came
+                // with the sweep when `swept.vatom`
+                if !(sep && Some(m) == plan.soft) && !(swept.vatom && m == plan.force) {
                     p.vatom_pass(sim);
                 }
             }

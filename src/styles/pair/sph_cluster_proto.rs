@@ -374,6 +374,7 @@ fn cluster_timing() {
             special_lj: [1.0; 4],
             hon: &[false; 2],
             smax: &[0.0; 2],
+            vneed: None,
         };
         let mut best_ij = f64::MAX;
         let mut acc = vec![SphAcc::default(); n];
@@ -387,6 +388,7 @@ fn cluster_timing() {
                 0,
                 n,
                 &mut acc,
+                &mut [],
             );
             best_ij = best_ij.min(t.elapsed().as_secs_f64());
         }

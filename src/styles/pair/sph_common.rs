@@ -666,6 +666,27 @@ impl<T: Copy + Default + Send + Sync> Blocks<T> {
         offsets: &[usize],
         blk: impl Fn(usize, usize, &mut [T]) -> R + Sync,
     ) -> Vec<R> {
+        // a second set of zero-sized accumulators costs nothing
+        self.run_with2(
+            &mut Blocks::<()>::default(),
+            n,
+            nall,
+            offsets,
+            |lo, hi, a, _| blk(lo, hi, a),
+        )
+    }
+
+    /// [`Blocks::run_with`] with a second kind of accumulator, `other`'s (say per-atom
+    /// virials beside the forces): each block gets zeroed accumulators of both, over
+    /// the same atoms; [`Blocks::bufs`] of each then holds them in block order.
+    pub fn run_with2<U: Copy + Default + Send + Sync, R: Send>(
+        &mut self,
+        other: &mut Blocks<U>,
+        n: usize,
+        nall: usize,
+        offsets: &[usize],
+        blk: impl Fn(usize, usize, &mut [T], &mut [U]) -> R + Sync,
+    ) -> Vec<R> {
         use rayon::prelude::*;
         let nthreads = rayon::current_num_threads();
         let nb = if nthreads <= 1 || n < 4000 {
@@ -673,19 +694,29 @@ impl<T: Copy + Default + Send + Sync> Blocks<T> {
         } else {
             nthreads
         };
+        let bounds = block_bounds(n, nb, (offsets.len() > n).then_some(offsets));
+        let zeroed = (
+            std::mem::take(&mut self.zeroed),
+            std::mem::take(&mut other.zeroed),
+        );
         self.bufs.resize_with(nb, Vec::new);
         self.bufs.truncate(nb);
-        let bounds = block_bounds(n, nb, (offsets.len() > n).then_some(offsets));
-        let zeroed = std::mem::take(&mut self.zeroed);
+        other.bufs.resize_with(nb, Vec::new);
+        other.bufs.truncate(nb);
+        fn fresh<X: Copy + Default>(acc: &mut Vec<X>, zeroed: bool, nall: usize) {
+            if !(zeroed && acc.len() == nall) {
+                acc.clear();
+                acc.resize(nall, X::default());
+            }
+        }
         self.bufs
             .par_iter_mut()
+            .zip(other.bufs.par_iter_mut())
             .enumerate()
-            .map(|(t, acc)| {
-                if !(zeroed && acc.len() == nall) {
-                    acc.clear();
-                    acc.resize(nall, T::default());
-                }
-                blk(bounds[t], bounds[t + 1], acc)
+            .map(|(t, (acc, oacc))| {
+                fresh(acc, zeroed.0, nall);
+                fresh(oacc, zeroed.1, nall);
+                blk(bounds[t], bounds[t + 1], acc, oacc)
             })
             .collect()
     }

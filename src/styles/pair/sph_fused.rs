@@ -99,6 +99,8 @@ pub const SOFT_SHARE_MIN: f64 = 0.25;
 #[derive(Debug, Default)]
 pub struct Scratch {
     blocks: Blocks<SphAcc>,
+    /// The per-atom virial's accumulators of the blocks (steps with `vflag_atom`).
+    vblocks: Blocks<[f64; 6]>,
     ps: Vec<SphP>,
     ex: Vec<[f64; 4]>,
     /// Mixed precision: the records and `ex` in f32 (positions relative to the box
@@ -173,6 +175,7 @@ impl<'a> In<'a, f64> {
             special_lj: self.special_lj,
             hon: self.hon,
             smax: self.smax,
+            vneed: self.vneed,
         }
     }
 }
@@ -205,6 +208,10 @@ pub(crate) struct In<'a, R> {
     /// pairs (0: none).
     hon: &'a [bool],
     smax: &'a [f64],
+    /// The atoms whose per-atom virial an output reads
+    /// ([`crate::engine::pairloop::vatom_need`]; `None`: every atom), for the sweep's
+    /// per-atom virial tally.
+    vneed: Option<(&'a [u32], u32)>,
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -253,13 +260,85 @@ mod x86 {
         (f, e)
     }
 
+    /// The per-atom virial `0.5 del del fpair` of the lanes inside the cutoff (`bits`)
+    /// added to atoms i and j, lane by lane in list order, with the separate pass's
+    /// operations and its filter (a pair counts when i or j is in `need`). Atom i's
+    /// sums stay in registers over the group, unless a lane is i's own image.
+    /// (Inlined into the `VA` builds of [`body`], so that it is compiled with their
+    /// instruction set: called, its lane stores were calls of their own.)
+    #[inline(always)]
+    unsafe fn vatom_lanes<L: Lanes>(
+        need: Option<(&[u32], u32)>,
+        i: usize,
+        g: &Group,
+        (dx, dy, dz, fp): (L::V, L::V, L::V, L::V),
+        bits: usize,
+        va: &mut [[f64; 6]],
+    ) {
+        let nall = va.len();
+        if i >= nall {
+            return;
+        }
+        let mut d = std::mem::MaybeUninit::<[[f64; MAX_LANES]; 4]>::uninit();
+        let dp = d.as_mut_ptr() as *mut f64;
+        for (c, v) in [dx, dy, dz, fp].into_iter().enumerate() {
+            L::store(v, dp.add(c * MAX_LANES));
+        }
+        // SAFETY: lanes 0..L::N of each row are written, and only lanes < g.n <= L::N
+        // are read below
+        let d = d.assume_init_ref();
+        let member = |k: usize| need.is_none_or(|(m, b)| m.get(k).is_some_and(|x| x & b != 0));
+        let i_in = member(i);
+        // a lane that is i's own periodic image adds to i through memory, in order
+        let own = (0..g.n).any(|l| g.j[l] == i);
+        let pv = va.as_mut_ptr();
+        let mut vi = *pv.add(i);
+        for l in 0..g.n {
+            let j = g.j[l];
+            if (bits >> l) & 1 == 0 || j >= nall || !(i_in || member(j)) {
+                continue;
+            }
+            let (x, y, z, f) = (d[0][l], d[1][l], d[2][l], d[3][l]);
+            let v = [
+                0.5 * (x * x * f),
+                0.5 * (y * y * f),
+                0.5 * (z * z * f),
+                0.5 * (x * y * f),
+                0.5 * (x * z * f),
+                0.5 * (y * z * f),
+            ];
+            if own {
+                for c in 0..6 {
+                    (*pv.add(i))[c] += v[c];
+                }
+            } else {
+                for c in 0..6 {
+                    vi[c] += v[c];
+                }
+            }
+            for c in 0..6 {
+                (*pv.add(j))[c] += v[c];
+            }
+        }
+        if !own {
+            *pv.add(i) = vi;
+        }
+    }
+
     /// The fused loop over atoms `lo..hi` (see the module docs) in lanes `L`:
     /// `MORRIS` selects the force style, `HEAT`/`SOFT` whether the hybrid has those
     /// sub-styles. Returns the virial and soft's energy (zero unless `EV`).
+    ///
+    /// `VA` (with `EV`): the per-atom virial of the force style's central `fpair`
+    /// (LAMMPS's `ev_tally` of sph/taitwater[/morris]) added to `va` (indexed by
+    /// atom), pair by pair in list order as the separate pass
+    /// ([`crate::engine::pairloop::vatom_loop`]) adds it, so that its sums are the
+    /// same bits.
     #[inline(always)]
     pub(super) unsafe fn body<
         L: Lanes,
         const EV: bool,
+        const VA: bool,
         const MORRIS: bool,
         const HEAT: bool,
         const SOFT: bool,
@@ -268,6 +347,7 @@ mod x86 {
         lo: usize,
         hi: usize,
         acc: &mut [SphAcc],
+        va: &mut [[f64; 6]],
     ) -> ([f64; 6], f64) {
         let (ps, ex, list, shifts, typ, n1) =
             (inp.ps, inp.ex, inp.list, inp.shifts, inp.typ, inp.n1);
@@ -281,6 +361,7 @@ mod x86 {
             || inp.funi.len() < n1
             || (HEAT && (inp.htab.len() < nn || inp.mred.len() < nn || inp.hon.len() < n1))
             || (SOFT && (inp.stab.len() < nn || inp.smax.len() < n1))
+            || (VA && va.len() < nall)
         {
             return ([0.0; 6], 0.0);
         }
@@ -392,7 +473,7 @@ mod x86 {
                 } else {
                     (zero, zero, zero)
                 };
-                let (mut fx, mut fy, mut fz, de);
+                let (mut fx, mut fy, mut fz, de, fcentral);
                 if MORRIS {
                     // sph/taitwater/morris (the typed Morris loop's order)
                     let vmm = L::mul(vmi, vmj);
@@ -408,6 +489,7 @@ mod x86 {
                     fx = L::keep(inside, L::add(L::mul(dx, fpair), L::mul(dvx, fvisc)));
                     fy = L::keep(inside, L::add(L::mul(dy, fpair), L::mul(dvy, fvisc)));
                     fz = L::keep(inside, L::add(L::mul(dz, fpair), L::mul(dvz, fvisc)));
+                    fcentral = fpair;
                 } else {
                     // sph/taitwater (the Monaghan loop's order)
                     let fpair = monaghan_fpair::<L>(
@@ -421,6 +503,7 @@ mod x86 {
                     fx = L::keep(inside, L::mul(dx, fpair));
                     fy = L::keep(inside, L::mul(dy, fpair));
                     fz = L::keep(inside, L::mul(dz, fpair));
+                    fcentral = fpair;
                 }
                 let a = L::keep(inside, L::mul(L::mul(vmj, dvdr), wfd));
                 let aj = L::keep(inside, L::mul(L::mul(vmi, dvdr), wfd));
@@ -482,6 +565,12 @@ mod x86 {
                 }
                 let (nx, ny, nz) = (L::sub(zero, fx), L::sub(zero, fy), L::sub(zero, fz));
                 L::scatter(ap, &g, [nx, ny, nz, aj], dej);
+                if VA {
+                    let bits = L::bits(inside);
+                    if bits != 0 {
+                        vatom_lanes::<L>(inp.vneed, i, &g, (dx, dy, dz, fcentral), bits, va);
+                    }
+                }
             }
             let q = &mut acc[i];
             q.f += crate::system::Vec3::new(L::hsum(ofx), L::hsum(ofy), L::hsum(ofz));
@@ -511,6 +600,7 @@ mod x86 {
             #[target_feature(enable = $f)]
             pub(super) unsafe fn $name<
                 const EV: bool,
+                const VA: bool,
                 const MORRIS: bool,
                 const HEAT: bool,
                 const SOFT: bool,
@@ -519,8 +609,9 @@ mod x86 {
                 lo: usize,
                 hi: usize,
                 acc: &mut [SphAcc],
+                va: &mut [[f64; 6]],
             ) -> ([f64; 6], f64) {
-                body::<$l, EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc)
+                body::<$l, EV, VA, MORRIS, HEAT, SOFT>(inp, lo, hi, acc, va)
             }
         };
     }
@@ -551,28 +642,42 @@ pub(crate) trait Real: Copy + Into<f64> + Sync {
     /// # Safety
     /// The CPU must run `isa` ([`Isa::runs`]).
     #[cfg(target_arch = "x86_64")]
-    unsafe fn build<const EV: bool, const MORRIS: bool, const HEAT: bool, const SOFT: bool>(
+    unsafe fn build<
+        const EV: bool,
+        const VA: bool,
+        const MORRIS: bool,
+        const HEAT: bool,
+        const SOFT: bool,
+    >(
         inp: &In<Self>,
         isa: Isa,
         lo: usize,
         hi: usize,
         acc: &mut [SphAcc],
+        va: &mut [[f64; 6]],
     ) -> ([f64; 6], f64);
 }
 
 impl Real for f64 {
     #[cfg(target_arch = "x86_64")]
-    unsafe fn build<const EV: bool, const MORRIS: bool, const HEAT: bool, const SOFT: bool>(
+    unsafe fn build<
+        const EV: bool,
+        const VA: bool,
+        const MORRIS: bool,
+        const HEAT: bool,
+        const SOFT: bool,
+    >(
         inp: &In<f64>,
         isa: Isa,
         lo: usize,
         hi: usize,
         acc: &mut [SphAcc],
+        va: &mut [[f64; 6]],
     ) -> ([f64; 6], f64) {
         match isa {
-            Isa::Avx512 => x86::body_avx512::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc),
-            Isa::Avx2 => x86::body_avx2::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc),
-            Isa::Avx512Vl => x86::body_avx512vl::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc),
+            Isa::Avx512 => x86::body_avx512::<EV, VA, MORRIS, HEAT, SOFT>(inp, lo, hi, acc, va),
+            Isa::Avx2 => x86::body_avx2::<EV, VA, MORRIS, HEAT, SOFT>(inp, lo, hi, acc, va),
+            Isa::Avx512Vl => x86::body_avx512vl::<EV, VA, MORRIS, HEAT, SOFT>(inp, lo, hi, acc, va),
         }
     }
 }
@@ -580,14 +685,22 @@ impl Real for f64 {
 impl Real for f32 {
     /// 8 f32 lanes, the AVX2 build whatever `isa` (built with AVX-512VL the loop was
     /// slower where heat conduction takes part: 6.6 against 5.7 ns per pair in the
-    /// timing test; as fast without), with denormals flushed.
+    /// timing test; as fast without), with denormals flushed. No per-atom virial
+    /// (`VA`): in mixed precision the separate f64 pass tallies it ([`run`]).
     #[cfg(target_arch = "x86_64")]
-    unsafe fn build<const EV: bool, const MORRIS: bool, const HEAT: bool, const SOFT: bool>(
+    unsafe fn build<
+        const EV: bool,
+        const VA: bool,
+        const MORRIS: bool,
+        const HEAT: bool,
+        const SOFT: bool,
+    >(
         inp: &In<f32>,
         _isa: Isa,
         lo: usize,
         hi: usize,
         acc: &mut [SphAcc],
+        _va: &mut [[f64; 6]],
     ) -> ([f64; 6], f64) {
         // Flush-to-zero and denormals-are-zero (MXCSR bits 15 and 6) for the sweep,
         // restored after it: f32 products of SI-unit decks fall below f32's normal
@@ -599,7 +712,7 @@ impl Real for f32 {
         let csr = std::arch::x86_64::_mm_getcsr();
         #[allow(deprecated)]
         std::arch::x86_64::_mm_setcsr(csr | 0x8040);
-        let r = x86::body_mixed_avx2::<EV, MORRIS, HEAT, SOFT>(inp, lo, hi, acc);
+        let r = x86::body_mixed_avx2::<EV, false, MORRIS, HEAT, SOFT>(inp, lo, hi, acc, &mut []);
         #[allow(deprecated)]
         std::arch::x86_64::_mm_setcsr(csr);
         r
@@ -608,26 +721,34 @@ impl Real for f32 {
 
 /// The fused loop over atoms `lo..hi` in build `isa` (which this CPU must run:
 /// [`Isa::runs`]) for element type `R`.
-fn launch<R: Real, const EV: bool, const MORRIS: bool, const HEAT: bool, const SOFT: bool>(
+fn launch<
+    R: Real,
+    const EV: bool,
+    const VA: bool,
+    const MORRIS: bool,
+    const HEAT: bool,
+    const SOFT: bool,
+>(
     inp: &In<R>,
     isa: Isa,
     lo: usize,
     hi: usize,
     acc: &mut [SphAcc],
+    va: &mut [[f64; 6]],
 ) -> ([f64; 6], f64) {
     #[cfg(target_arch = "x86_64")]
     if isa.runs() {
         let hi = hi.min(inp.list.inum());
         // SAFETY: the CPU has the build's instruction set; every index is clamped to
         // the arrays inside the loop
-        return unsafe { R::build::<EV, MORRIS, HEAT, SOFT>(inp, isa, lo, hi, acc) };
+        return unsafe { R::build::<EV, VA, MORRIS, HEAT, SOFT>(inp, isa, lo, hi, acc, va) };
     }
-    let _ = (inp, lo, hi, acc);
+    let _ = (inp, lo, hi, acc, va);
     unreachable!("sph_fused without {isa:?}")
 }
 
 /// [`launch`] for the style combination (`ev`, Morris, heat, soft) given at run
-/// time.
+/// time; with a non-empty `va` (and `ev`) the per-atom virial is tallied into it.
 fn dispatch<R: Real>(
     inp: &In<R>,
     isa: Isa,
@@ -635,38 +756,51 @@ fn dispatch<R: Real>(
     lo: usize,
     hi: usize,
     acc: &mut [SphAcc],
+    va: &mut [[f64; 6]],
 ) -> ([f64; 6], f64) {
     macro_rules! pick {
-        ($ev:literal, $m:literal) => {
+        ($ev:literal, $va:literal, $m:literal) => {
             match (heat, soft) {
-                (true, true) => launch::<R, $ev, $m, true, true>(inp, isa, lo, hi, acc),
-                (true, false) => launch::<R, $ev, $m, true, false>(inp, isa, lo, hi, acc),
-                (false, true) => launch::<R, $ev, $m, false, true>(inp, isa, lo, hi, acc),
-                (false, false) => launch::<R, $ev, $m, false, false>(inp, isa, lo, hi, acc),
+                (true, true) => launch::<R, $ev, $va, $m, true, true>(inp, isa, lo, hi, acc, va),
+                (true, false) => launch::<R, $ev, $va, $m, true, false>(inp, isa, lo, hi, acc, va),
+                (false, true) => launch::<R, $ev, $va, $m, false, true>(inp, isa, lo, hi, acc, va),
+                (false, false) => {
+                    launch::<R, $ev, $va, $m, false, false>(inp, isa, lo, hi, acc, va)
+                }
             }
         };
     }
-    match (ev, morris) {
-        (true, true) => pick!(true, true),
-        (true, false) => pick!(true, false),
-        (false, true) => pick!(false, true),
-        (false, false) => pick!(false, false),
+    match (ev, ev && !va.is_empty(), morris) {
+        (true, true, true) => pick!(true, true, true),
+        (true, true, false) => pick!(true, true, false),
+        (true, false, true) => pick!(true, false, true),
+        (true, false, false) => pick!(true, false, false),
+        (false, _, true) => pick!(false, false, true),
+        (false, _, false) => pick!(false, false, false),
     }
 }
 
-/// [`dispatch`] over atoms `0..inum` in blocks ([`Blocks::run_with`]): the virial
-/// and soft's energy per block.
+/// [`dispatch`] over atoms `0..inum` in blocks ([`Blocks::run_with2`]): the virial
+/// and soft's energy per block. With `vblocks`, the per-atom virial too, in its
+/// accumulators (block order).
 fn sweep<R: Real>(
     blocks: &mut Blocks<SphAcc>,
+    vblocks: Option<&mut Blocks<[f64; 6]>>,
     inp: &In<R>,
     isa: Isa,
     kinds: (bool, bool, bool, bool),
     inum: usize,
 ) -> Vec<([f64; 6], f64)> {
     let nall = inp.ps.len();
-    blocks.run_with(inum, nall, &inp.list.offsets, |lo, hi, acc| {
-        dispatch(inp, isa, kinds, lo, hi, acc)
-    })
+    let offsets = &inp.list.offsets;
+    match vblocks {
+        Some(vb) => blocks.run_with2(vb, inum, nall, offsets, |lo, hi, acc, va| {
+            dispatch(inp, isa, kinds, lo, hi, acc, va)
+        }),
+        None => blocks.run_with(inum, nall, offsets, |lo, hi, acc| {
+            dispatch(inp, isa, kinds, lo, hi, acc, &mut [])
+        }),
+    }
 }
 
 /// Atoms per task of [`pack`].
@@ -730,19 +864,30 @@ fn pack_with<P, E>(
         });
 }
 
+/// What [`run`] did, where it ran.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Swept {
+    /// The force style's per-atom virial was tallied in the sweep (a step with
+    /// `sim.force.vflag_atom`, in double precision): its separate pass must not run.
+    /// The heat style has none; soft's, when soft joined the sweep, still runs apart.
+    pub vatom: bool,
+}
+
 /// The forces, drho and desph of the plan's sub-styles in one sweep, added to the
 /// atoms, with the virial and soft's energy added to `sim.force` (when
-/// `sim.force.evflag`). `force`: the SPH force style's coefficients and whether it is
-/// Morris's; `heat`, `soft` ([`Part::Soft`]'s fields): the other sub-styles'. Returns
-/// false, having done nothing, where the fused loop does not run (run setup, where
-/// ghosts may hold a stale vest; no AVX2; tables of another size).
+/// `sim.force.evflag`) and, on steps with `vflag_atom` (double precision only), the
+/// force style's per-atom virial to `sim.force.vatom_pair`. `force`: the SPH force
+/// style's coefficients and whether it is Morris's; `heat`, `soft`
+/// ([`Part::Soft`]'s fields): the other sub-styles'. Returns `None`, having done
+/// nothing, where the fused loop does not run (run setup, where ghosts may hold a
+/// stale vest; no AVX2; tables of another size).
 pub fn run(
     sim: &mut Sim,
     (force, morris): (&SphCoeffs, bool),
     heat: Option<&SphCoeffs>,
     soft: Option<(usize, &[(f64, f64, f64)])>,
     sc: &mut Scratch,
-) -> bool {
+) -> Option<Swept> {
     let n = force.n;
     let n1 = n + 1;
     let sized = |co: &SphCoeffs| co.n == n && co.lanes.len() == n1 * n1;
@@ -754,13 +899,13 @@ pub fn run(
         || heat.is_some_and(|h| !sized(h))
         || soft.is_some_and(|(ns, t)| ns != n || t.len() != n1 * n1)
     {
-        return false;
+        return None;
     }
     let mass = type_masses(sim);
     let a = &sim.atoms;
     let nall = a.len();
     if a.rho.len() < nall || a.esph.len() < nall || a.vest.len() < nall {
-        return false;
+        return None;
     }
     let mixed = sim.force.precision == Precision::Mixed;
     if mixed {
@@ -815,12 +960,23 @@ pub fn run(
         .collect();
     // the inner list (the pairs within the force cutoffs plus an inner skin) when it
     // was filtered for this evaluation, else the half list; asked for again
-    let nb = &mut sim.neighbor;
+    if !sc.half_only {
+        sim.neighbor.inner.wanted = true;
+    }
+    let a = &sim.atoms;
+    let nb = &sim.neighbor;
     let list = if sc.half_only {
         &nb.list
     } else {
-        nb.inner.wanted = true;
         nb.inner.get(&nb.list, sim.force.neval).unwrap_or(&nb.list)
+    };
+    // the per-atom virial in the sweep: in double precision, when every atom has its
+    // accumulator (the separate pass runs otherwise)
+    let va = sim.force.vflag_atom && !mixed && sim.force.vatom_pair.len() == nall;
+    let vneed = if va {
+        crate::engine::pairloop::vatom_need(sim)
+    } else {
+        None
     };
     let shifts = super::sph_simd::padded_shifts(list);
     let inp = In {
@@ -839,9 +995,12 @@ pub fn run(
         special_lj: sim.force.special_lj,
         hon: &hon,
         smax: &smax,
+        vneed,
     };
     let ev = sim.force.evflag;
-    let kinds = (ev, morris, heat.is_some(), soft.is_some());
+    // the per-atom virial is tallied by the EV builds (the virial and energy of a
+    // step that needs only it are not added below)
+    let kinds = (ev || va, morris, heat.is_some(), soft.is_some());
     let isa = Isa::best();
     let inum = list.inum().min(nall);
     let out = if mixed {
@@ -852,22 +1011,35 @@ pub fn run(
         );
         sweep(
             &mut sc.blocks,
+            None,
             &inp.narrowed(&sc.pf, &sc.exf, tabs),
             isa,
             kinds,
             inum,
         )
     } else {
-        sweep(&mut sc.blocks, &inp, isa, kinds, inum)
+        sweep(
+            &mut sc.blocks,
+            va.then_some(&mut sc.vblocks),
+            &inp,
+            isa,
+            kinds,
+            inum,
+        )
     };
     super::sph_common::add_accumulators(sim, &mut sc.blocks);
-    for (vir, e) in &out {
-        for k in 0..6 {
-            sim.force.virial[k] += vir[k];
-        }
-        sim.force.eng_vdwl += e;
+    if va {
+        crate::engine::pairloop::add_vatom_blocks(&mut sim.force.vatom_pair, sc.vblocks.bufs());
     }
-    true
+    if ev {
+        for (vir, e) in &out {
+            for k in 0..6 {
+                sim.force.virial[k] += vir[k];
+            }
+            sim.force.eng_vdwl += e;
+        }
+    }
+    Some(Swept { vatom: va })
 }
 
 #[cfg(test)]
@@ -949,7 +1121,10 @@ mod tests {
 
     /// The fused loop against the pair terms written out plainly, sub-style by
     /// sub-style, for Morris and Monaghan, with heat on type pair 1-1 only and soft
-    /// on 1-2 only (its own cutoff, special weights), for 1 and 3 threads.
+    /// on 1-2 only (its own cutoff, special weights), for 1 and 3 threads; and the
+    /// per-atom virial tallied in the sweep (`VA`) is the central force's
+    /// `0.5 del del fpair` over the pairs with an atom in the `need` group, while the
+    /// forces of that sweep are those of the sweep without it, bit for bit.
     #[test]
     fn fused_loop_matches_plain_pair_sums() {
         if !crate::styles::pair::sph_simd::available() {
@@ -976,6 +1151,8 @@ mod tests {
         let shifts = crate::styles::pair::sph_simd::padded_shifts(&list);
         let hon = [false, true, false];
         let smax = [0.0, 1.0, 1.0];
+        // the group whose per-atom virial is read (bit 4): every third atom
+        let need: Vec<u32> = (0..n).map(|i| if i % 3 == 0 { 5 } else { 1 }).collect();
         // (uniform: type 2 sees one row and one mass, the loop's broadcast path)
         for (morris, uniform) in [(true, false), (false, false), (true, true), (false, true)] {
             let mass = [0.0, 1.1, if uniform { 1.1 } else { 0.7 }];
@@ -1004,6 +1181,7 @@ mod tests {
             }
             let mut want = vec![SphAcc::default(); n];
             let mut want_e = 0.0;
+            let mut want_va = vec![[0.0f64; 6]; n];
             for i in 0..n {
                 for e in list.neighbors(i) {
                     let j = e.j as usize;
@@ -1018,13 +1196,14 @@ mod tests {
                     if rsq < cutsq {
                         let w = h - rsq.sqrt();
                         let wfd = w * w * kw;
-                        let (f, de) = if morris {
+                        let (f, de, fcentral) = if morris {
                             let mm = mi * mj;
                             let fvisc = 2.0 * visc * pi.s1 * pj.s1 * mm * wfd;
                             let fpair = -mm * (pi.s0 + pj.s0) * wfd;
                             (
                                 del * fpair + dv * fvisc,
                                 -0.5 * (fpair * dvdr + fvisc * dv.dot(&dv)),
+                                fpair,
                             )
                         } else {
                             let fvisc = if dvdr < 0.0 {
@@ -1034,8 +1213,16 @@ mod tests {
                                 0.0
                             };
                             let fpair = -mi * mj * (pi.s0 + pj.s0 + fvisc) * wfd;
-                            (del * fpair, -0.5 * fpair * dvdr)
+                            (del * fpair, -0.5 * fpair * dvdr, fpair)
                         };
+                        if need[i] & 4 != 0 || need[j] & 4 != 0 {
+                            let (x, y, z) = (del.x, del.y, del.z);
+                            let v = [x * x, y * y, z * z, x * y, x * z, y * z];
+                            for c in 0..6 {
+                                want_va[i][c] += 0.5 * (v[c] * fcentral);
+                                want_va[j][c] += 0.5 * (v[c] * fcentral);
+                            }
+                        }
                         want[i].f += f;
                         want[i].drho += mj * dvdr * wfd;
                         want[i].de += de;
@@ -1081,7 +1268,12 @@ mod tests {
                 special_lj,
                 hon: &hon,
                 smax: &smax,
+                vneed: Some((&need, 4)),
             };
+            let scale_va = want_va
+                .iter()
+                .flat_map(|v| v.iter())
+                .fold(0.0f64, |m, v| m.max(v.abs()));
             let scale = want
                 .iter()
                 .map(|q| q.f.norm().max(q.drho.abs()).max(q.de.abs()))
@@ -1094,11 +1286,7 @@ mod tests {
                     .num_threads(threads)
                     .build()
                     .unwrap();
-                let (got, e) = pool.install(|| {
-                    let mut b = Blocks::<SphAcc>::default();
-                    let out = b.run_with(n, n, &list.offsets, |lo, hi, acc| {
-                        dispatch(&inp, isa, (true, morris, true, true), lo, hi, acc)
-                    });
+                let sums = |b: &Blocks<SphAcc>| {
                     let mut got = vec![SphAcc::default(); n];
                     for acc in b.bufs() {
                         for (o, q) in got.iter_mut().zip(acc) {
@@ -1107,8 +1295,37 @@ mod tests {
                             o.de += q.de;
                         }
                     }
-                    (got, out.iter().map(|o| o.1).sum::<f64>())
+                    got
+                };
+                let (got, e, got_va, plain) = pool.install(|| {
+                    let kinds = (true, morris, true, true);
+                    let (mut b, mut vb) = (Blocks::<SphAcc>::default(), Blocks::default());
+                    let out = b.run_with2(&mut vb, n, n, &list.offsets, |lo, hi, acc, va| {
+                        dispatch(&inp, isa, kinds, lo, hi, acc, va)
+                    });
+                    let mut va = vec![[0.0; 6]; n];
+                    crate::engine::pairloop::add_vatom_blocks(&mut va, vb.bufs());
+                    let mut b0 = Blocks::<SphAcc>::default();
+                    b0.run_with(n, n, &list.offsets, |lo, hi, acc| {
+                        dispatch(&inp, isa, kinds, lo, hi, acc, &mut [])
+                    });
+                    (
+                        sums(&b),
+                        out.iter().map(|o| o.1).sum::<f64>(),
+                        va,
+                        sums(&b0),
+                    )
                 });
+                assert!(got
+                    .iter()
+                    .zip(&plain)
+                    .all(|(p, q)| p.f == q.f && p.drho == q.drho && p.de == q.de));
+                for (i, (p, q)) in want_va.iter().zip(&got_va).enumerate() {
+                    for c in 0..6 {
+                        assert!((p[c] - q[c]).abs() <= 1e-12 * scale_va, "{i} {p:?} {q:?}");
+                    }
+                }
+                assert!(scale_va > 0.0 && got_va.iter().any(|v| v[0] != 0.0));
                 for (p, q) in want.iter().zip(&got) {
                     assert!((p.f - q.f).norm() <= 1e-12 * scale, "{p:?} {q:?}");
                     assert!((p.drho - q.drho).abs() <= 1e-12 * scale);
@@ -1193,6 +1410,7 @@ mod timing {
             special_lj: [1.0; 4],
             hon: &hon,
             smax: &smax,
+            vneed: None,
         };
         let ps32: Vec<[f32; 8]> = records(&ps).iter().map(|r| r.map(|v| v as f32)).collect();
         let ex32: Vec<[f32; 4]> = ex.iter().map(|r| r.map(|v| v as f32)).collect();
@@ -1213,9 +1431,9 @@ mod timing {
                     for _ in 0..15 {
                         let t = std::time::Instant::now();
                         if mixed {
-                            dispatch(&inp32, isa, kinds, 0, n, &mut acc);
+                            dispatch(&inp32, isa, kinds, 0, n, &mut acc, &mut []);
                         } else {
-                            dispatch(&inp, isa, kinds, 0, n, &mut acc);
+                            dispatch(&inp, isa, kinds, 0, n, &mut acc, &mut []);
                         }
                         best = best.min(t.elapsed().as_secs_f64());
                     }

@@ -360,11 +360,15 @@ impl Pair for PairSphTaitwater {
     fn compute(&mut self, sim: &mut Sim) -> Result<()> {
         let co = &self.co;
         self.fused.half_only = true;
-        if sim.force.precision == super::sph_fused::Precision::Mixed
-            && super::sph_fused::run(sim, (co, false), None, None, &mut self.fused)
-        {
-            self.vatom_pass(sim);
-            return Ok(());
+        if sim.force.precision == super::sph_fused::Precision::Mixed {
+            if let Some(swept) =
+                super::sph_fused::run(sim, (co, false), None, None, &mut self.fused)
+            {
+                if !swept.vatom {
+                    self.vatom_pass(sim);
+                }
+                return Ok(());
+            }
         }
         let pr = tait_p_over_rho2(sim, co);
         use rayon::prelude::*;

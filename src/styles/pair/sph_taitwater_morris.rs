@@ -174,11 +174,14 @@ impl Pair for PairSphTaitwaterMorris {
     fn compute(&mut self, sim: &mut Sim) -> Result<()> {
         let co = &self.co;
         self.fused.half_only = true;
-        if sim.force.precision == super::sph_fused::Precision::Mixed
-            && super::sph_fused::run(sim, (co, true), None, None, &mut self.fused)
-        {
-            self.vatom_pass(sim);
-            return Ok(());
+        if sim.force.precision == super::sph_fused::Precision::Mixed {
+            if let Some(swept) = super::sph_fused::run(sim, (co, true), None, None, &mut self.fused)
+            {
+                if !swept.vatom {
+                    self.vatom_pass(sim);
+                }
+                return Ok(());
+            }
         }
         let mass = type_masses(sim);
         if sim.neighbor.vest_ghost.is_none() {
