@@ -375,6 +375,7 @@ fn cluster_timing() {
             hon: &[false; 2],
             smax: &[0.0; 2],
             vneed: None,
+            stale: None,
         };
         let mut best_ij = f64::MAX;
         let mut acc = vec![SphAcc::default(); n];

@@ -176,6 +176,7 @@ impl<'a> In<'a, f64> {
             hon: self.hon,
             smax: self.smax,
             vneed: self.vneed,
+            stale: self.stale,
         }
     }
 }
@@ -212,6 +213,10 @@ pub(crate) struct In<'a, R> {
     /// ([`crate::engine::pairloop::vatom_need`]; `None`: every atom), for the sweep's
     /// per-atom virial tally.
     vneed: Option<(&'a [u32], u32)>,
+    /// At run setup, where fix sph's `setup_pre_force` changed vest after the ghosts
+    /// were made: the vest LAMMPS's ghosts still hold (P3), for the lanes that are
+    /// periodic images. `None` in steps.
+    stale: Option<&'a super::sph_common::VestView<'a>>,
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -258,6 +263,27 @@ mod x86 {
             e += factor * pre * (1.0 + arg.cos());
         }
         (f, e)
+    }
+
+    /// At run setup: `vest_i - vest_j` of the lanes that are periodic images (rows
+    /// 3..6 of `d`, from `del` in rows 0..3), with the ghost's stale vest as LAMMPS's
+    /// setup force evaluation sees it ([`crate::styles::pair::sph_common::VestView`]);
+    /// the other lanes keep theirs.
+    #[inline(never)]
+    fn stale_dv(
+        sv: &crate::styles::pair::sph_common::VestView,
+        i: usize,
+        g: &Group,
+        d: &mut [[f64; MAX_LANES]; 6],
+    ) {
+        for l in 0..g.n {
+            if g.sh[l] == 0 {
+                continue;
+            }
+            let del = crate::system::Vec3::new(d[0][l], d[1][l], d[2][l]);
+            let dv = sv.dv(i, g.j[l], true, &del);
+            (d[3][l], d[4][l], d[5][l]) = (dv.x, dv.y, dv.z);
+        }
     }
 
     /// The per-atom virial `0.5 del del fpair` of the lanes inside the cutoff (`bits`)
@@ -457,9 +483,22 @@ mod x86 {
                 let r = L::sqrt(rsq);
                 let w = L::sub(h, r);
                 let wfd = L::mul(L::mul(w, w), kw);
-                let dvx = L::sub(vxi, vxj);
-                let dvy = L::sub(vyi, vyj);
-                let dvz = L::sub(vzi, vzj);
+                let mut dvx = L::sub(vxi, vxj);
+                let mut dvy = L::sub(vyi, vyj);
+                let mut dvz = L::sub(vzi, vzj);
+                if any_shift != 0 {
+                    if let Some(sv) = inp.stale {
+                        // run setup: image lanes see the ghosts' stale vest (P3)
+                        let mut d = [[0.0f64; MAX_LANES]; 6];
+                        for (c, v) in [dx, dy, dz, dvx, dvy, dvz].into_iter().enumerate() {
+                            L::store(v, d[c].as_mut_ptr());
+                        }
+                        stale_dv(sv, i, &g, &mut d);
+                        dvx = L::load(d[3].as_ptr());
+                        dvy = L::load(d[4].as_ptr());
+                        dvz = L::load(d[5].as_ptr());
+                    }
+                }
                 let dvdr = dot3::<L>((dx, dy, dz), (dvx, dvy, dvz));
                 // [esph, 1/ρ, ρ] of the lanes, where needed (Morris: 1/ρ is s1)
                 let (ej, irj, rhoj) = if !MORRIS {
@@ -879,8 +918,10 @@ pub struct Swept {
 /// force style's per-atom virial to `sim.force.vatom_pair`. `force`: the SPH force
 /// style's coefficients and whether it is Morris's; `heat`, `soft`
 /// ([`Part::Soft`]'s fields): the other sub-styles'. Returns `None`, having done
-/// nothing, where the fused loop does not run (run setup, where ghosts may hold a
-/// stale vest; no AVX2; tables of another size).
+/// nothing, where the fused loop does not run (no AVX2; tables of another size; run
+/// setup in mixed precision). At run setup the image pairs see the ghosts' stale vest
+/// (P3 of the semantics notes; [`super::sph_common::VestView`]), as in the per-style
+/// loops.
 pub fn run(
     sim: &mut Sim,
     (force, morris): (&SphCoeffs, bool),
@@ -891,7 +932,8 @@ pub fn run(
     let n = force.n;
     let n1 = n + 1;
     let sized = |co: &SphCoeffs| co.n == n && co.lanes.len() == n1 * n1;
-    if sim.neighbor.vest_ghost.is_some()
+    let mixed = sim.force.precision == Precision::Mixed;
+    if (mixed && sim.neighbor.vest_ghost.is_some())
         || !super::sph_simd::available()
         || sim.atoms.ntypes != n
         || !sized(force)
@@ -907,7 +949,6 @@ pub fn run(
     if a.rho.len() < nall || a.esph.len() < nall || a.vest.len() < nall {
         return None;
     }
-    let mixed = sim.force.precision == Precision::Mixed;
     if mixed {
         // the records in f32: positions from the box centre, esph from atom 0's
         let o = 0.5 * (sim.domain.boxlo + sim.domain.boxhi);
@@ -979,6 +1020,7 @@ pub fn run(
         None
     };
     let shifts = super::sph_simd::padded_shifts(list);
+    let view = super::sph_common::VestView::new(sim);
     let inp = In {
         ps: records(&sc.ps),
         ex: &sc.ex,
@@ -996,6 +1038,7 @@ pub fn run(
         hon: &hon,
         smax: &smax,
         vneed,
+        stale: view.ghost.is_some().then_some(&view),
     };
     let ev = sim.force.evflag;
     // the per-atom virial is tallied by the EV builds (the virial and energy of a
@@ -1269,6 +1312,7 @@ mod tests {
                 hon: &hon,
                 smax: &smax,
                 vneed: Some((&need, 4)),
+                stale: None,
             };
             let scale_va = want_va
                 .iter()
@@ -1411,6 +1455,7 @@ mod timing {
             hon: &hon,
             smax: &smax,
             vneed: None,
+            stale: None,
         };
         let ps32: Vec<[f32; 8]> = records(&ps).iter().map(|r| r.map(|v| v as f32)).collect();
         let ex32: Vec<[f32; 4]> = ex.iter().map(|r| r.map(|v| v as f32)).collect();

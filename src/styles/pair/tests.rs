@@ -124,6 +124,23 @@ fn overlay_rhosum_morris_heat_matches_lammps() {
     );
 }
 
+/// The fused sweep (one SPH force style, heat and soft on one list) at run setup,
+/// where the periodic images see the ghosts' stale vest (P3).
+#[test]
+fn fused_overlay_at_setup_matches_lammps() {
+    check(
+        "hybrid/overlay sph/taitwater/morris sph/heatconduction soft 1.4",
+        &[
+            "pair_coeff 1 1 sph/taitwater/morris 1.0 10.0 0.3 1.6",
+            "pair_coeff 2 2 sph/taitwater/morris 1.05 12.0 0.2 1.5",
+            "pair_coeff 1 2 sph/taitwater/morris 1.02 11.0 0.25 1.55",
+            "pair_coeff 1 2 sph/heatconduction 0.25 1.55",
+            "pair_coeff 1 2 soft 3.0 1.3",
+        ],
+        "fused",
+    );
+}
+
 #[test]
 fn hybrid_with_none_matches_lammps() {
     check(
