@@ -202,11 +202,21 @@ pub fn build_half(
     let ntypes = cutneighsq.len().saturating_sub(1);
     // per type ti: the one list cutoff of ti with every type, when the row has one
     // (a fluid type beside a solid type of shorter reach still scans the plain way)
+    // (only the types some atom has count: a type pair set to `none` with a type
+    // that has no atoms, e.g. a gas type of a deck filled with liquid, cannot make
+    // or lose a pair; ghosts are images of owned atoms, so they have the same types)
+    let mut present = vec![false; ntypes + 1];
+    for &t in typ {
+        if let Some(p) = present.get_mut(t as usize) {
+            *p = true;
+        }
+    }
     let uniform: Vec<Option<f64>> = (0..=ntypes)
         .map(|a| {
             let row = cutneighsq.get(a)?;
-            let c = *row.get(1)?;
-            (a >= 1 && (1..=ntypes).all(|b| row.get(b) == Some(&c))).then_some(c)
+            let mut types = (1..=ntypes).filter(|&b| present[b]);
+            let c = *row.get(types.next()?)?;
+            (a >= 1 && types.all(|b| row.get(b) == Some(&c))).then_some(c)
         })
         .collect();
     let (nb, sten) = (grid.nb, grid.sten);
