@@ -246,70 +246,69 @@ pub fn build_half(
         domain.periodic(1),
         domain.periodic(2) && domain.dimension == 3,
     ];
-    // Points `from..to` of `bins` that lie within the cutoff of i, appended to `out`
-    // (with `skip`: the ghosts that are not i's to list).
-    let scan = |i: usize,
-                xi: &Vec3,
-                bins: &Binned,
-                from: usize,
-                to: usize,
-                ghosts_of_i: bool,
-                out: &mut Vec<NeighEntry>| {
-        if from >= to {
-            return;
-        }
-        let cut_row = cutneighsq
-            .get(typ[i] as usize)
-            .map(|r| &r[..])
-            .unwrap_or(&[]);
-        for at in from..to {
-            let j = bins.j[at];
-            let sh = bins.sh[at];
-            if ghosts_of_i {
-                // an image pair is listed under the lower index (an atom and its own
-                // image: under the positive shift)
-                let keep =
-                    j as usize > i || (j as usize == i && positive(&ghosts.offsets[sh as usize]));
-                if !keep {
-                    continue;
-                }
+    // The list cutoffs as one table, `ntypes + 1` per row: a row is a type's cutoffs
+    // with every type, read by the candidates' types (`rows_ok`: every atom's type
+    // indexes it, so the vector scans may read a row without bounds checks).
+    let width = ntypes + 1;
+    let table: Vec<f64> = (0..=ntypes)
+        .flat_map(|a| {
+            (0..=ntypes).map(move |b| {
+                cutneighsq
+                    .get(a)
+                    .and_then(|r| r.get(b))
+                    .copied()
+                    .unwrap_or(0.0)
+            })
+        })
+        .collect();
+    let rows_ok = typ.iter().all(|&t| t >= 0 && (t as usize) < width);
+    let kernel = if rows_ok {
+        Kernel::detect()
+    } else {
+        Kernel::Plain
+    };
+    // Drops the entries `from..` of `out` that are not i's pairs (an excluded pair,
+    // a special pair of weight 0) and marks the special pairs of fractional weight,
+    // keeping the order (the cutoff test comes first, as in LAMMPS's builds).
+    let filter = |i: usize, out: &mut Vec<NeighEntry>, from: usize| {
+        let mut m = from;
+        for k in from..out.len() {
+            let mut e = out[k];
+            let j = e.j as usize;
+            if excluding && exclude.excluded(atoms, i, j) {
+                continue;
             }
-            let (dx, dy, dz) = (xi.x - bins.x[at], xi.y - bins.y[at], xi.z - bins.z[at]);
-            let rsq = dx * dx + dy * dy + dz * dz;
-            let cut = cut_row.get(bins.t[at] as usize).copied().unwrap_or(0.0);
-            if rsq <= cut {
-                if excluding && exclude.excluded(atoms, i, j as usize) {
-                    continue;
-                }
-                let lvl = if any_special && j as usize != i {
-                    special_level(atoms, i, atoms.tag[j as usize])
-                } else {
-                    0
-                };
-                let f = flags[lvl];
-                if f != 0 {
-                    out.push(NeighEntry {
-                        j,
-                        shift: sh,
-                        special: if f == 2 { lvl as u8 } else { 0 },
-                    });
-                }
+            let lvl = if any_special && j != i {
+                special_level(atoms, i, atoms.tag[j])
+            } else {
+                0
+            };
+            let f = flags[lvl];
+            if f != 0 {
+                e.special = if f == 2 { lvl as u8 } else { 0 };
+                out[m] = e;
+                m += 1;
             }
         }
+        out.truncate(m);
     };
     // Shifts whose image of an atom is listed under the atom itself.
     let pos_shift: Vec<bool> = ghosts.offsets.iter().map(positive).collect();
     // The neighbours of one atom: owned atoms of the upper half stencil, then ghosts
-    // of the whole stencil, row by row (a row's bins are contiguous).
+    // of the whole stencil, row by row (a row's bins are contiguous): the candidates
+    // within the cutoff of their type pair, then (for an atom with special neighbours
+    // or under neigh_modify exclude) without the pairs that are not listed.
     let neighbours_of = |i: usize, out: &mut Vec<NeighEntry>| {
-        // the plain scan also serves an atom without special neighbours when others
-        // have some (a fluid around a bonded solid): the special lists are
-        // symmetric, so none of its pairs is special
-        let fast = uniform
-            .get(typ[i] as usize)
-            .copied()
-            .flatten()
-            .filter(|_| !excluding && (!any_special || atoms.special[i].is_empty()));
+        let ti = (typ[i].max(0) as usize).min(ntypes);
+        // one cutoff for all candidates, or the row read by their types
+        let cut = match uniform.get(ti).copied().flatten() {
+            Some(c) => Cut::One(c),
+            None => Cut::Row(&table[ti * width..(ti + 1) * width]),
+        };
+        // an atom without special neighbours has no special pair, as the special
+        // lists are symmetric (a fluid atom around a bonded solid)
+        let filtered = excluding || (any_special && !atoms.special[i].is_empty());
+        let first = out.len();
         let xi = atoms.x[i];
         let c = grid.coord(&xi);
         let z0 = (c[2] as i64 - sten[2]).max(0) as usize;
@@ -339,10 +338,7 @@ pub fn build_half(
                     loc.start[row + x0]
                 };
                 let to = loc.start[row + x1 + 1];
-                match fast {
-                    Some(cut) => scan_uniform(&xi, &loc, from, to, cut, out),
-                    None => scan(i, &xi, &loc, from, to, false, out),
-                }
+                kernel.scan(&xi, &loc, from, to, cut, out);
             }
         }
         // ghosts lie outside the box in a periodic dimension: none is within the
@@ -352,19 +348,18 @@ pub fn build_half(
                 && (xi[d] - domain.boxlo[d] <= cutneighmax
                     || domain.boxhi[d] - xi[d] <= cutneighmax)
         });
-        if !near_face || gho.j.is_empty() {
-            return;
-        }
-        for bz in z0..=z1 {
-            for by in y0..=y1 {
-                let Some((x0, x1)) = xs(by, bz) else { continue };
-                let row = (bz * nb[1] + by) * nb[0];
-                let (from, to) = (gho.start[row + x0], gho.start[row + x1 + 1]);
-                match fast {
-                    Some(cut) => scan_ghosts(i, &xi, &gho, from, to, cut, &pos_shift, out),
-                    None => scan(i, &xi, &gho, from, to, true, out),
+        if near_face && !gho.j.is_empty() {
+            for bz in z0..=z1 {
+                for by in y0..=y1 {
+                    let Some((x0, x1)) = xs(by, bz) else { continue };
+                    let row = (bz * nb[1] + by) * nb[0];
+                    let (from, to) = (gho.start[row + x0], gho.start[row + x1 + 1]);
+                    scan_ghosts(i, &xi, &gho, from, to, cut, &pos_shift, out);
                 }
             }
+        }
+        if filtered {
+            filter(i, out, first);
         }
     };
     // Parallel over contiguous blocks of atoms (the list's storage segments, refilled
@@ -581,52 +576,137 @@ impl Binned {
     }
 }
 
-/// The points `from..to` of `bins` within `cutsq` of `xi`, appended to `out`:
-/// the common case (one cutoff, no special pairs, owned atoms), branch-free, four
-/// candidates at a time with AVX2.
-#[inline(always)]
-fn scan_uniform(
-    xi: &Vec3,
-    bins: &Binned,
-    from: usize,
-    to: usize,
-    cutsq: f64,
-    out: &mut Vec<NeighEntry>,
-) {
-    let to = to
-        .min(bins.x.len())
-        .min(bins.y.len())
-        .min(bins.z.len())
-        .min(bins.j.len());
-    if from >= to {
-        return;
-    }
-    out.reserve(to - from);
-    let m = out.len();
-    let base = out.as_mut_ptr();
-    #[cfg(target_arch = "x86_64")]
-    let m = if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: AVX2 present; from < to <= the lengths of the binned arrays, and
-        // `out` has room for to - from more entries
-        unsafe { scan_avx2(xi, bins, from, to, cutsq, base, m) }
-    } else {
-        scan_plain(xi, bins, from, to, cutsq, base, m)
-    };
-    #[cfg(not(target_arch = "x86_64"))]
-    let m = scan_plain(xi, bins, from, to, cutsq, base, m);
-    // SAFETY: entries up to m were written
-    unsafe { out.set_len(m) };
+/// The list cutoff² of i's candidates: one for all, or i's row of the cutoff table
+/// read by each candidate's type.
+#[derive(Clone, Copy)]
+enum Cut<'a> {
+    One(f64),
+    Row(&'a [f64]),
 }
 
-/// [`scan_uniform`]'s loop for candidates `from..to`: writes each candidate at
+impl Cut<'_> {
+    /// The cutoff² with a candidate of type `t` (0 beyond the row: no pair).
+    #[inline(always)]
+    fn of(self, t: i32) -> f64 {
+        match self {
+            Cut::One(c) => c,
+            Cut::Row(r) => r.get(t as usize).copied().unwrap_or(0.0),
+        }
+    }
+}
+
+/// Which candidate scan runs (chosen once per build): the vector scans write the
+/// candidates within the cutoff packed, eight or four at a time, as 8-byte entries.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Kernel {
+    Plain,
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
+}
+
+/// Whether a [`NeighEntry`] is the 8 bytes `j | shift << 32 | special << 48`
+/// (little-endian), so that the vector scans may write entries as 64-bit integers.
+const PACKED_ENTRY: bool = std::mem::size_of::<NeighEntry>() == 8
+    && std::mem::offset_of!(NeighEntry, j) == 0
+    && std::mem::offset_of!(NeighEntry, shift) == 4
+    && std::mem::offset_of!(NeighEntry, special) == 6
+    && cfg!(target_endian = "little");
+
+impl Kernel {
+    /// The widest scan this CPU runs (`RLMP_NEIGH_SIMD=plain|avx2|avx512` picks one:
+    /// a benchmark and test knob; one the CPU lacks falls back).
+    fn detect() -> Kernel {
+        static K: std::sync::OnceLock<Kernel> = std::sync::OnceLock::new();
+        *K.get_or_init(|| {
+            let want = std::env::var("RLMP_NEIGH_SIMD").ok();
+            if !PACKED_ENTRY || want.as_deref() == Some("plain") {
+                return Kernel::Plain;
+            }
+            #[cfg(target_arch = "x86_64")]
+            {
+                if want.as_deref() != Some("avx2") && std::arch::is_x86_feature_detected!("avx512f")
+                {
+                    return Kernel::Avx512;
+                }
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    return Kernel::Avx2;
+                }
+            }
+            Kernel::Plain
+        })
+    }
+
+    /// Appends to `out` the points `from..to` of `bins` within the cutoff of `xi`
+    /// (owned atoms: entries `{j, 0, 0}`), in their order. With `Cut::Row` every
+    /// point's type indexes the row (checked by the caller for the vector scans).
+    #[inline]
+    fn scan(
+        self,
+        xi: &Vec3,
+        bins: &Binned,
+        from: usize,
+        to: usize,
+        cut: Cut,
+        out: &mut Vec<NeighEntry>,
+    ) {
+        let to = to
+            .min(bins.x.len())
+            .min(bins.y.len())
+            .min(bins.z.len())
+            .min(bins.j.len())
+            .min(bins.t.len());
+        if from >= to {
+            return;
+        }
+        // the vector scans store whole vectors: room for 8 past the last candidate
+        out.reserve(to - from + 8);
+        let m = out.len();
+        let base = out.as_mut_ptr();
+        // SAFETY: from < to <= the lengths of the binned arrays; `out` has room for
+        // to - from + 8 more entries; the vector paths run only where detected, with
+        // PACKED_ENTRY, and (Cut::Row) with every type indexing the row
+        let m = unsafe {
+            match (self, cut) {
+                (Kernel::Plain, _) => scan_plain(xi, bins, from, to, cut, base, m),
+                #[cfg(target_arch = "x86_64")]
+                (Kernel::Avx2, Cut::One(c)) => {
+                    scan_avx2::<false>(xi, bins, from, to, c, &[], base, m)
+                }
+                #[cfg(target_arch = "x86_64")]
+                (Kernel::Avx2, Cut::Row(r)) => {
+                    scan_avx2::<true>(xi, bins, from, to, 0.0, r, base, m)
+                }
+                #[cfg(target_arch = "x86_64")]
+                (Kernel::Avx512, Cut::One(c)) => {
+                    scan_avx512::<false>(xi, bins, from, to, c, &[], base, m)
+                }
+                #[cfg(target_arch = "x86_64")]
+                (Kernel::Avx512, Cut::Row(r)) => {
+                    scan_avx512::<true>(xi, bins, from, to, 0.0, r, base, m)
+                }
+            }
+        };
+        // SAFETY: entries up to m were written
+        unsafe { out.set_len(m) };
+    }
+}
+
+/// [`Kernel::scan`]'s plain loop for candidates `from..to`: writes each candidate at
 /// `base + m` and moves `m` on when it is inside the cutoff; returns the new `m`.
+///
+/// # Safety
+/// `from..to` lie in the binned arrays and `base` has room for `m + to - from`
+/// entries.
 #[inline(always)]
-fn scan_plain(
+#[allow(clippy::too_many_arguments)]
+unsafe fn scan_plain(
     xi: &Vec3,
     bins: &Binned,
     from: usize,
     to: usize,
-    cutsq: f64,
+    cut: Cut,
     base: *mut NeighEntry,
     mut m: usize,
 ) -> usize {
@@ -638,22 +718,51 @@ fn scan_plain(
             shift: 0,
             special: 0,
         };
-        // SAFETY: the caller reserved room for every candidate
-        unsafe { base.add(m).write(e) };
-        m += (rsq <= cutsq) as usize;
+        base.add(m).write(e);
+        m += (rsq <= cut.of(bins.t[k])) as usize;
     }
     m
 }
 
-/// [`scan_plain`] four candidates at a time (same arithmetic).
+/// Lane selections of the AVX2 left-pack: for each 4-bit mask, the 32-bit source
+/// lanes that move the selected 64-bit lanes to the front, in order.
+#[cfg(target_arch = "x86_64")]
+const PACK4: [[i32; 8]; 16] = {
+    let mut t = [[0i32; 8]; 16];
+    let mut mask = 0;
+    while mask < 16 {
+        let (mut n, mut l) = (0, 0);
+        while l < 4 {
+            if mask >> l & 1 == 1 {
+                t[mask][2 * n] = 2 * l as i32;
+                t[mask][2 * n + 1] = 2 * l as i32 + 1;
+                n += 1;
+            }
+            l += 1;
+        }
+        mask += 1;
+    }
+    t
+};
+
+/// [`scan_plain`] four candidates at a time (same arithmetic: no fused
+/// multiply-add), the entries within the cutoff packed by a lane permutation and
+/// stored as one vector. `ROW`: the cutoffs are gathered from `row` by type, else
+/// `cutsq` is every candidate's.
+///
+/// # Safety
+/// AVX2 present; [`scan_plain`]'s conditions with room for 4 more entries;
+/// [`PACKED_ENTRY`]; with `ROW`, every type of `from..to` indexes `row`.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn scan_avx2(
+#[allow(clippy::too_many_arguments)]
+unsafe fn scan_avx2<const ROW: bool>(
     xi: &Vec3,
     bins: &Binned,
     from: usize,
     to: usize,
     cutsq: f64,
+    row: &[f64],
     base: *mut NeighEntry,
     mut m: usize,
 ) -> usize {
@@ -665,6 +774,7 @@ unsafe fn scan_avx2(
     );
     let vc = _mm256_set1_pd(cutsq);
     let (px, py, pz) = (bins.x.as_ptr(), bins.y.as_ptr(), bins.z.as_ptr());
+    let (pj, pt) = (bins.j.as_ptr(), bins.t.as_ptr());
     let mut k = from;
     while k + 4 <= to {
         let dx = _mm256_sub_pd(vx, _mm256_loadu_pd(px.add(k)));
@@ -674,23 +784,98 @@ unsafe fn scan_avx2(
             _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
             _mm256_mul_pd(dz, dz),
         );
-        let bits = _mm256_movemask_pd(_mm256_cmp_pd(rsq, vc, _CMP_LE_OQ)) as usize;
-        for l in 0..4 {
-            let e = NeighEntry {
-                j: *bins.j.get_unchecked(k + l),
-                shift: 0,
-                special: 0,
-            };
-            base.add(m).write(e);
-            m += (bits >> l) & 1;
-        }
+        let c = if ROW {
+            let t = _mm_loadu_si128(pt.add(k) as *const __m128i);
+            _mm256_i32gather_pd::<8>(row.as_ptr(), t)
+        } else {
+            vc
+        };
+        let bits = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LE_OQ>(rsq, c)) as usize;
+        let j = _mm256_cvtepu32_epi64(_mm_loadu_si128(pj.add(k) as *const __m128i));
+        let sel = _mm256_loadu_si256(PACK4[bits].as_ptr() as *const __m256i);
+        let packed = _mm256_permutevar8x32_epi32(j, sel);
+        _mm256_storeu_si256(base.add(m) as *mut __m256i, packed);
+        m += bits.count_ones() as usize;
         k += 4;
     }
-    scan_plain(xi, bins, k, to, cutsq, base, m)
+    let cut = if ROW { Cut::Row(row) } else { Cut::One(cutsq) };
+    scan_plain(xi, bins, k, to, cut, base, m)
 }
 
-/// [`scan_uniform`] for ghosts: an image pair is listed under the lower index, an
-/// atom and its own image under the positive shift (`pos_shift`).
+/// [`scan_avx2`] eight candidates at a time with AVX-512F (a mask compress instead
+/// of the permutation table; the row's cutoffs by a lane permute when it has at
+/// most 8 types, else gathered).
+///
+/// # Safety
+/// AVX-512F present; [`scan_plain`]'s conditions with room for 8 more entries;
+/// [`PACKED_ENTRY`]; with `ROW`, every type of `from..to` indexes `row`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn scan_avx512<const ROW: bool>(
+    xi: &Vec3,
+    bins: &Binned,
+    from: usize,
+    to: usize,
+    cutsq: f64,
+    row: &[f64],
+    base: *mut NeighEntry,
+    mut m: usize,
+) -> usize {
+    use std::arch::x86_64::*;
+    let (vx, vy, vz) = (
+        _mm512_set1_pd(xi.x),
+        _mm512_set1_pd(xi.y),
+        _mm512_set1_pd(xi.z),
+    );
+    let vc = _mm512_set1_pd(cutsq);
+    // a row of at most 8 cutoffs in one register
+    let small = row.len() <= 8;
+    let vrow = if ROW && small {
+        let mut r = [0.0f64; 8];
+        r[..row.len()].copy_from_slice(row);
+        _mm512_loadu_pd(r.as_ptr())
+    } else {
+        vc
+    };
+    let (px, py, pz) = (bins.x.as_ptr(), bins.y.as_ptr(), bins.z.as_ptr());
+    let (pj, pt) = (bins.j.as_ptr(), bins.t.as_ptr());
+    let mut k = from;
+    while k < to {
+        let n = (to - k).min(8);
+        let lanes: __mmask8 = if n == 8 { 0xff } else { (1u8 << n) - 1 };
+        let dx = _mm512_sub_pd(vx, _mm512_maskz_loadu_pd(lanes, px.add(k)));
+        let dy = _mm512_sub_pd(vy, _mm512_maskz_loadu_pd(lanes, py.add(k)));
+        let dz = _mm512_sub_pd(vz, _mm512_maskz_loadu_pd(lanes, pz.add(k)));
+        let rsq = _mm512_add_pd(
+            _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+            _mm512_mul_pd(dz, dz),
+        );
+        let c = if ROW {
+            let t = _mm256_maskz_loadu_epi32(lanes, pt.add(k));
+            if small {
+                _mm512_permutexvar_pd(_mm512_cvtepi32_epi64(t), vrow)
+            } else {
+                _mm512_mask_i32gather_pd::<8>(_mm512_setzero_pd(), lanes, t, row.as_ptr())
+            }
+        } else {
+            vc
+        };
+        let bits = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(lanes, rsq, c);
+        let j = _mm512_cvtepu32_epi64(_mm256_maskz_loadu_epi32(lanes, pj.add(k) as *const i32));
+        _mm512_storeu_si512(
+            base.add(m) as *mut __m512i,
+            _mm512_maskz_compress_epi64(bits, j),
+        );
+        m += bits.count_ones() as usize;
+        k += n;
+    }
+    m
+}
+
+/// The ghosts `from..to` of `bins` within the cutoff of `xi` that are i's to list
+/// (an image pair is listed under the lower index, an atom and its own image under
+/// the positive shift, `pos_shift`), appended to `out` with their shifts.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn scan_ghosts(
@@ -699,7 +884,7 @@ fn scan_ghosts(
     bins: &Binned,
     from: usize,
     to: usize,
-    cutsq: f64,
+    cut: Cut,
     pos_shift: &[bool],
     out: &mut Vec<NeighEntry>,
 ) {
@@ -723,7 +908,7 @@ fn scan_ghosts(
                 special: 0,
             })
         };
-        m += (mine & (rsq <= cutsq)) as usize;
+        m += (mine & (rsq <= cut.of(bins.t[at]))) as usize;
     }
     // SAFETY: entries up to m were written above
     unsafe { out.set_len(m) };
