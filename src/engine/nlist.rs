@@ -180,15 +180,22 @@ pub fn build_half(
     }
     let grid = Grid::new(domain, cutneighmax, &atoms.x, &ghosts.x);
     let typ = &atoms.typ;
-    let loc = Binned::new(&grid, &atoms.x, |k| (k as u32, 0, typ[k]));
-    let gho = Binned::new(&grid, &ghosts.x, |g| {
-        let o = ghosts.owner[g];
-        (o, ghosts.shift[g], typ[o as usize])
-    });
+    // Shifts whose image of an atom is listed under the atom itself.
+    let pos_shift: Vec<bool> = ghosts.offsets.iter().map(positive).collect();
+    let loc = Binned::new(&grid, &atoms.x, |k| (k as u32, 0, typ[k]), None);
+    let gho = Binned::new(
+        &grid,
+        &ghosts.x,
+        |g| {
+            let o = ghosts.owner[g];
+            (o, ghosts.shift[g], typ[o as usize])
+        },
+        Some(&pos_shift),
+    );
     // binned position of each owned atom
     let mut slot = vec![0u32; nlocal];
-    for (at, &j) in loc.j.iter().enumerate() {
-        slot[j as usize] = at as u32;
+    for (at, &e) in loc.e.iter().enumerate() {
+        slot[e as u32 as usize] = at as u32;
     }
     let flags = [
         1u8,
@@ -249,10 +256,11 @@ pub fn build_half(
     // The list cutoffs as one table, `ntypes + 1` per row: a row is a type's cutoffs
     // with every type, read by the candidates' types (`rows_ok`: every atom's type
     // indexes it, so the vector scans may read a row without bounds checks).
-    let width = ntypes + 1;
+    // (rows of at most 8 are padded to 8 with zeros: one vector register each)
+    let width = if ntypes < 8 { 8 } else { ntypes + 1 };
     let table: Vec<f64> = (0..=ntypes)
         .flat_map(|a| {
-            (0..=ntypes).map(move |b| {
+            (0..width).map(move |b| {
                 cutneighsq
                     .get(a)
                     .and_then(|r| r.get(b))
@@ -261,7 +269,7 @@ pub fn build_half(
             })
         })
         .collect();
-    let rows_ok = typ.iter().all(|&t| t >= 0 && (t as usize) < width);
+    let rows_ok = typ.iter().all(|&t| t >= 0 && (t as usize) <= ntypes);
     let kernel = if rows_ok {
         Kernel::detect()
     } else {
@@ -270,7 +278,15 @@ pub fn build_half(
     // Drops the entries `from..` of `out` that are not i's pairs (an excluded pair,
     // a special pair of weight 0) and marks the special pairs of fractional weight,
     // keeping the order (the cutoff test comes first, as in LAMMPS's builds).
+    // (a bitmap of i's special tags, by their low 10 bits, passes over most of the
+    // candidates without searching i's special list: a tag not in the map is not
+    // special)
     let filter = |i: usize, out: &mut Vec<NeighEntry>, from: usize| {
+        let mut map = [0u64; 16];
+        for &t in atoms.special.get(i).map_or(&[][..], |s| &s[..]) {
+            map[(t as usize >> 6) & 15] |= 1 << (t & 63);
+        }
+        let maybe = |t: i64| map[(t as usize >> 6) & 15] >> (t & 63) & 1 != 0;
         let mut m = from;
         for k in from..out.len() {
             let mut e = out[k];
@@ -278,7 +294,7 @@ pub fn build_half(
             if excluding && exclude.excluded(atoms, i, j) {
                 continue;
             }
-            let lvl = if any_special && j != i {
+            let lvl = if any_special && j != i && maybe(atoms.tag[j]) {
                 special_level(atoms, i, atoms.tag[j])
             } else {
                 0
@@ -292,8 +308,6 @@ pub fn build_half(
         }
         out.truncate(m);
     };
-    // Shifts whose image of an atom is listed under the atom itself.
-    let pos_shift: Vec<bool> = ghosts.offsets.iter().map(positive).collect();
     // The neighbours of one atom: owned atoms of the upper half stencil, then ghosts
     // of the whole stencil, row by row (a row's bins are contiguous): the candidates
     // within the cutoff of their type pair, then (for an atom with special neighbours
@@ -338,7 +352,7 @@ pub fn build_half(
                     loc.start[row + x0]
                 };
                 let to = loc.start[row + x1 + 1];
-                kernel.scan(&xi, &loc, from, to, cut, out);
+                kernel.scan(&xi, &loc, (from, to), cut, None, out);
             }
         }
         // ghosts lie outside the box in a periodic dimension: none is within the
@@ -348,13 +362,13 @@ pub fn build_half(
                 && (xi[d] - domain.boxlo[d] <= cutneighmax
                     || domain.boxhi[d] - xi[d] <= cutneighmax)
         });
-        if near_face && !gho.j.is_empty() {
+        if near_face && gho.n > 0 {
             for bz in z0..=z1 {
                 for by in y0..=y1 {
                     let Some((x0, x1)) = xs(by, bz) else { continue };
                     let row = (bz * nb[1] + by) * nb[0];
                     let (from, to) = (gho.start[row + x0], gho.start[row + x1 + 1]);
-                    scan_ghosts(i, &xi, &gho, from, to, cut, &pos_shift, out);
+                    kernel.scan(&xi, &gho, (from, to), cut, Some(i), out);
                 }
             }
         }
@@ -522,20 +536,36 @@ impl Grid {
 }
 
 /// Points sorted by bin (counting sort, ascending input order within a bin), with
-/// the owned-atom index, shift and type of each, as structure of arrays.
+/// the list entry (owned-atom index and shift) and type of each, as structure of
+/// arrays.
 struct Binned {
+    /// Number of points: every array below (but `start`, and `key` where empty)
+    /// has this length.
+    n: usize,
     /// `start[b]..start[b+1]` are bin b's points.
     start: Vec<usize>,
     x: Vec<f64>,
     y: Vec<f64>,
     z: Vec<f64>,
-    j: Vec<u32>,
-    sh: Vec<u16>,
+    /// The point's list entry packed as `j | shift << 32` (see [`PACKED_ENTRY`]).
+    e: Vec<u64>,
     t: Vec<i32>,
+    /// Ghosts only (else empty): `2 j + 1` where the shift is positive, else `2 j`:
+    /// the ghost is atom i's to list (an image pair under the lower index, an atom
+    /// and its own image under the positive shift) exactly when its key is above
+    /// `2 i`.
+    key: Vec<i64>,
 }
 
 impl Binned {
-    fn new(grid: &Grid, x: &[Vec3], id: impl Fn(usize) -> (u32, u16, i32)) -> Binned {
+    /// The points `x` binned; `id(k)`: point k's owned atom, shift and type;
+    /// `pos_shift` (ghosts) gives the keys, by shift.
+    fn new(
+        grid: &Grid,
+        x: &[Vec3],
+        id: impl Fn(usize) -> (u32, u16, i32),
+        pos_shift: Option<&[bool]>,
+    ) -> Binned {
         let nbins = grid.nb[0] * grid.nb[1] * grid.nb[2];
         use rayon::prelude::*;
         let bin_of: Vec<usize> = x
@@ -552,12 +582,13 @@ impl Binned {
         }
         let n = x.len();
         let mut out = Binned {
+            n,
             x: vec![0.0; n],
             y: vec![0.0; n],
             z: vec![0.0; n],
-            j: vec![0; n],
-            sh: vec![0; n],
+            e: vec![0; n],
             t: vec![0; n],
+            key: vec![0; if pos_shift.is_some() { n } else { 0 }],
             start,
         };
         let mut fill = out.start.clone();
@@ -568,9 +599,12 @@ impl Binned {
             out.y[at] = x[k].y;
             out.z[at] = x[k].z;
             let (j, sh, t) = id(k);
-            out.j[at] = j;
-            out.sh[at] = sh;
+            out.e[at] = j as u64 | (sh as u64) << 32;
             out.t[at] = t;
+            if let Some(pos) = pos_shift {
+                let p = pos.get(sh as usize).copied().unwrap_or(false);
+                out.key[at] = 2 * j as i64 + p as i64;
+            }
         }
         out
     }
@@ -626,11 +660,15 @@ impl Kernel {
             }
             #[cfg(target_arch = "x86_64")]
             {
-                if want.as_deref() != Some("avx2") && std::arch::is_x86_feature_detected!("avx512f")
+                let popcnt = std::arch::is_x86_feature_detected!("popcnt");
+                if want.as_deref() != Some("avx2")
+                    && popcnt
+                    && std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("avx512vl")
                 {
                     return Kernel::Avx512;
                 }
-                if std::arch::is_x86_feature_detected!("avx2") {
+                if popcnt && std::arch::is_x86_feature_detected!("avx2") {
                     return Kernel::Avx2;
                 }
             }
@@ -638,53 +676,70 @@ impl Kernel {
         })
     }
 
-    /// Appends to `out` the points `from..to` of `bins` within the cutoff of `xi`
-    /// (owned atoms: entries `{j, 0, 0}`), in their order. With `Cut::Row` every
-    /// point's type indexes the row (checked by the caller for the vector scans).
+    /// Appends to `out` the points `from..to` of `bins` within the cutoff of `xi`,
+    /// in their order (their packed entries). `ghosts_of`: the points are ghosts,
+    /// and only those that are atom i's to list are (`2 i`: see [`Binned::key`]).
+    /// With `Cut::Row` every point's type indexes the row (checked by the caller
+    /// for the vector scans).
     #[inline]
     fn scan(
         self,
         xi: &Vec3,
         bins: &Binned,
-        from: usize,
-        to: usize,
+        (from, to): (usize, usize),
         cut: Cut,
+        ghosts_of: Option<usize>,
         out: &mut Vec<NeighEntry>,
     ) {
-        let to = to
-            .min(bins.x.len())
-            .min(bins.y.len())
-            .min(bins.z.len())
-            .min(bins.j.len())
-            .min(bins.t.len());
-        if from >= to {
+        let to = to.min(bins.n);
+        if from >= to || (ghosts_of.is_some() && bins.key.len() < to) {
             return;
         }
         // the vector scans store whole vectors: room for 8 past the last candidate
         out.reserve(to - from + 8);
         let m = out.len();
         let base = out.as_mut_ptr();
-        // SAFETY: from < to <= the lengths of the binned arrays; `out` has room for
-        // to - from + 8 more entries; the vector paths run only where detected, with
-        // PACKED_ENTRY, and (Cut::Row) with every type indexing the row
+        let two_i = ghosts_of.map_or(0, |i| 2 * i as i64);
+        let s = Span { from, to, two_i };
+        // SAFETY: from < to <= the binned arrays' length n (and the keys' for
+        // ghosts); `out` has room for to - from + 8 more entries; the vector paths
+        // run only where detected, with PACKED_ENTRY, and (Cut::Row) with every
+        // type indexing the row
         let m = unsafe {
-            match (self, cut) {
-                (Kernel::Plain, _) => scan_plain(xi, bins, from, to, cut, base, m),
+            match (self, cut, ghosts_of.is_some()) {
+                (Kernel::Plain, _, false) => scan_plain::<false>(xi, bins, s, cut, base, m),
+                (Kernel::Plain, _, true) => scan_plain::<true>(xi, bins, s, cut, base, m),
                 #[cfg(target_arch = "x86_64")]
-                (Kernel::Avx2, Cut::One(c)) => {
-                    scan_avx2::<false>(xi, bins, from, to, c, &[], base, m)
+                (Kernel::Avx2, Cut::One(c), false) => {
+                    scan_avx2::<false, false>(xi, bins, s, c, &[], base, m)
                 }
                 #[cfg(target_arch = "x86_64")]
-                (Kernel::Avx2, Cut::Row(r)) => {
-                    scan_avx2::<true>(xi, bins, from, to, 0.0, r, base, m)
+                (Kernel::Avx2, Cut::Row(r), false) => {
+                    scan_avx2::<true, false>(xi, bins, s, 0.0, r, base, m)
                 }
                 #[cfg(target_arch = "x86_64")]
-                (Kernel::Avx512, Cut::One(c)) => {
-                    scan_avx512::<false>(xi, bins, from, to, c, &[], base, m)
+                (Kernel::Avx2, Cut::One(c), true) => {
+                    scan_avx2::<false, true>(xi, bins, s, c, &[], base, m)
                 }
                 #[cfg(target_arch = "x86_64")]
-                (Kernel::Avx512, Cut::Row(r)) => {
-                    scan_avx512::<true>(xi, bins, from, to, 0.0, r, base, m)
+                (Kernel::Avx2, Cut::Row(r), true) => {
+                    scan_avx2::<true, true>(xi, bins, s, 0.0, r, base, m)
+                }
+                #[cfg(target_arch = "x86_64")]
+                (Kernel::Avx512, Cut::One(c), false) => {
+                    scan_avx512::<false, false>(xi, bins, s, c, &[], base, m)
+                }
+                #[cfg(target_arch = "x86_64")]
+                (Kernel::Avx512, Cut::Row(r), false) => {
+                    scan_avx512::<true, false>(xi, bins, s, 0.0, r, base, m)
+                }
+                #[cfg(target_arch = "x86_64")]
+                (Kernel::Avx512, Cut::One(c), true) => {
+                    scan_avx512::<false, true>(xi, bins, s, c, &[], base, m)
+                }
+                #[cfg(target_arch = "x86_64")]
+                (Kernel::Avx512, Cut::Row(r), true) => {
+                    scan_avx512::<true, true>(xi, bins, s, 0.0, r, base, m)
                 }
             }
         };
@@ -693,33 +748,41 @@ impl Kernel {
     }
 }
 
-/// [`Kernel::scan`]'s plain loop for candidates `from..to`: writes each candidate at
-/// `base + m` and moves `m` on when it is inside the cutoff; returns the new `m`.
-///
-/// # Safety
-/// `from..to` lie in the binned arrays and `base` has room for `m + to - from`
-/// entries.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-unsafe fn scan_plain(
-    xi: &Vec3,
-    bins: &Binned,
+/// The candidates `from..to` of one scan; `two_i`: twice the index of the atom whose
+/// ghosts they are (ghost scans).
+#[derive(Clone, Copy)]
+struct Span {
     from: usize,
     to: usize,
+    two_i: i64,
+}
+
+/// [`Kernel::scan`]'s plain loop: writes each candidate at `base + m` and moves `m`
+/// on when it is a pair (`GHOST`: also when it is i's to list); returns the new `m`.
+///
+/// # Safety
+/// `s.from..s.to` lie in the binned arrays (and keys, with `GHOST`) and `base` has
+/// room for `m + s.to - s.from` entries.
+#[inline(always)]
+unsafe fn scan_plain<const GHOST: bool>(
+    xi: &Vec3,
+    bins: &Binned,
+    s: Span,
     cut: Cut,
     base: *mut NeighEntry,
     mut m: usize,
 ) -> usize {
-    for k in from..to {
+    for k in s.from..s.to {
         let (dx, dy, dz) = (xi.x - bins.x[k], xi.y - bins.y[k], xi.z - bins.z[k]);
         let rsq = dx * dx + dy * dy + dz * dz;
-        let e = NeighEntry {
-            j: bins.j[k],
-            shift: 0,
+        let e = bins.e[k];
+        base.add(m).write(NeighEntry {
+            j: e as u32,
+            shift: (e >> 32) as u16,
             special: 0,
-        };
-        base.add(m).write(e);
-        m += (rsq <= cut.of(bins.t[k])) as usize;
+        });
+        let mine = !GHOST || bins.key[k] > s.two_i;
+        m += (mine & (rsq <= cut.of(bins.t[k]))) as usize;
     }
     m
 }
@@ -746,21 +809,19 @@ const PACK4: [[i32; 8]; 16] = {
 };
 
 /// [`scan_plain`] four candidates at a time (same arithmetic: no fused
-/// multiply-add), the entries within the cutoff packed by a lane permutation and
-/// stored as one vector. `ROW`: the cutoffs are gathered from `row` by type, else
-/// `cutsq` is every candidate's.
+/// multiply-add), the pairs' entries packed by a lane permutation and stored as one
+/// vector. `ROW`: the cutoffs are gathered from `row` by type, else `cutsq` is every
+/// candidate's.
 ///
 /// # Safety
-/// AVX2 present; [`scan_plain`]'s conditions with room for 4 more entries;
-/// [`PACKED_ENTRY`]; with `ROW`, every type of `from..to` indexes `row`.
+/// AVX2 and POPCNT present; [`scan_plain`]'s conditions with room for 4 more
+/// entries; [`PACKED_ENTRY`]; with `ROW`, every type of the span indexes `row`.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)]
-unsafe fn scan_avx2<const ROW: bool>(
+#[target_feature(enable = "avx2,popcnt")]
+unsafe fn scan_avx2<const ROW: bool, const GHOST: bool>(
     xi: &Vec3,
     bins: &Binned,
-    from: usize,
-    to: usize,
+    s: Span,
     cutsq: f64,
     row: &[f64],
     base: *mut NeighEntry,
@@ -773,10 +834,11 @@ unsafe fn scan_avx2<const ROW: bool>(
         _mm256_set1_pd(xi.z),
     );
     let vc = _mm256_set1_pd(cutsq);
+    let v2i = _mm256_set1_epi64x(s.two_i);
     let (px, py, pz) = (bins.x.as_ptr(), bins.y.as_ptr(), bins.z.as_ptr());
-    let (pj, pt) = (bins.j.as_ptr(), bins.t.as_ptr());
-    let mut k = from;
-    while k + 4 <= to {
+    let (pe, pt, pk) = (bins.e.as_ptr(), bins.t.as_ptr(), bins.key.as_ptr());
+    let mut k = s.from;
+    while k + 4 <= s.to {
         let dx = _mm256_sub_pd(vx, _mm256_loadu_pd(px.add(k)));
         let dy = _mm256_sub_pd(vy, _mm256_loadu_pd(py.add(k)));
         let dz = _mm256_sub_pd(vz, _mm256_loadu_pd(pz.add(k)));
@@ -790,33 +852,39 @@ unsafe fn scan_avx2<const ROW: bool>(
         } else {
             vc
         };
-        let bits = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LE_OQ>(rsq, c)) as usize;
-        let j = _mm256_cvtepu32_epi64(_mm_loadu_si128(pj.add(k) as *const __m128i));
+        let mut bits = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LE_OQ>(rsq, c)) as usize;
+        if GHOST {
+            let key = _mm256_loadu_si256(pk.add(k) as *const __m256i);
+            let mine = _mm256_cmpgt_epi64(key, v2i);
+            bits &= _mm256_movemask_pd(_mm256_castsi256_pd(mine)) as usize;
+        }
+        let e = _mm256_loadu_si256(pe.add(k) as *const __m256i);
         let sel = _mm256_loadu_si256(PACK4[bits].as_ptr() as *const __m256i);
-        let packed = _mm256_permutevar8x32_epi32(j, sel);
-        _mm256_storeu_si256(base.add(m) as *mut __m256i, packed);
+        _mm256_storeu_si256(
+            base.add(m) as *mut __m256i,
+            _mm256_permutevar8x32_epi32(e, sel),
+        );
         m += bits.count_ones() as usize;
         k += 4;
     }
     let cut = if ROW { Cut::Row(row) } else { Cut::One(cutsq) };
-    scan_plain(xi, bins, k, to, cut, base, m)
+    scan_plain::<GHOST>(xi, bins, Span { from: k, ..s }, cut, base, m)
 }
 
-/// [`scan_avx2`] eight candidates at a time with AVX-512F (a mask compress instead
-/// of the permutation table; the row's cutoffs by a lane permute when it has at
-/// most 8 types, else gathered).
+/// [`scan_avx2`] eight candidates at a time with AVX-512 (a mask compress instead
+/// of the permutation table; the row's cutoffs by a lane permute when it has 8
+/// entries, else gathered).
 ///
 /// # Safety
-/// AVX-512F present; [`scan_plain`]'s conditions with room for 8 more entries;
-/// [`PACKED_ENTRY`]; with `ROW`, every type of `from..to` indexes `row`.
+/// AVX-512F, AVX-512VL and POPCNT present; [`scan_plain`]'s conditions with room
+/// for 8 more entries; [`PACKED_ENTRY`]; with `ROW`, every type of the span indexes
+/// `row`.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-#[allow(clippy::too_many_arguments)]
-unsafe fn scan_avx512<const ROW: bool>(
+#[target_feature(enable = "avx512f,avx512vl,popcnt")]
+unsafe fn scan_avx512<const ROW: bool, const GHOST: bool>(
     xi: &Vec3,
     bins: &Binned,
-    from: usize,
-    to: usize,
+    s: Span,
     cutsq: f64,
     row: &[f64],
     base: *mut NeighEntry,
@@ -829,20 +897,19 @@ unsafe fn scan_avx512<const ROW: bool>(
         _mm512_set1_pd(xi.z),
     );
     let vc = _mm512_set1_pd(cutsq);
-    // a row of at most 8 cutoffs in one register
-    let small = row.len() <= 8;
+    let v2i = _mm512_set1_epi64(s.two_i);
+    // a row of 8 cutoffs in one register
+    let small = row.len() == 8;
     let vrow = if ROW && small {
-        let mut r = [0.0f64; 8];
-        r[..row.len()].copy_from_slice(row);
-        _mm512_loadu_pd(r.as_ptr())
+        _mm512_loadu_pd(row.as_ptr())
     } else {
         vc
     };
     let (px, py, pz) = (bins.x.as_ptr(), bins.y.as_ptr(), bins.z.as_ptr());
-    let (pj, pt) = (bins.j.as_ptr(), bins.t.as_ptr());
-    let mut k = from;
-    while k < to {
-        let n = (to - k).min(8);
+    let (pe, pt, pk) = (bins.e.as_ptr(), bins.t.as_ptr(), bins.key.as_ptr());
+    let mut k = s.from;
+    while k < s.to {
+        let n = (s.to - k).min(8);
         let lanes: __mmask8 = if n == 8 { 0xff } else { (1u8 << n) - 1 };
         let dx = _mm512_sub_pd(vx, _mm512_maskz_loadu_pd(lanes, px.add(k)));
         let dy = _mm512_sub_pd(vy, _mm512_maskz_loadu_pd(lanes, py.add(k)));
@@ -861,57 +928,20 @@ unsafe fn scan_avx512<const ROW: bool>(
         } else {
             vc
         };
-        let bits = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(lanes, rsq, c);
-        let j = _mm512_cvtepu32_epi64(_mm256_maskz_loadu_epi32(lanes, pj.add(k) as *const i32));
+        let mut bits = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(lanes, rsq, c);
+        if GHOST {
+            let key = _mm512_maskz_loadu_epi64(lanes, pk.add(k));
+            bits &= _mm512_cmpgt_epi64_mask(key, v2i);
+        }
+        let e = _mm512_maskz_loadu_epi64(lanes, pe.add(k) as *const i64);
         _mm512_storeu_si512(
             base.add(m) as *mut __m512i,
-            _mm512_maskz_compress_epi64(bits, j),
+            _mm512_maskz_compress_epi64(bits, e),
         );
         m += bits.count_ones() as usize;
         k += n;
     }
     m
-}
-
-/// The ghosts `from..to` of `bins` within the cutoff of `xi` that are i's to list
-/// (an image pair is listed under the lower index, an atom and its own image under
-/// the positive shift, `pos_shift`), appended to `out` with their shifts.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn scan_ghosts(
-    i: usize,
-    xi: &Vec3,
-    bins: &Binned,
-    from: usize,
-    to: usize,
-    cut: Cut,
-    pos_shift: &[bool],
-    out: &mut Vec<NeighEntry>,
-) {
-    if from >= to {
-        return;
-    }
-    out.reserve(to - from);
-    let mut m = out.len();
-    let base = out.as_mut_ptr();
-    for at in from..to {
-        let (j, sh) = (bins.j[at], bins.sh[at]);
-        let (dx, dy, dz) = (xi.x - bins.x[at], xi.y - bins.y[at], xi.z - bins.z[at]);
-        let rsq = dx * dx + dy * dy + dz * dz;
-        let mine = (j as usize > i)
-            | ((j as usize == i) & pos_shift.get(sh as usize).copied().unwrap_or(false));
-        // SAFETY: m < len + (to - from) <= capacity (reserved above)
-        unsafe {
-            base.add(m).write(NeighEntry {
-                j,
-                shift: sh,
-                special: 0,
-            })
-        };
-        m += (mine & (rsq <= cut.of(bins.t[at]))) as usize;
-    }
-    // SAFETY: entries up to m were written above
-    unsafe { out.set_len(m) };
 }
 
 #[cfg(test)]
