@@ -312,7 +312,7 @@ pub fn build_half(
     // of the whole stencil, row by row (a row's bins are contiguous): the candidates
     // within the cutoff of their type pair, then (for an atom with special neighbours
     // or under neigh_modify exclude) without the pairs that are not listed.
-    let neighbours_of = |i: usize, out: &mut Vec<NeighEntry>| {
+    let neighbours_of = |i: usize, out: &mut Vec<NeighEntry>, spans: &mut [(usize, usize); 32]| {
         let ti = (typ[i].max(0) as usize).min(ntypes);
         // one cutoff for all candidates, or the row read by their types
         let cut = match uniform.get(ti).copied().flatten() {
@@ -340,6 +340,9 @@ pub fn build_half(
                 (x0, x1)
             })
         };
+        // the rows' candidates, scanned in batches of up to 32 rows (`spans`: the
+        // caller's scratch)
+        let mut ns = 0;
         // owned atoms: i's row after i, then the rows after i's row
         for bz in c[2]..=z1 {
             let ylo = if bz == c[2] { c[1] } else { y0 };
@@ -352,9 +355,18 @@ pub fn build_half(
                     loc.start[row + x0]
                 };
                 let to = loc.start[row + x1 + 1];
-                kernel.scan(&xi, &loc, (from, to), cut, None, out);
+                if to > from {
+                    if ns == spans.len() {
+                        kernel.scan(&xi, &loc, spans, cut, None, out);
+                        ns = 0;
+                    }
+                    spans[ns] = (from, to);
+                    ns += 1;
+                }
             }
         }
+        kernel.scan(&xi, &loc, &mut spans[..ns], cut, None, out);
+        ns = 0;
         // ghosts lie outside the box in a periodic dimension: none is within the
         // cutoff of an atom farther than that from every periodic face
         let near_face = (0..3).any(|d| {
@@ -368,9 +380,17 @@ pub fn build_half(
                     let Some((x0, x1)) = xs(by, bz) else { continue };
                     let row = (bz * nb[1] + by) * nb[0];
                     let (from, to) = (gho.start[row + x0], gho.start[row + x1 + 1]);
-                    kernel.scan(&xi, &gho, (from, to), cut, Some(i), out);
+                    if to > from {
+                        if ns == spans.len() {
+                            kernel.scan(&xi, &gho, spans, cut, Some(i), out);
+                            ns = 0;
+                        }
+                        spans[ns] = (from, to);
+                        ns += 1;
+                    }
                 }
             }
+            kernel.scan(&xi, &gho, &mut spans[..ns], cut, Some(i), out);
         }
         if filtered {
             filter(i, out, first);
@@ -398,9 +418,10 @@ pub fn build_half(
             let hi_i = (lo_i + BLOCK).min(nlocal);
             let mut counts = Vec::with_capacity(hi_i - lo_i);
             ents.clear();
+            let mut spans = [(0, 0); 32];
             for i in lo_i..hi_i {
                 let before = ents.len();
-                neighbours_of(i, ents);
+                neighbours_of(i, ents, &mut spans);
                 if ents.len() - before > one || ents.len() > u32::MAX as usize {
                     crate::bail!("{}", super::lmplist::OVERFLOW);
                 }
@@ -676,70 +697,84 @@ impl Kernel {
         })
     }
 
-    /// Appends to `out` the points `from..to` of `bins` within the cutoff of `xi`,
-    /// in their order (their packed entries). `ghosts_of`: the points are ghosts,
-    /// and only those that are atom i's to list are (`2 i`: see [`Binned::key`]).
-    /// With `Cut::Row` every point's type indexes the row (checked by the caller
-    /// for the vector scans).
+    /// Appends to `out` the points of `spans` (ranges of `bins`, in turn) within
+    /// the cutoff of `xi`, in their order (their packed entries). `ghosts_of`: the
+    /// points are ghosts, and only those that are atom i's to list are (`2 i`: see
+    /// [`Binned::key`]). With `Cut::Row` every point's type indexes the row (checked
+    /// by the caller for the vector scans).
     #[inline]
     fn scan(
         self,
         xi: &Vec3,
         bins: &Binned,
-        (from, to): (usize, usize),
+        spans: &mut [(usize, usize)],
         cut: Cut,
         ghosts_of: Option<usize>,
         out: &mut Vec<NeighEntry>,
     ) {
-        let to = to.min(bins.n);
-        if from >= to || (ghosts_of.is_some() && bins.key.len() < to) {
+        let n = if ghosts_of.is_some() {
+            bins.n.min(bins.key.len())
+        } else {
+            bins.n
+        };
+        let mut total = 0;
+        for s in spans.iter_mut() {
+            s.1 = s.1.min(n);
+            s.0 = s.0.min(s.1);
+            total += s.1 - s.0;
+        }
+        if total == 0 {
             return;
         }
         // the vector scans store whole vectors: room for 8 past the last candidate
-        out.reserve(to - from + 8);
+        out.reserve(total + 8);
         let m = out.len();
         let base = out.as_mut_ptr();
         let two_i = ghosts_of.map_or(0, |i| 2 * i as i64);
-        let s = Span { from, to, two_i };
-        // SAFETY: from < to <= the binned arrays' length n (and the keys' for
-        // ghosts); `out` has room for to - from + 8 more entries; the vector paths
-        // run only where detected, with PACKED_ENTRY, and (Cut::Row) with every
-        // type indexing the row
+        let spans = &spans[..];
+        // SAFETY: every span lies in the binned arrays (and the keys, for ghosts);
+        // `out` has room for their points and 8 more entries; the vector paths run
+        // only where detected, with PACKED_ENTRY, and (Cut::Row) with every type
+        // indexing the row
         let m = unsafe {
             match (self, cut, ghosts_of.is_some()) {
-                (Kernel::Plain, _, false) => scan_plain::<false>(xi, bins, s, cut, base, m),
-                (Kernel::Plain, _, true) => scan_plain::<true>(xi, bins, s, cut, base, m),
+                (Kernel::Plain, _, false) => {
+                    scan_plain::<false>(xi, bins, spans, two_i, cut, base, m)
+                }
+                (Kernel::Plain, _, true) => {
+                    scan_plain::<true>(xi, bins, spans, two_i, cut, base, m)
+                }
                 #[cfg(target_arch = "x86_64")]
                 (Kernel::Avx2, Cut::One(c), false) => {
-                    scan_avx2::<false, false>(xi, bins, s, c, &[], base, m)
+                    scan_avx2::<false, false>(xi, bins, spans, two_i, c, &[], base, m)
                 }
                 #[cfg(target_arch = "x86_64")]
                 (Kernel::Avx2, Cut::Row(r), false) => {
-                    scan_avx2::<true, false>(xi, bins, s, 0.0, r, base, m)
+                    scan_avx2::<true, false>(xi, bins, spans, two_i, 0.0, r, base, m)
                 }
                 #[cfg(target_arch = "x86_64")]
                 (Kernel::Avx2, Cut::One(c), true) => {
-                    scan_avx2::<false, true>(xi, bins, s, c, &[], base, m)
+                    scan_avx2::<false, true>(xi, bins, spans, two_i, c, &[], base, m)
                 }
                 #[cfg(target_arch = "x86_64")]
                 (Kernel::Avx2, Cut::Row(r), true) => {
-                    scan_avx2::<true, true>(xi, bins, s, 0.0, r, base, m)
+                    scan_avx2::<true, true>(xi, bins, spans, two_i, 0.0, r, base, m)
                 }
                 #[cfg(target_arch = "x86_64")]
                 (Kernel::Avx512, Cut::One(c), false) => {
-                    scan_avx512::<false, false>(xi, bins, s, c, &[], base, m)
+                    scan_avx512::<false, false>(xi, bins, spans, two_i, c, &[], base, m)
                 }
                 #[cfg(target_arch = "x86_64")]
                 (Kernel::Avx512, Cut::Row(r), false) => {
-                    scan_avx512::<true, false>(xi, bins, s, 0.0, r, base, m)
+                    scan_avx512::<true, false>(xi, bins, spans, two_i, 0.0, r, base, m)
                 }
                 #[cfg(target_arch = "x86_64")]
                 (Kernel::Avx512, Cut::One(c), true) => {
-                    scan_avx512::<false, true>(xi, bins, s, c, &[], base, m)
+                    scan_avx512::<false, true>(xi, bins, spans, two_i, c, &[], base, m)
                 }
                 #[cfg(target_arch = "x86_64")]
                 (Kernel::Avx512, Cut::Row(r), true) => {
-                    scan_avx512::<true, true>(xi, bins, s, 0.0, r, base, m)
+                    scan_avx512::<true, true>(xi, bins, spans, two_i, 0.0, r, base, m)
                 }
             }
         };
@@ -748,31 +783,44 @@ impl Kernel {
     }
 }
 
-/// The candidates `from..to` of one scan; `two_i`: twice the index of the atom whose
-/// ghosts they are (ghost scans).
-#[derive(Clone, Copy)]
-struct Span {
-    from: usize,
-    to: usize,
-    two_i: i64,
-}
-
-/// [`Kernel::scan`]'s plain loop: writes each candidate at `base + m` and moves `m`
-/// on when it is a pair (`GHOST`: also when it is i's to list); returns the new `m`.
+/// [`Kernel::scan`]'s plain loop: writes each candidate of `spans` at `base + m`
+/// and moves `m` on when it is a pair (`GHOST`: also when it is i's to list, its key
+/// above `two_i`); returns the new `m`.
 ///
 /// # Safety
-/// `s.from..s.to` lie in the binned arrays (and keys, with `GHOST`) and `base` has
-/// room for `m + s.to - s.from` entries.
+/// The spans lie in the binned arrays (and keys, with `GHOST`) and `base` has room
+/// for `m` plus their points.
 #[inline(always)]
 unsafe fn scan_plain<const GHOST: bool>(
     xi: &Vec3,
     bins: &Binned,
-    s: Span,
+    spans: &[(usize, usize)],
+    two_i: i64,
     cut: Cut,
     base: *mut NeighEntry,
     mut m: usize,
 ) -> usize {
-    for k in s.from..s.to {
+    for &(from, to) in spans {
+        m = scan_plain_one::<GHOST>(xi, bins, (from, to), two_i, cut, base, m);
+    }
+    m
+}
+
+/// [`scan_plain`] for one span.
+///
+/// # Safety
+/// As [`scan_plain`].
+#[inline(always)]
+unsafe fn scan_plain_one<const GHOST: bool>(
+    xi: &Vec3,
+    bins: &Binned,
+    (from, to): (usize, usize),
+    two_i: i64,
+    cut: Cut,
+    base: *mut NeighEntry,
+    mut m: usize,
+) -> usize {
+    for k in from..to {
         let (dx, dy, dz) = (xi.x - bins.x[k], xi.y - bins.y[k], xi.z - bins.z[k]);
         let rsq = dx * dx + dy * dy + dz * dz;
         let e = bins.e[k];
@@ -781,7 +829,7 @@ unsafe fn scan_plain<const GHOST: bool>(
             shift: (e >> 32) as u16,
             special: 0,
         });
-        let mine = !GHOST || bins.key[k] > s.two_i;
+        let mine = !GHOST || bins.key[k] > two_i;
         m += (mine & (rsq <= cut.of(bins.t[k]))) as usize;
     }
     m
@@ -818,10 +866,12 @@ const PACK4: [[i32; 8]; 16] = {
 /// entries; [`PACKED_ENTRY`]; with `ROW`, every type of the span indexes `row`.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,popcnt")]
+#[allow(clippy::too_many_arguments)]
 unsafe fn scan_avx2<const ROW: bool, const GHOST: bool>(
     xi: &Vec3,
     bins: &Binned,
-    s: Span,
+    spans: &[(usize, usize)],
+    two_i: i64,
     cutsq: f64,
     row: &[f64],
     base: *mut NeighEntry,
@@ -834,41 +884,44 @@ unsafe fn scan_avx2<const ROW: bool, const GHOST: bool>(
         _mm256_set1_pd(xi.z),
     );
     let vc = _mm256_set1_pd(cutsq);
-    let v2i = _mm256_set1_epi64x(s.two_i);
+    let v2i = _mm256_set1_epi64x(two_i);
     let (px, py, pz) = (bins.x.as_ptr(), bins.y.as_ptr(), bins.z.as_ptr());
     let (pe, pt, pk) = (bins.e.as_ptr(), bins.t.as_ptr(), bins.key.as_ptr());
-    let mut k = s.from;
-    while k + 4 <= s.to {
-        let dx = _mm256_sub_pd(vx, _mm256_loadu_pd(px.add(k)));
-        let dy = _mm256_sub_pd(vy, _mm256_loadu_pd(py.add(k)));
-        let dz = _mm256_sub_pd(vz, _mm256_loadu_pd(pz.add(k)));
-        let rsq = _mm256_add_pd(
-            _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-            _mm256_mul_pd(dz, dz),
-        );
-        let c = if ROW {
-            let t = _mm_loadu_si128(pt.add(k) as *const __m128i);
-            _mm256_i32gather_pd::<8>(row.as_ptr(), t)
-        } else {
-            vc
-        };
-        let mut bits = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LE_OQ>(rsq, c)) as usize;
-        if GHOST {
-            let key = _mm256_loadu_si256(pk.add(k) as *const __m256i);
-            let mine = _mm256_cmpgt_epi64(key, v2i);
-            bits &= _mm256_movemask_pd(_mm256_castsi256_pd(mine)) as usize;
-        }
-        let e = _mm256_loadu_si256(pe.add(k) as *const __m256i);
-        let sel = _mm256_loadu_si256(PACK4[bits].as_ptr() as *const __m256i);
-        _mm256_storeu_si256(
-            base.add(m) as *mut __m256i,
-            _mm256_permutevar8x32_epi32(e, sel),
-        );
-        m += bits.count_ones() as usize;
-        k += 4;
-    }
     let cut = if ROW { Cut::Row(row) } else { Cut::One(cutsq) };
-    scan_plain::<GHOST>(xi, bins, Span { from: k, ..s }, cut, base, m)
+    for &(from, to) in spans {
+        let mut k = from;
+        while k + 4 <= to {
+            let dx = _mm256_sub_pd(vx, _mm256_loadu_pd(px.add(k)));
+            let dy = _mm256_sub_pd(vy, _mm256_loadu_pd(py.add(k)));
+            let dz = _mm256_sub_pd(vz, _mm256_loadu_pd(pz.add(k)));
+            let rsq = _mm256_add_pd(
+                _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                _mm256_mul_pd(dz, dz),
+            );
+            let c = if ROW {
+                let t = _mm_loadu_si128(pt.add(k) as *const __m128i);
+                _mm256_i32gather_pd::<8>(row.as_ptr(), t)
+            } else {
+                vc
+            };
+            let mut bits = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LE_OQ>(rsq, c)) as usize;
+            if GHOST {
+                let key = _mm256_loadu_si256(pk.add(k) as *const __m256i);
+                let mine = _mm256_cmpgt_epi64(key, v2i);
+                bits &= _mm256_movemask_pd(_mm256_castsi256_pd(mine)) as usize;
+            }
+            let e = _mm256_loadu_si256(pe.add(k) as *const __m256i);
+            let sel = _mm256_loadu_si256(PACK4[bits].as_ptr() as *const __m256i);
+            _mm256_storeu_si256(
+                base.add(m) as *mut __m256i,
+                _mm256_permutevar8x32_epi32(e, sel),
+            );
+            m += bits.count_ones() as usize;
+            k += 4;
+        }
+        m = scan_plain_one::<GHOST>(xi, bins, (k, to), two_i, cut, base, m);
+    }
+    m
 }
 
 /// [`scan_avx2`] eight candidates at a time with AVX-512 (a mask compress instead
@@ -881,10 +934,12 @@ unsafe fn scan_avx2<const ROW: bool, const GHOST: bool>(
 /// `row`.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,popcnt")]
+#[allow(clippy::too_many_arguments)]
 unsafe fn scan_avx512<const ROW: bool, const GHOST: bool>(
     xi: &Vec3,
     bins: &Binned,
-    s: Span,
+    spans: &[(usize, usize)],
+    two_i: i64,
     cutsq: f64,
     row: &[f64],
     base: *mut NeighEntry,
@@ -897,7 +952,7 @@ unsafe fn scan_avx512<const ROW: bool, const GHOST: bool>(
         _mm512_set1_pd(xi.z),
     );
     let vc = _mm512_set1_pd(cutsq);
-    let v2i = _mm512_set1_epi64(s.two_i);
+    let v2i = _mm512_set1_epi64(two_i);
     // a row of 8 cutoffs in one register
     let small = row.len() == 8;
     let vrow = if ROW && small {
@@ -907,39 +962,41 @@ unsafe fn scan_avx512<const ROW: bool, const GHOST: bool>(
     };
     let (px, py, pz) = (bins.x.as_ptr(), bins.y.as_ptr(), bins.z.as_ptr());
     let (pe, pt, pk) = (bins.e.as_ptr(), bins.t.as_ptr(), bins.key.as_ptr());
-    let mut k = s.from;
-    while k < s.to {
-        let n = (s.to - k).min(8);
-        let lanes: __mmask8 = if n == 8 { 0xff } else { (1u8 << n) - 1 };
-        let dx = _mm512_sub_pd(vx, _mm512_maskz_loadu_pd(lanes, px.add(k)));
-        let dy = _mm512_sub_pd(vy, _mm512_maskz_loadu_pd(lanes, py.add(k)));
-        let dz = _mm512_sub_pd(vz, _mm512_maskz_loadu_pd(lanes, pz.add(k)));
-        let rsq = _mm512_add_pd(
-            _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
-            _mm512_mul_pd(dz, dz),
-        );
-        let c = if ROW {
-            let t = _mm256_maskz_loadu_epi32(lanes, pt.add(k));
-            if small {
-                _mm512_permutexvar_pd(_mm512_cvtepi32_epi64(t), vrow)
+    for &(from, to) in spans {
+        let mut k = from;
+        while k < to {
+            let n = (to - k).min(8);
+            let lanes: __mmask8 = if n == 8 { 0xff } else { (1u8 << n) - 1 };
+            let dx = _mm512_sub_pd(vx, _mm512_maskz_loadu_pd(lanes, px.add(k)));
+            let dy = _mm512_sub_pd(vy, _mm512_maskz_loadu_pd(lanes, py.add(k)));
+            let dz = _mm512_sub_pd(vz, _mm512_maskz_loadu_pd(lanes, pz.add(k)));
+            let rsq = _mm512_add_pd(
+                _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                _mm512_mul_pd(dz, dz),
+            );
+            let c = if ROW {
+                let t = _mm256_maskz_loadu_epi32(lanes, pt.add(k));
+                if small {
+                    _mm512_permutexvar_pd(_mm512_cvtepi32_epi64(t), vrow)
+                } else {
+                    _mm512_mask_i32gather_pd::<8>(_mm512_setzero_pd(), lanes, t, row.as_ptr())
+                }
             } else {
-                _mm512_mask_i32gather_pd::<8>(_mm512_setzero_pd(), lanes, t, row.as_ptr())
+                vc
+            };
+            let mut bits = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(lanes, rsq, c);
+            if GHOST {
+                let key = _mm512_maskz_loadu_epi64(lanes, pk.add(k));
+                bits &= _mm512_cmpgt_epi64_mask(key, v2i);
             }
-        } else {
-            vc
-        };
-        let mut bits = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(lanes, rsq, c);
-        if GHOST {
-            let key = _mm512_maskz_loadu_epi64(lanes, pk.add(k));
-            bits &= _mm512_cmpgt_epi64_mask(key, v2i);
+            let e = _mm512_maskz_loadu_epi64(lanes, pe.add(k) as *const i64);
+            _mm512_storeu_si512(
+                base.add(m) as *mut __m512i,
+                _mm512_maskz_compress_epi64(bits, e),
+            );
+            m += bits.count_ones() as usize;
+            k += n;
         }
-        let e = _mm512_maskz_loadu_epi64(lanes, pe.add(k) as *const i64);
-        _mm512_storeu_si512(
-            base.add(m) as *mut __m512i,
-            _mm512_maskz_compress_epi64(bits, e),
-        );
-        m += bits.count_ones() as usize;
-        k += n;
     }
     m
 }
