@@ -1,5 +1,6 @@
 //! Building the half pair list: periodic images within the ghost cutoff, binning with
-//! bins of the neighbour cutoff, special-pair exclusion.
+//! bins of the neighbour cutoff, one vector scan of the candidates (per-type cutoffs),
+//! special-pair exclusion on the candidates inside the cutoff.
 
 use super::neighbor::{NeighEntry, NeighList};
 use crate::engine::force::Force;
@@ -208,7 +209,7 @@ pub fn build_half(
     // the one list cutoff when every type pair has the same
     let ntypes = cutneighsq.len().saturating_sub(1);
     // per type ti: the one list cutoff of ti with every type, when the row has one
-    // (a fluid type beside a solid type of shorter reach still scans the plain way)
+    // (else the scan reads each candidate's cutoff from ti's row of the table below)
     // (only the types some atom has count: a type pair set to `none` with a type
     // that has no atoms, e.g. a gas type of a deck filled with liquid, cannot make
     // or lose a pair; ghosts are images of owned atoms, so they have the same types)
