@@ -846,8 +846,8 @@ const PACK4: [[i32; 8]; 16] = {
         let (mut n, mut l) = (0, 0);
         while l < 4 {
             if mask >> l & 1 == 1 {
-                t[mask][2 * n] = 2 * l as i32;
-                t[mask][2 * n + 1] = 2 * l as i32 + 1;
+                t[mask][2 * n] = 2 * l;
+                t[mask][2 * n + 1] = 2 * l + 1;
                 n += 1;
             }
             l += 1;
