@@ -1,5 +1,6 @@
 //! Building the half pair list: periodic images within the ghost cutoff, binning with
-//! bins of the neighbour cutoff, special-pair exclusion.
+//! bins of the neighbour cutoff, one vector scan of the candidates (per-type cutoffs),
+//! special-pair exclusion on the candidates inside the cutoff.
 
 use super::neighbor::{NeighEntry, NeighList};
 use crate::engine::force::Force;
@@ -180,15 +181,22 @@ pub fn build_half(
     }
     let grid = Grid::new(domain, cutneighmax, &atoms.x, &ghosts.x);
     let typ = &atoms.typ;
-    let loc = Binned::new(&grid, &atoms.x, |k| (k as u32, 0, typ[k]));
-    let gho = Binned::new(&grid, &ghosts.x, |g| {
-        let o = ghosts.owner[g];
-        (o, ghosts.shift[g], typ[o as usize])
-    });
+    // Shifts whose image of an atom is listed under the atom itself.
+    let pos_shift: Vec<bool> = ghosts.offsets.iter().map(positive).collect();
+    let loc = Binned::new(&grid, &atoms.x, |k| (k as u32, 0, typ[k]), None);
+    let gho = Binned::new(
+        &grid,
+        &ghosts.x,
+        |g| {
+            let o = ghosts.owner[g];
+            (o, ghosts.shift[g], typ[o as usize])
+        },
+        Some(&pos_shift),
+    );
     // binned position of each owned atom
     let mut slot = vec![0u32; nlocal];
-    for (at, &j) in loc.j.iter().enumerate() {
-        slot[j as usize] = at as u32;
+    for (at, &e) in loc.e.iter().enumerate() {
+        slot[e as u32 as usize] = at as u32;
     }
     let flags = [
         1u8,
@@ -201,12 +209,22 @@ pub fn build_half(
     // the one list cutoff when every type pair has the same
     let ntypes = cutneighsq.len().saturating_sub(1);
     // per type ti: the one list cutoff of ti with every type, when the row has one
-    // (a fluid type beside a solid type of shorter reach still scans the plain way)
+    // (else the scan reads each candidate's cutoff from ti's row of the table below)
+    // (only the types some atom has count: a type pair set to `none` with a type
+    // that has no atoms, e.g. a gas type of a deck filled with liquid, cannot make
+    // or lose a pair; ghosts are images of owned atoms, so they have the same types)
+    let mut present = vec![false; ntypes + 1];
+    for &t in typ {
+        if let Some(p) = present.get_mut(t as usize) {
+            *p = true;
+        }
+    }
     let uniform: Vec<Option<f64>> = (0..=ntypes)
         .map(|a| {
             let row = cutneighsq.get(a)?;
-            let c = *row.get(1)?;
-            (a >= 1 && (1..=ntypes).all(|b| row.get(b) == Some(&c))).then_some(c)
+            let mut types = (1..=ntypes).filter(|&b| present[b]);
+            let c = *row.get(types.next()?)?;
+            (a >= 1 && types.all(|b| row.get(b) == Some(&c))).then_some(c)
         })
         .collect();
     let (nb, sten) = (grid.nb, grid.sten);
@@ -236,70 +254,76 @@ pub fn build_half(
         domain.periodic(1),
         domain.periodic(2) && domain.dimension == 3,
     ];
-    // Points `from..to` of `bins` that lie within the cutoff of i, appended to `out`
-    // (with `skip`: the ghosts that are not i's to list).
-    let scan = |i: usize,
-                xi: &Vec3,
-                bins: &Binned,
-                from: usize,
-                to: usize,
-                ghosts_of_i: bool,
-                out: &mut Vec<NeighEntry>| {
-        if from >= to {
-            return;
-        }
-        let cut_row = cutneighsq
-            .get(typ[i] as usize)
-            .map(|r| &r[..])
-            .unwrap_or(&[]);
-        for at in from..to {
-            let j = bins.j[at];
-            let sh = bins.sh[at];
-            if ghosts_of_i {
-                // an image pair is listed under the lower index (an atom and its own
-                // image: under the positive shift)
-                let keep =
-                    j as usize > i || (j as usize == i && positive(&ghosts.offsets[sh as usize]));
-                if !keep {
-                    continue;
-                }
-            }
-            let (dx, dy, dz) = (xi.x - bins.x[at], xi.y - bins.y[at], xi.z - bins.z[at]);
-            let rsq = dx * dx + dy * dy + dz * dz;
-            let cut = cut_row.get(bins.t[at] as usize).copied().unwrap_or(0.0);
-            if rsq <= cut {
-                if excluding && exclude.excluded(atoms, i, j as usize) {
-                    continue;
-                }
-                let lvl = if any_special && j as usize != i {
-                    special_level(atoms, i, atoms.tag[j as usize])
-                } else {
-                    0
-                };
-                let f = flags[lvl];
-                if f != 0 {
-                    out.push(NeighEntry {
-                        j,
-                        shift: sh,
-                        special: if f == 2 { lvl as u8 } else { 0 },
-                    });
-                }
-            }
-        }
+    // The list cutoffs as one table, `ntypes + 1` per row: a row is a type's cutoffs
+    // with every type, read by the candidates' types (`rows_ok`: every atom's type
+    // indexes it, so the vector scans may read a row without bounds checks).
+    // (rows of at most 8 are padded to 8 with zeros: one vector register each)
+    let width = if ntypes < 8 { 8 } else { ntypes + 1 };
+    let table: Vec<f64> = (0..=ntypes)
+        .flat_map(|a| {
+            (0..width).map(move |b| {
+                cutneighsq
+                    .get(a)
+                    .and_then(|r| r.get(b))
+                    .copied()
+                    .unwrap_or(0.0)
+            })
+        })
+        .collect();
+    let rows_ok = typ.iter().all(|&t| t >= 0 && (t as usize) <= ntypes);
+    let kernel = if rows_ok {
+        Kernel::detect()
+    } else {
+        Kernel::Plain
     };
-    // Shifts whose image of an atom is listed under the atom itself.
-    let pos_shift: Vec<bool> = ghosts.offsets.iter().map(positive).collect();
+    // Drops the entries `from..` of `out` that are not i's pairs (an excluded pair,
+    // a special pair of weight 0) and marks the special pairs of fractional weight,
+    // keeping the order (the cutoff test comes first, as in LAMMPS's builds).
+    // (a bitmap of i's special tags, by their low 10 bits, passes over most of the
+    // candidates without searching i's special list: a tag not in the map is not
+    // special)
+    let filter = |i: usize, out: &mut Vec<NeighEntry>, from: usize| {
+        let mut map = [0u64; 16];
+        for &t in atoms.special.get(i).map_or(&[][..], |s| &s[..]) {
+            map[(t as usize >> 6) & 15] |= 1 << (t & 63);
+        }
+        let maybe = |t: i64| map[(t as usize >> 6) & 15] >> (t & 63) & 1 != 0;
+        let mut m = from;
+        for k in from..out.len() {
+            let mut e = out[k];
+            let j = e.j as usize;
+            if excluding && exclude.excluded(atoms, i, j) {
+                continue;
+            }
+            let lvl = if any_special && j != i && maybe(atoms.tag[j]) {
+                special_level(atoms, i, atoms.tag[j])
+            } else {
+                0
+            };
+            let f = flags[lvl];
+            if f != 0 {
+                e.special = if f == 2 { lvl as u8 } else { 0 };
+                out[m] = e;
+                m += 1;
+            }
+        }
+        out.truncate(m);
+    };
     // The neighbours of one atom: owned atoms of the upper half stencil, then ghosts
-    // of the whole stencil, row by row (a row's bins are contiguous).
-    let neighbours_of = |i: usize, out: &mut Vec<NeighEntry>| {
-        // the plain scan also serves an atom without special neighbours when others
-        // have some (a fluid around a bonded solid): the special lists are
-        // symmetric, so none of its pairs is special
-        let fast = uniform
-            .get(typ[i] as usize)
-            .copied()
-            .flatten()
-            .filter(|_| !excluding && (!any_special || atoms.special[i].is_empty()));
+    // of the whole stencil, row by row (a row's bins are contiguous): the candidates
+    // within the cutoff of their type pair, then (for an atom with special neighbours
+    // or under neigh_modify exclude) without the pairs that are not listed.
+    let neighbours_of = |i: usize, out: &mut Vec<NeighEntry>, spans: &mut [(usize, usize); 32]| {
+        let ti = (typ[i].max(0) as usize).min(ntypes);
+        // one cutoff for all candidates, or the row read by their types
+        let cut = match uniform.get(ti).copied().flatten() {
+            Some(c) => Cut::One(c),
+            None => Cut::Row(&table[ti * width..(ti + 1) * width]),
+        };
+        // an atom without special neighbours has no special pair, as the special
+        // lists are symmetric (a fluid atom around a bonded solid)
+        let filtered = excluding || (any_special && !atoms.special[i].is_empty());
+        let first = out.len();
         let xi = atoms.x[i];
         let c = grid.coord(&xi);
         let z0 = (c[2] as i64 - sten[2]).max(0) as usize;
@@ -317,6 +341,9 @@ pub fn build_half(
                 (x0, x1)
             })
         };
+        // the rows' candidates, scanned in batches of up to 32 rows (`spans`: the
+        // caller's scratch)
+        let mut ns = 0;
         // owned atoms: i's row after i, then the rows after i's row
         for bz in c[2]..=z1 {
             let ylo = if bz == c[2] { c[1] } else { y0 };
@@ -329,12 +356,18 @@ pub fn build_half(
                     loc.start[row + x0]
                 };
                 let to = loc.start[row + x1 + 1];
-                match fast {
-                    Some(cut) => scan_uniform(&xi, &loc, from, to, cut, out),
-                    None => scan(i, &xi, &loc, from, to, false, out),
+                if to > from {
+                    if ns == spans.len() {
+                        kernel.scan(&xi, &loc, spans, cut, None, out);
+                        ns = 0;
+                    }
+                    spans[ns] = (from, to);
+                    ns += 1;
                 }
             }
         }
+        kernel.scan(&xi, &loc, &mut spans[..ns], cut, None, out);
+        ns = 0;
         // ghosts lie outside the box in a periodic dimension: none is within the
         // cutoff of an atom farther than that from every periodic face
         let near_face = (0..3).any(|d| {
@@ -342,19 +375,26 @@ pub fn build_half(
                 && (xi[d] - domain.boxlo[d] <= cutneighmax
                     || domain.boxhi[d] - xi[d] <= cutneighmax)
         });
-        if !near_face || gho.j.is_empty() {
-            return;
-        }
-        for bz in z0..=z1 {
-            for by in y0..=y1 {
-                let Some((x0, x1)) = xs(by, bz) else { continue };
-                let row = (bz * nb[1] + by) * nb[0];
-                let (from, to) = (gho.start[row + x0], gho.start[row + x1 + 1]);
-                match fast {
-                    Some(cut) => scan_ghosts(i, &xi, &gho, from, to, cut, &pos_shift, out),
-                    None => scan(i, &xi, &gho, from, to, true, out),
+        if near_face && gho.n > 0 {
+            for bz in z0..=z1 {
+                for by in y0..=y1 {
+                    let Some((x0, x1)) = xs(by, bz) else { continue };
+                    let row = (bz * nb[1] + by) * nb[0];
+                    let (from, to) = (gho.start[row + x0], gho.start[row + x1 + 1]);
+                    if to > from {
+                        if ns == spans.len() {
+                            kernel.scan(&xi, &gho, spans, cut, Some(i), out);
+                            ns = 0;
+                        }
+                        spans[ns] = (from, to);
+                        ns += 1;
+                    }
                 }
             }
+            kernel.scan(&xi, &gho, &mut spans[..ns], cut, Some(i), out);
+        }
+        if filtered {
+            filter(i, out, first);
         }
     };
     // Parallel over contiguous blocks of atoms (the list's storage segments, refilled
@@ -379,9 +419,10 @@ pub fn build_half(
             let hi_i = (lo_i + BLOCK).min(nlocal);
             let mut counts = Vec::with_capacity(hi_i - lo_i);
             ents.clear();
+            let mut spans = [(0, 0); 32];
             for i in lo_i..hi_i {
                 let before = ents.len();
-                neighbours_of(i, ents);
+                neighbours_of(i, ents, &mut spans);
                 if ents.len() - before > one || ents.len() > u32::MAX as usize {
                     crate::bail!("{}", super::lmplist::OVERFLOW);
                 }
@@ -517,20 +558,36 @@ impl Grid {
 }
 
 /// Points sorted by bin (counting sort, ascending input order within a bin), with
-/// the owned-atom index, shift and type of each, as structure of arrays.
+/// the list entry (owned-atom index and shift) and type of each, as structure of
+/// arrays.
 struct Binned {
+    /// Number of points: every array below (but `start`, and `key` where empty)
+    /// has this length.
+    n: usize,
     /// `start[b]..start[b+1]` are bin b's points.
     start: Vec<usize>,
     x: Vec<f64>,
     y: Vec<f64>,
     z: Vec<f64>,
-    j: Vec<u32>,
-    sh: Vec<u16>,
+    /// The point's list entry packed as `j | shift << 32` (see [`PACKED_ENTRY`]).
+    e: Vec<u64>,
     t: Vec<i32>,
+    /// Ghosts only (else empty): `2 j + 1` where the shift is positive, else `2 j`:
+    /// the ghost is atom i's to list (an image pair under the lower index, an atom
+    /// and its own image under the positive shift) exactly when its key is above
+    /// `2 i`.
+    key: Vec<i64>,
 }
 
 impl Binned {
-    fn new(grid: &Grid, x: &[Vec3], id: impl Fn(usize) -> (u32, u16, i32)) -> Binned {
+    /// The points `x` binned; `id(k)`: point k's owned atom, shift and type;
+    /// `pos_shift` (ghosts) gives the keys, by shift.
+    fn new(
+        grid: &Grid,
+        x: &[Vec3],
+        id: impl Fn(usize) -> (u32, u16, i32),
+        pos_shift: Option<&[bool]>,
+    ) -> Binned {
         let nbins = grid.nb[0] * grid.nb[1] * grid.nb[2];
         use rayon::prelude::*;
         let bin_of: Vec<usize> = x
@@ -547,12 +604,13 @@ impl Binned {
         }
         let n = x.len();
         let mut out = Binned {
+            n,
             x: vec![0.0; n],
             y: vec![0.0; n],
             z: vec![0.0; n],
-            j: vec![0; n],
-            sh: vec![0; n],
+            e: vec![0; n],
             t: vec![0; n],
+            key: vec![0; if pos_shift.is_some() { n } else { 0 }],
             start,
         };
         let mut fill = out.start.clone();
@@ -563,87 +621,260 @@ impl Binned {
             out.y[at] = x[k].y;
             out.z[at] = x[k].z;
             let (j, sh, t) = id(k);
-            out.j[at] = j;
-            out.sh[at] = sh;
+            out.e[at] = j as u64 | (sh as u64) << 32;
             out.t[at] = t;
+            if let Some(pos) = pos_shift {
+                let p = pos.get(sh as usize).copied().unwrap_or(false);
+                out.key[at] = 2 * j as i64 + p as i64;
+            }
         }
         out
     }
 }
 
-/// The points `from..to` of `bins` within `cutsq` of `xi`, appended to `out`:
-/// the common case (one cutoff, no special pairs, owned atoms), branch-free, four
-/// candidates at a time with AVX2.
-#[inline(always)]
-fn scan_uniform(
-    xi: &Vec3,
-    bins: &Binned,
-    from: usize,
-    to: usize,
-    cutsq: f64,
-    out: &mut Vec<NeighEntry>,
-) {
-    let to = to
-        .min(bins.x.len())
-        .min(bins.y.len())
-        .min(bins.z.len())
-        .min(bins.j.len());
-    if from >= to {
-        return;
-    }
-    out.reserve(to - from);
-    let m = out.len();
-    let base = out.as_mut_ptr();
-    #[cfg(target_arch = "x86_64")]
-    let m = if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: AVX2 present; from < to <= the lengths of the binned arrays, and
-        // `out` has room for to - from more entries
-        unsafe { scan_avx2(xi, bins, from, to, cutsq, base, m) }
-    } else {
-        scan_plain(xi, bins, from, to, cutsq, base, m)
-    };
-    #[cfg(not(target_arch = "x86_64"))]
-    let m = scan_plain(xi, bins, from, to, cutsq, base, m);
-    // SAFETY: entries up to m were written
-    unsafe { out.set_len(m) };
+/// The list cutoff² of i's candidates: one for all, or i's row of the cutoff table
+/// read by each candidate's type.
+#[derive(Clone, Copy)]
+enum Cut<'a> {
+    One(f64),
+    Row(&'a [f64]),
 }
 
-/// [`scan_uniform`]'s loop for candidates `from..to`: writes each candidate at
-/// `base + m` and moves `m` on when it is inside the cutoff; returns the new `m`.
+impl Cut<'_> {
+    /// The cutoff² with a candidate of type `t` (0 beyond the row: no pair).
+    #[inline(always)]
+    fn of(self, t: i32) -> f64 {
+        match self {
+            Cut::One(c) => c,
+            Cut::Row(r) => r.get(t as usize).copied().unwrap_or(0.0),
+        }
+    }
+}
+
+/// Which candidate scan runs (chosen once per build): the vector scans write the
+/// candidates within the cutoff packed, eight or four at a time, as 8-byte entries.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Kernel {
+    Plain,
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
+}
+
+/// Whether a [`NeighEntry`] is the 8 bytes `j | shift << 32 | special << 48`
+/// (little-endian), so that the vector scans may write entries as 64-bit integers.
+const PACKED_ENTRY: bool = std::mem::size_of::<NeighEntry>() == 8
+    && std::mem::offset_of!(NeighEntry, j) == 0
+    && std::mem::offset_of!(NeighEntry, shift) == 4
+    && std::mem::offset_of!(NeighEntry, special) == 6
+    && cfg!(target_endian = "little");
+
+impl Kernel {
+    /// The widest scan this CPU runs (`RLMP_NEIGH_SIMD=plain|avx2|avx512` picks one:
+    /// a benchmark and test knob; one the CPU lacks falls back).
+    fn detect() -> Kernel {
+        static K: std::sync::OnceLock<Kernel> = std::sync::OnceLock::new();
+        *K.get_or_init(|| {
+            let want = std::env::var("RLMP_NEIGH_SIMD").ok();
+            if !PACKED_ENTRY || want.as_deref() == Some("plain") {
+                return Kernel::Plain;
+            }
+            #[cfg(target_arch = "x86_64")]
+            {
+                let popcnt = std::arch::is_x86_feature_detected!("popcnt");
+                if want.as_deref() != Some("avx2")
+                    && popcnt
+                    && std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("avx512vl")
+                {
+                    return Kernel::Avx512;
+                }
+                if popcnt && std::arch::is_x86_feature_detected!("avx2") {
+                    return Kernel::Avx2;
+                }
+            }
+            Kernel::Plain
+        })
+    }
+
+    /// Appends to `out` the points of `spans` (ranges of `bins`, in turn) within
+    /// the cutoff of `xi`, in their order (their packed entries). `ghosts_of`: the
+    /// points are ghosts, and only those that are atom i's to list are (`2 i`: see
+    /// [`Binned::key`]). With `Cut::Row` every point's type indexes the row (checked
+    /// by the caller for the vector scans).
+    #[inline]
+    fn scan(
+        self,
+        xi: &Vec3,
+        bins: &Binned,
+        spans: &mut [(usize, usize)],
+        cut: Cut,
+        ghosts_of: Option<usize>,
+        out: &mut Vec<NeighEntry>,
+    ) {
+        let n = if ghosts_of.is_some() {
+            bins.n.min(bins.key.len())
+        } else {
+            bins.n
+        };
+        let mut total = 0;
+        for s in spans.iter_mut() {
+            s.1 = s.1.min(n);
+            s.0 = s.0.min(s.1);
+            total += s.1 - s.0;
+        }
+        if total == 0 {
+            return;
+        }
+        // the vector scans store whole vectors: room for 8 past the last candidate
+        out.reserve(total + 8);
+        let m = out.len();
+        let base = out.as_mut_ptr();
+        let two_i = ghosts_of.map_or(0, |i| 2 * i as i64);
+        let spans = &spans[..];
+        // SAFETY: every span lies in the binned arrays (and the keys, for ghosts);
+        // `out` has room for their points and 8 more entries; the vector paths run
+        // only where detected, with PACKED_ENTRY, and (Cut::Row) with every type
+        // indexing the row
+        let m = unsafe {
+            match (self, cut, ghosts_of.is_some()) {
+                (Kernel::Plain, _, false) => {
+                    scan_plain::<false>(xi, bins, spans, two_i, cut, base, m)
+                }
+                (Kernel::Plain, _, true) => {
+                    scan_plain::<true>(xi, bins, spans, two_i, cut, base, m)
+                }
+                #[cfg(target_arch = "x86_64")]
+                (Kernel::Avx2, Cut::One(c), false) => {
+                    scan_avx2::<false, false>(xi, bins, spans, two_i, c, &[], base, m)
+                }
+                #[cfg(target_arch = "x86_64")]
+                (Kernel::Avx2, Cut::Row(r), false) => {
+                    scan_avx2::<true, false>(xi, bins, spans, two_i, 0.0, r, base, m)
+                }
+                #[cfg(target_arch = "x86_64")]
+                (Kernel::Avx2, Cut::One(c), true) => {
+                    scan_avx2::<false, true>(xi, bins, spans, two_i, c, &[], base, m)
+                }
+                #[cfg(target_arch = "x86_64")]
+                (Kernel::Avx2, Cut::Row(r), true) => {
+                    scan_avx2::<true, true>(xi, bins, spans, two_i, 0.0, r, base, m)
+                }
+                #[cfg(target_arch = "x86_64")]
+                (Kernel::Avx512, Cut::One(c), false) => {
+                    scan_avx512::<false, false>(xi, bins, spans, two_i, c, &[], base, m)
+                }
+                #[cfg(target_arch = "x86_64")]
+                (Kernel::Avx512, Cut::Row(r), false) => {
+                    scan_avx512::<true, false>(xi, bins, spans, two_i, 0.0, r, base, m)
+                }
+                #[cfg(target_arch = "x86_64")]
+                (Kernel::Avx512, Cut::One(c), true) => {
+                    scan_avx512::<false, true>(xi, bins, spans, two_i, c, &[], base, m)
+                }
+                #[cfg(target_arch = "x86_64")]
+                (Kernel::Avx512, Cut::Row(r), true) => {
+                    scan_avx512::<true, true>(xi, bins, spans, two_i, 0.0, r, base, m)
+                }
+            }
+        };
+        // SAFETY: entries up to m were written
+        unsafe { out.set_len(m) };
+    }
+}
+
+/// [`Kernel::scan`]'s plain loop: writes each candidate of `spans` at `base + m`
+/// and moves `m` on when it is a pair (`GHOST`: also when it is i's to list, its key
+/// above `two_i`); returns the new `m`.
+///
+/// # Safety
+/// The spans lie in the binned arrays (and keys, with `GHOST`) and `base` has room
+/// for `m` plus their points.
 #[inline(always)]
-fn scan_plain(
+unsafe fn scan_plain<const GHOST: bool>(
     xi: &Vec3,
     bins: &Binned,
-    from: usize,
-    to: usize,
-    cutsq: f64,
+    spans: &[(usize, usize)],
+    two_i: i64,
+    cut: Cut,
+    base: *mut NeighEntry,
+    mut m: usize,
+) -> usize {
+    for &(from, to) in spans {
+        m = scan_plain_one::<GHOST>(xi, bins, (from, to), two_i, cut, base, m);
+    }
+    m
+}
+
+/// [`scan_plain`] for one span.
+///
+/// # Safety
+/// As [`scan_plain`].
+#[inline(always)]
+unsafe fn scan_plain_one<const GHOST: bool>(
+    xi: &Vec3,
+    bins: &Binned,
+    (from, to): (usize, usize),
+    two_i: i64,
+    cut: Cut,
     base: *mut NeighEntry,
     mut m: usize,
 ) -> usize {
     for k in from..to {
         let (dx, dy, dz) = (xi.x - bins.x[k], xi.y - bins.y[k], xi.z - bins.z[k]);
         let rsq = dx * dx + dy * dy + dz * dz;
-        let e = NeighEntry {
-            j: bins.j[k],
-            shift: 0,
+        let e = bins.e[k];
+        base.add(m).write(NeighEntry {
+            j: e as u32,
+            shift: (e >> 32) as u16,
             special: 0,
-        };
-        // SAFETY: the caller reserved room for every candidate
-        unsafe { base.add(m).write(e) };
-        m += (rsq <= cutsq) as usize;
+        });
+        let mine = !GHOST || bins.key[k] > two_i;
+        m += (mine & (rsq <= cut.of(bins.t[k]))) as usize;
     }
     m
 }
 
-/// [`scan_plain`] four candidates at a time (same arithmetic).
+/// Lane selections of the AVX2 left-pack: for each 4-bit mask, the 32-bit source
+/// lanes that move the selected 64-bit lanes to the front, in order.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn scan_avx2(
+const PACK4: [[i32; 8]; 16] = {
+    let mut t = [[0i32; 8]; 16];
+    let mut mask = 0;
+    while mask < 16 {
+        let (mut n, mut l) = (0, 0);
+        while l < 4 {
+            if mask >> l & 1 == 1 {
+                t[mask][2 * n] = 2 * l;
+                t[mask][2 * n + 1] = 2 * l + 1;
+                n += 1;
+            }
+            l += 1;
+        }
+        mask += 1;
+    }
+    t
+};
+
+/// [`scan_plain`] four candidates at a time (same arithmetic: no fused
+/// multiply-add), the pairs' entries packed by a lane permutation and stored as one
+/// vector. `ROW`: the cutoffs are gathered from `row` by type, else `cutsq` is every
+/// candidate's.
+///
+/// # Safety
+/// AVX2 and POPCNT present; [`scan_plain`]'s conditions with room for 4 more
+/// entries; [`PACKED_ENTRY`]; with `ROW`, every type of the span indexes `row`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,popcnt")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn scan_avx2<const ROW: bool, const GHOST: bool>(
     xi: &Vec3,
     bins: &Binned,
-    from: usize,
-    to: usize,
+    spans: &[(usize, usize)],
+    two_i: i64,
     cutsq: f64,
+    row: &[f64],
     base: *mut NeighEntry,
     mut m: usize,
 ) -> usize {
@@ -654,69 +885,121 @@ unsafe fn scan_avx2(
         _mm256_set1_pd(xi.z),
     );
     let vc = _mm256_set1_pd(cutsq);
+    let v2i = _mm256_set1_epi64x(two_i);
     let (px, py, pz) = (bins.x.as_ptr(), bins.y.as_ptr(), bins.z.as_ptr());
-    let mut k = from;
-    while k + 4 <= to {
-        let dx = _mm256_sub_pd(vx, _mm256_loadu_pd(px.add(k)));
-        let dy = _mm256_sub_pd(vy, _mm256_loadu_pd(py.add(k)));
-        let dz = _mm256_sub_pd(vz, _mm256_loadu_pd(pz.add(k)));
-        let rsq = _mm256_add_pd(
-            _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-            _mm256_mul_pd(dz, dz),
-        );
-        let bits = _mm256_movemask_pd(_mm256_cmp_pd(rsq, vc, _CMP_LE_OQ)) as usize;
-        for l in 0..4 {
-            let e = NeighEntry {
-                j: *bins.j.get_unchecked(k + l),
-                shift: 0,
-                special: 0,
+    let (pe, pt, pk) = (bins.e.as_ptr(), bins.t.as_ptr(), bins.key.as_ptr());
+    let cut = if ROW { Cut::Row(row) } else { Cut::One(cutsq) };
+    for &(from, to) in spans {
+        let mut k = from;
+        while k + 4 <= to {
+            let dx = _mm256_sub_pd(vx, _mm256_loadu_pd(px.add(k)));
+            let dy = _mm256_sub_pd(vy, _mm256_loadu_pd(py.add(k)));
+            let dz = _mm256_sub_pd(vz, _mm256_loadu_pd(pz.add(k)));
+            let rsq = _mm256_add_pd(
+                _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                _mm256_mul_pd(dz, dz),
+            );
+            let c = if ROW {
+                let t = _mm_loadu_si128(pt.add(k) as *const __m128i);
+                _mm256_i32gather_pd::<8>(row.as_ptr(), t)
+            } else {
+                vc
             };
-            base.add(m).write(e);
-            m += (bits >> l) & 1;
+            let mut bits = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LE_OQ>(rsq, c)) as usize;
+            if GHOST {
+                let key = _mm256_loadu_si256(pk.add(k) as *const __m256i);
+                let mine = _mm256_cmpgt_epi64(key, v2i);
+                bits &= _mm256_movemask_pd(_mm256_castsi256_pd(mine)) as usize;
+            }
+            let e = _mm256_loadu_si256(pe.add(k) as *const __m256i);
+            let sel = _mm256_loadu_si256(PACK4[bits].as_ptr() as *const __m256i);
+            _mm256_storeu_si256(
+                base.add(m) as *mut __m256i,
+                _mm256_permutevar8x32_epi32(e, sel),
+            );
+            m += bits.count_ones() as usize;
+            k += 4;
         }
-        k += 4;
+        m = scan_plain_one::<GHOST>(xi, bins, (k, to), two_i, cut, base, m);
     }
-    scan_plain(xi, bins, k, to, cutsq, base, m)
+    m
 }
 
-/// [`scan_uniform`] for ghosts: an image pair is listed under the lower index, an
-/// atom and its own image under the positive shift (`pos_shift`).
-#[inline(always)]
+/// [`scan_avx2`] eight candidates at a time with AVX-512 (a mask compress instead
+/// of the permutation table; the row's cutoffs by a lane permute when it has 8
+/// entries, else gathered).
+///
+/// # Safety
+/// AVX-512F, AVX-512VL and POPCNT present; [`scan_plain`]'s conditions with room
+/// for 8 more entries; [`PACKED_ENTRY`]; with `ROW`, every type of the span indexes
+/// `row`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,popcnt")]
 #[allow(clippy::too_many_arguments)]
-fn scan_ghosts(
-    i: usize,
+unsafe fn scan_avx512<const ROW: bool, const GHOST: bool>(
     xi: &Vec3,
     bins: &Binned,
-    from: usize,
-    to: usize,
+    spans: &[(usize, usize)],
+    two_i: i64,
     cutsq: f64,
-    pos_shift: &[bool],
-    out: &mut Vec<NeighEntry>,
-) {
-    if from >= to {
-        return;
+    row: &[f64],
+    base: *mut NeighEntry,
+    mut m: usize,
+) -> usize {
+    use std::arch::x86_64::*;
+    let (vx, vy, vz) = (
+        _mm512_set1_pd(xi.x),
+        _mm512_set1_pd(xi.y),
+        _mm512_set1_pd(xi.z),
+    );
+    let vc = _mm512_set1_pd(cutsq);
+    let v2i = _mm512_set1_epi64(two_i);
+    // a row of 8 cutoffs in one register
+    let small = row.len() == 8;
+    let vrow = if ROW && small {
+        _mm512_loadu_pd(row.as_ptr())
+    } else {
+        vc
+    };
+    let (px, py, pz) = (bins.x.as_ptr(), bins.y.as_ptr(), bins.z.as_ptr());
+    let (pe, pt, pk) = (bins.e.as_ptr(), bins.t.as_ptr(), bins.key.as_ptr());
+    for &(from, to) in spans {
+        let mut k = from;
+        while k < to {
+            let n = (to - k).min(8);
+            let lanes: __mmask8 = if n == 8 { 0xff } else { (1u8 << n) - 1 };
+            let dx = _mm512_sub_pd(vx, _mm512_maskz_loadu_pd(lanes, px.add(k)));
+            let dy = _mm512_sub_pd(vy, _mm512_maskz_loadu_pd(lanes, py.add(k)));
+            let dz = _mm512_sub_pd(vz, _mm512_maskz_loadu_pd(lanes, pz.add(k)));
+            let rsq = _mm512_add_pd(
+                _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                _mm512_mul_pd(dz, dz),
+            );
+            let c = if ROW {
+                let t = _mm256_maskz_loadu_epi32(lanes, pt.add(k));
+                if small {
+                    _mm512_permutexvar_pd(_mm512_cvtepi32_epi64(t), vrow)
+                } else {
+                    _mm512_mask_i32gather_pd::<8>(_mm512_setzero_pd(), lanes, t, row.as_ptr())
+                }
+            } else {
+                vc
+            };
+            let mut bits = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(lanes, rsq, c);
+            if GHOST {
+                let key = _mm512_maskz_loadu_epi64(lanes, pk.add(k));
+                bits &= _mm512_cmpgt_epi64_mask(key, v2i);
+            }
+            let e = _mm512_maskz_loadu_epi64(lanes, pe.add(k) as *const i64);
+            _mm512_storeu_si512(
+                base.add(m) as *mut __m512i,
+                _mm512_maskz_compress_epi64(bits, e),
+            );
+            m += bits.count_ones() as usize;
+            k += n;
+        }
     }
-    out.reserve(to - from);
-    let mut m = out.len();
-    let base = out.as_mut_ptr();
-    for at in from..to {
-        let (j, sh) = (bins.j[at], bins.sh[at]);
-        let (dx, dy, dz) = (xi.x - bins.x[at], xi.y - bins.y[at], xi.z - bins.z[at]);
-        let rsq = dx * dx + dy * dy + dz * dz;
-        let mine = (j as usize > i)
-            | ((j as usize == i) & pos_shift.get(sh as usize).copied().unwrap_or(false));
-        // SAFETY: m < len + (to - from) <= capacity (reserved above)
-        unsafe {
-            base.add(m).write(NeighEntry {
-                j,
-                shift: sh,
-                special: 0,
-            })
-        };
-        m += (mine & (rsq <= cutsq)) as usize;
-    }
-    // SAFETY: entries up to m were written above
-    unsafe { out.set_len(m) };
+    m
 }
 
 #[cfg(test)]
