@@ -2,7 +2,8 @@
 //! atoms are copied, in which order, with which periodic shift), `forward_comm()`
 //! (ghost positions refreshed from their sources each step) and `reverse_comm()`
 //! (forces on ghosts added back to their sources, last swap first). The bond compute
-//! uses it so that bond forces are summed in LAMMPS's order.
+//! uses it so that bond forces are summed in LAMMPS's order; it forwards and reverses
+//! only the ghosts its bonds reach ([`BondGhosts`]).
 
 use crate::system::{Atoms, Domain, Vec3};
 
@@ -25,6 +26,28 @@ pub struct Comm {
     pub x: Vec<Vec3>,
     /// Ghosts of each local atom, in creation order (LAMMPS's `sametag` chain).
     pub images: Vec<Vec<usize>>,
+    /// The ghosts of the bond list of this build (made by the first bond compute).
+    pub bonds: Option<BondGhosts>,
+}
+
+/// The ghosts a bond list reaches: its ghost partners and the ghosts they were copied
+/// from. [`Comm::forward_bonds`] and [`Comm::reverse_bonds`] visit only these, in the
+/// order of [`Comm::forward`] and [`Comm::reverse`], so that every partner gets the
+/// bits of a full `forward_comm()` and every owner those of a full `reverse_comm()`
+/// (the other ghosts hold a zero force, and adding +0 to a force changes nothing: a
+/// force summed from +0 is never -0).
+#[derive(Debug, Clone, Default)]
+pub struct BondGhosts {
+    /// Length of the bond list and number of owned atoms it was made for.
+    pub nbonds: usize,
+    pub nlocal: usize,
+    /// The ghosts, ascending (the order of `forward_comm()`: a ghost's source is an
+    /// owned atom or an earlier ghost).
+    pub need: Vec<u32>,
+    /// The same ghosts in `reverse_comm()` order: last swap first, ascending in a swap.
+    pub rev: Vec<u32>,
+    /// Force on each ghost (zero outside a bond compute; indexed by ghost).
+    pub fg: Vec<Vec3>,
 }
 
 /// Most ghost atoms rlmp makes (about 5 GB of ghost data with the lists).
@@ -142,19 +165,25 @@ impl Comm {
         }
         let prd = domain.prd();
         for g in 0..self.x.len() {
-            let s = self.src[g];
-            let p = if s < self.nlocal {
-                atoms.x[s]
-            } else {
-                self.x[s - self.nlocal]
-            };
-            let b = self.pbc[g];
-            self.x[g] = Vec3::new(
-                p.x + b[0] as f64 * prd.x,
-                p.y + b[1] as f64 * prd.y,
-                p.z + b[2] as f64 * prd.z,
-            );
+            self.forward_one(g, &atoms.x, &prd);
         }
+    }
+
+    /// Ghost `g`'s position from its source (owned positions `x`).
+    #[inline]
+    fn forward_one(&mut self, g: usize, x: &[Vec3], prd: &Vec3) {
+        let s = self.src[g];
+        let p = if s < self.nlocal {
+            x[s]
+        } else {
+            self.x[s - self.nlocal]
+        };
+        let b = self.pbc[g];
+        self.x[g] = Vec3::new(
+            p.x + b[0] as f64 * prd.x,
+            p.y + b[1] as f64 * prd.y,
+            p.z + b[2] as f64 * prd.z,
+        );
     }
 
     /// `reverse_comm()`: add ghost forces `fg` to their sources, last swap first
@@ -162,15 +191,106 @@ impl Comm {
     pub fn reverse(&self, f: &mut [Vec3], fg: &mut [Vec3]) {
         for &(a, b) in self.swaps.iter().rev() {
             for g in a..b {
-                let v = fg[g];
-                let s = self.src[g];
-                if s < self.nlocal {
-                    f[s] += v;
-                } else {
-                    fg[s - self.nlocal] += v;
-                }
+                self.reverse_one(g, f, fg);
             }
         }
+    }
+
+    /// Ghost `g`'s force `fg[g]` added to its source.
+    #[inline]
+    fn reverse_one(&self, g: usize, f: &mut [Vec3], fg: &mut [Vec3]) {
+        let v = fg[g];
+        let s = self.src[g];
+        if s < self.nlocal {
+            f[s] += v;
+        } else {
+            fg[s - self.nlocal] += v;
+        }
+    }
+
+    /// The [`BondGhosts`] of a bond list with partners `j` (atom indices) of owned
+    /// atoms `i`, made on the first call after the build. `None` when the list does
+    /// not fit these ghosts (an atom index out of range, or owned atoms added or
+    /// removed since the build while a partner is a ghost): the list is out of date.
+    pub fn bond_ghosts(
+        &mut self,
+        list: &[super::neighbor::BondEntry],
+        nlocal: usize,
+    ) -> Option<&mut BondGhosts> {
+        let fresh = self
+            .bonds
+            .as_ref()
+            .is_some_and(|b| b.nbonds == list.len() && b.nlocal == nlocal);
+        if !fresh {
+            self.bonds = Some(self.make_bond_ghosts(list, nlocal)?);
+        }
+        self.bonds.as_mut()
+    }
+
+    fn make_bond_ghosts(
+        &self,
+        list: &[super::neighbor::BondEntry],
+        nlocal: usize,
+    ) -> Option<BondGhosts> {
+        let nghost = self.x.len();
+        if list.iter().any(|b| b.i >= nlocal || b.j >= nlocal + nghost) {
+            return None;
+        }
+        let mut plan = BondGhosts {
+            nbonds: list.len(),
+            nlocal,
+            ..Default::default()
+        };
+        if !list.iter().any(|b| b.j >= nlocal) {
+            return Some(plan);
+        }
+        if self.nlocal != nlocal || nghost >= u32::MAX as usize {
+            return None;
+        }
+        let mut mark = vec![false; nghost];
+        for b in list.iter().filter(|b| b.j >= nlocal) {
+            mark[b.j - nlocal] = true;
+        }
+        // a ghost's source is an earlier ghost or an owned atom: one pass downwards
+        for g in (0..nghost).rev() {
+            if mark[g] && self.src[g] >= nlocal {
+                mark[self.src[g] - nlocal] = true;
+            }
+        }
+        plan.need = (0..nghost as u32).filter(|&g| mark[g as usize]).collect();
+        for &(a, b) in self.swaps.iter().rev() {
+            plan.rev
+                .extend((a as u32..b as u32).filter(|&g| mark[g as usize]));
+        }
+        plan.fg = vec![Vec3::zeros(); nghost];
+        Some(plan)
+    }
+
+    /// [`Comm::forward`] of the ghosts of [`Comm::bond_ghosts`] (made before).
+    pub fn forward_bonds(&mut self, atoms: &Atoms, domain: &Domain) {
+        let Some(plan) = self.bonds.take() else {
+            return;
+        };
+        let prd = domain.prd();
+        for &g in &plan.need {
+            self.forward_one(g as usize, &atoms.x, &prd);
+        }
+        self.bonds = Some(plan);
+    }
+
+    /// [`Comm::reverse`] of the bond ghosts' forces into `f`; their forces are zero
+    /// again afterwards.
+    pub fn reverse_bonds(&mut self, f: &mut [Vec3]) {
+        let Some(mut plan) = self.bonds.take() else {
+            return;
+        };
+        for &g in &plan.rev {
+            self.reverse_one(g as usize, f, &mut plan.fg);
+        }
+        for &g in &plan.need {
+            plan.fg[g as usize] = Vec3::zeros();
+        }
+        self.bonds = Some(plan);
     }
 
     /// LAMMPS's `Domain::closest_image(i, j)`: among local atom `j` and its ghosts

@@ -57,135 +57,78 @@ pub fn bonds(sim: &mut Sim) -> Result<()> {
 }
 
 fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()> {
-    let mut ebond = 0.0;
-    let mut v = [0.0f64; 6];
     let list = std::mem::take(&mut sim.neighbor.bondlist);
-    let nlocal = sim.atoms.len();
-    let vflag_atom = sim.force.vflag_atom;
-    let uses_ghosts = list.iter().any(|b| b.j >= nlocal);
-    if uses_ghosts {
-        // forward_comm(): ghost positions follow their sources
-        let mut comm = std::mem::take(&mut sim.neighbor.comm);
-        comm.forward(&sim.atoms, &sim.domain);
-        sim.neighbor.comm = comm;
-    }
-    let mut fg = vec![
-        Vec3::zeros();
-        if uses_ghosts {
-            sim.neighbor.comm.nghost()
-        } else {
-            0
-        }
-    ];
-    // the partner of each bond (the image the bond list picked at the last build,
-    // LAMMPS's closest_image among owned + ghost atoms; as in LAMMPS, no minimum-image
-    // correction is applied between builds), its separation and force: in parallel,
-    // each bond on its own; then the sums below run serially in list order, so the
-    // result is that of one loop for any thread count
+    let mut comm = std::mem::take(&mut sim.neighbor.comm);
     let mut terms = std::mem::take(&mut sim.neighbor.bond_terms);
-    terms.clear();
-    let (x, gx) = (&sim.atoms.x, &sim.neighbor.comm.x);
-    let term = |b: &BondEntry| -> Option<(Vec3, f64, f64)> {
-        let xj = if b.j < nlocal {
-            x[b.j]
-        } else {
-            *gx.get(b.j - nlocal)?
-        };
-        let del = x[b.i] - xj;
-        let (e, fbond) = bond.single(b.btype, del.norm_squared());
-        Some((del, fbond, e))
-    };
-    if list.len() >= PAR_BONDS && rayon::current_num_threads() > 1 {
-        use rayon::prelude::*;
-        list.par_iter()
-            .with_min_len(PAR_BONDS / 4)
-            .map(term)
-            .collect_into_vec(&mut terms);
-    } else {
-        terms.extend(list.iter().map(term));
-    }
-    let ends = &sim.neighbor.bond_ends;
-    // without per-atom virials and ghost partners: energy and virial summed in list
-    // order, each atom's forces in list order, atom by atom in parallel (the sums of
-    // the loop below)
-    let gather = !vflag_atom
-        && !uses_ghosts
-        && list.len() >= PAR_BONDS
-        && rayon::current_num_threads() > 1
-        && ends.nbonds == list.len()
-        && ends.nlocal == nlocal
-        && terms.iter().all(|t| t.is_some());
-    let mut result = Ok(());
-    if gather {
-        for (del, fbond, e) in terms.iter().flatten() {
-            ebond += e;
-            add_virial(&mut v, del, *fbond);
-        }
-        gather_bond_forces(&mut sim.atoms.f, &sim.neighbor.bond_ends, &terms);
-    }
-    // the loop over the list, unless the forces were gathered
-    let serial: &[BondEntry] = if gather { &[] } else { &list };
-    for (b, t) in serial.iter().zip(&terms) {
-        let Some((del, fbond, e)) = *t else {
-            result = Err(crate::err!(
-                "Bond list is out of date at step {}",
-                sim.update.ntimestep
-            ));
-            break;
-        };
-        let f = del * fbond;
-        sim.atoms.f[b.i] += f;
-        if b.j < nlocal {
-            sim.atoms.f[b.j] -= f;
-        } else {
-            fg[b.j - nlocal] -= f;
-        }
-        ebond += e;
-        if vflag_atom {
-            // LAMMPS's Bond::ev_tally: half to each atom, a ghost's half to its owner
-            let jo = if b.j < nlocal {
-                b.j
-            } else {
-                sim.neighbor
-                    .comm
-                    .owner
-                    .get(b.j - nlocal)
-                    .copied()
-                    .unwrap_or(usize::MAX)
-            };
-            let va = [
-                del.x * del.x * fbond,
-                del.y * del.y * fbond,
-                del.z * del.z * fbond,
-                del.x * del.y * fbond,
-                del.x * del.z * fbond,
-                del.y * del.z * fbond,
-            ];
-            let vatom = &mut sim.force.vatom_bond;
-            for c in 0..6 {
-                if let Some(a) = vatom.get_mut(b.i) {
-                    a[c] += 0.5 * va[c];
-                }
-                if let Some(a) = vatom.get_mut(jo) {
-                    a[c] += 0.5 * va[c];
-                }
-            }
-        }
-        add_virial(&mut v, &del, fbond);
-    }
-    for k in 0..6 {
-        sim.force.virial[k] += v[k];
-    }
-    if uses_ghosts && result.is_ok() {
-        // reverse_comm(): ghost forces back to their owners, LAMMPS's order
-        sim.neighbor.comm.reverse(&mut sim.atoms.f, &mut fg);
-    }
+    let r = bonds_in(sim, bond, &list, &mut comm, &mut terms);
     sim.neighbor.bondlist = list;
+    sim.neighbor.comm = comm;
     sim.neighbor.bond_terms = terms;
-    sim.force.eng_bond = ebond;
-    if result.is_err() {
-        return result;
+    r
+}
+
+/// [`bonds`] with the list, ghosts and scratch taken out of `sim`. As in LAMMPS's
+/// Verlet, the ghost partners' `forward_comm()` and the `reverse_comm()` of their
+/// forces are charged to the Comm section, the loop over the bonds to Bond.
+fn bonds_in(
+    sim: &mut Sim,
+    bond: &dyn crate::styles::bond::Bond,
+    list: &[BondEntry],
+    comm: &mut super::comm::Comm,
+    terms: &mut Vec<Option<(Vec3, f64, f64)>>,
+) -> Result<()> {
+    use crate::engine::timer::Section;
+    let nlocal = sim.atoms.len();
+    let Some(ghosts) = comm.bond_ghosts(list, nlocal) else {
+        bail!("Bond list is out of date at step {}", sim.update.ntimestep);
+    };
+    let uses_ghosts = !ghosts.need.is_empty();
+    if uses_ghosts {
+        // forward_comm(): the partners' positions follow their sources
+        sim.timer.stamp_to(Section::Bond);
+        comm.forward_bonds(&sim.atoms, &sim.domain);
+        sim.timer.stamp_to(Section::Comm);
     }
+    let super::comm::Comm {
+        x: gx,
+        owner,
+        bonds,
+        ..
+    } = &mut *comm;
+    let fg: &mut [Vec3] = match bonds {
+        Some(g) => &mut g.fg,
+        None => &mut [],
+    };
+    let vflag_atom = sim.force.vflag_atom;
+    let mut job = BondJob {
+        list,
+        nlocal,
+        x: &sim.atoms.x,
+        gx: gx.as_slice(),
+        f: &mut sim.atoms.f,
+        fg,
+        owner: owner.as_slice(),
+        vatom: vflag_atom.then_some(&mut sim.force.vatom_bond[..]),
+        virial: sim.force.evflag,
+        ends: &sim.neighbor.bond_ends,
+        terms,
+        energy: 0.0,
+        v: [0.0; 6],
+    };
+    bond.compute(&mut job);
+    let (ebond, v) = (job.energy, job.v);
+    if sim.force.evflag {
+        for k in 0..6 {
+            sim.force.virial[k] += v[k];
+        }
+    }
+    if uses_ghosts {
+        // reverse_comm(): ghost forces back to their owners, LAMMPS's order
+        sim.timer.stamp_to(Section::Bond);
+        comm.reverse_bonds(&mut sim.atoms.f);
+        sim.timer.stamp_to(Section::Comm);
+    }
+    sim.force.eng_bond = ebond;
     if !ebond.is_finite() {
         bail!(
             "Non-numeric bond energy at step {} - simulation unstable",
@@ -193,6 +136,202 @@ fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()>
         );
     }
     Ok(())
+}
+
+/// One bond compute in progress: the list, positions and forces of owned atoms and
+/// ghosts, and the energy and virial summed so far. A bond style runs it with
+/// [`BondJob::run`] and its own per-bond kernel (see [`crate::styles::bond::Bond::compute`]).
+pub struct BondJob<'a> {
+    list: &'a [BondEntry],
+    nlocal: usize,
+    x: &'a [Vec3],
+    gx: &'a [Vec3],
+    f: &'a mut [Vec3],
+    /// Forces on ghosts (reverse-communicated after the loop).
+    fg: &'a mut [Vec3],
+    /// The owned atom each ghost is an image of (for the per-atom virial).
+    owner: &'a [usize],
+    /// Per-atom bond virials, on steps that tally them.
+    vatom: Option<&'a mut [[f64; 6]]>,
+    /// Tally the global virial (LAMMPS's vflag): on steps whose output needs it.
+    virial: bool,
+    ends: &'a super::neighbor::BondEnds,
+    /// Per-bond terms of the parallel path.
+    terms: &'a mut Vec<Option<(Vec3, f64, f64)>>,
+    energy: f64,
+    v: [f64; 6],
+}
+
+impl BondJob<'_> {
+    /// The loop over the bonds with `kernel(btype, rsq) -> (energy, fbond)`: for each
+    /// bond `del = x_i - x_j`, `f_i += del * fbond`, `f_j -= del * fbond` (a ghost's
+    /// force to the ghost), in list order; the energy summed in list order (every
+    /// step, for the finite-energy check), the virial on steps that tally it.
+    ///
+    /// With many bonds and threads the terms are computed in parallel, each bond on
+    /// its own, and then summed as the serial loop does (or, without ghost partners
+    /// and per-atom virials, each atom's forces gathered in list order, atom by atom
+    /// in parallel): the result is that of one loop for any thread count.
+    #[inline(always)]
+    pub fn run<K: Fn(usize, f64) -> (f64, f64) + Sync>(&mut self, kernel: K) {
+        let (x, gx, nlocal) = (self.x, self.gx, self.nlocal);
+        let direct = Direct {
+            x,
+            gx,
+            nlocal,
+            kernel: &kernel,
+        };
+        if self.list.len() < PAR_BONDS || rayon::current_num_threads() <= 1 {
+            return self.sums(&direct);
+        }
+        use rayon::prelude::*;
+        self.list
+            .par_iter()
+            .with_min_len(PAR_BONDS / 4)
+            .map(|b| Some(direct.term(0, b)))
+            .collect_into_vec(self.terms);
+        let ends = self.ends;
+        let gather = self.vatom.is_none()
+            && self.fg.is_empty()
+            && ends.nbonds == self.list.len()
+            && ends.nlocal == nlocal;
+        let terms = std::mem::take(self.terms);
+        if gather {
+            // energy and virial summed in list order, each atom's forces in list order
+            for (del, fbond, e) in terms.iter().flatten() {
+                self.energy += e;
+                if self.virial {
+                    add_virial(&mut self.v, del, *fbond);
+                }
+            }
+            gather_bond_forces(self.f, ends, &terms);
+        } else {
+            self.sums(&terms.as_slice());
+        }
+        *self.terms = terms;
+    }
+
+    /// The serial sums over the list of each bond's `(del, fbond, energy)`.
+    #[inline(always)]
+    fn sums(&mut self, terms: &impl Terms) {
+        if self.virial {
+            self.sums_with::<true>(terms)
+        } else {
+            self.sums_with::<false>(terms)
+        }
+    }
+
+    #[inline(always)]
+    fn sums_with<const VIRIAL: bool>(&mut self, terms: &impl Terms) {
+        (self.energy, self.v) = sum_bonds::<VIRIAL>(
+            self.list,
+            self.nlocal,
+            self.f,
+            self.fg,
+            self.vatom.as_deref_mut(),
+            self.owner,
+            terms,
+        );
+    }
+}
+
+/// The loop of [`BondJob::sums`]: forces of the list's bonds in list order, the
+/// energy and (with `VIRIAL`) the virial summed in list order from zero; per-atom
+/// virials into `vatom` when given. (The slices are arguments so that the compiler
+/// knows the forces written do not alias the list or the positions read.)
+#[inline(never)]
+fn sum_bonds<const VIRIAL: bool>(
+    list: &[BondEntry],
+    nlocal: usize,
+    f: &mut [Vec3],
+    fg: &mut [Vec3],
+    mut vatom: Option<&mut [[f64; 6]]>,
+    owner: &[usize],
+    terms: &impl Terms,
+) -> (f64, [f64; 6]) {
+    let (mut ebond, mut v) = (0.0, [0.0f64; 6]);
+    for (n, b) in list.iter().enumerate() {
+        let (i, j) = (b.i, b.j);
+        let (del, fbond, e) = terms.term(n, b);
+        let fb = del * fbond;
+        f[i] += fb;
+        if j < nlocal {
+            f[j] -= fb;
+        } else {
+            fg[j - nlocal] -= fb;
+        }
+        ebond += e;
+        if let Some(vatom) = vatom.as_deref_mut() {
+            // LAMMPS's Bond::ev_tally: half to each atom, a ghost's half to its owner
+            let jo = if j < nlocal {
+                j
+            } else {
+                owner.get(j - nlocal).copied().unwrap_or(usize::MAX)
+            };
+            tally_vatom(vatom, i, jo, &del, fbond);
+        }
+        if VIRIAL {
+            add_virial(&mut v, &del, fbond);
+        }
+    }
+    (ebond, v)
+}
+
+/// The `(del, fbond, energy)` of bond `n` of the list, `b`.
+trait Terms {
+    fn term(&self, n: usize, b: &BondEntry) -> (Vec3, f64, f64);
+}
+
+/// Terms computed from the positions: `del = x_i - x_j` (a ghost partner's position
+/// from `gx`) and `kernel(btype, |del|^2) -> (energy, fbond)`.
+struct Direct<'a, K> {
+    x: &'a [Vec3],
+    gx: &'a [Vec3],
+    nlocal: usize,
+    kernel: &'a K,
+}
+
+impl<K: Fn(usize, f64) -> (f64, f64)> Terms for Direct<'_, K> {
+    #[inline(always)]
+    fn term(&self, _n: usize, b: &BondEntry) -> (Vec3, f64, f64) {
+        let xj = if b.j < self.nlocal {
+            self.x[b.j]
+        } else {
+            self.gx[b.j - self.nlocal]
+        };
+        let del = self.x[b.i] - xj;
+        let (e, fbond) = (self.kernel)(b.btype, del.norm_squared());
+        (del, fbond, e)
+    }
+}
+
+/// Terms computed before (in parallel); all are `Some`.
+impl Terms for &[Option<(Vec3, f64, f64)>] {
+    #[inline(always)]
+    fn term(&self, n: usize, _b: &BondEntry) -> (Vec3, f64, f64) {
+        self[n].unwrap_or((Vec3::zeros(), 0.0, 0.0))
+    }
+}
+
+/// Half of a bond's virial to each of its atoms `i` and `j` (owned indices; one out of
+/// range gets nothing).
+fn tally_vatom(vatom: &mut [[f64; 6]], i: usize, j: usize, del: &Vec3, fbond: f64) {
+    let va = [
+        del.x * del.x * fbond,
+        del.y * del.y * fbond,
+        del.z * del.z * fbond,
+        del.x * del.y * fbond,
+        del.x * del.z * fbond,
+        del.y * del.z * fbond,
+    ];
+    for c in 0..6 {
+        if let Some(a) = vatom.get_mut(i) {
+            a[c] += 0.5 * va[c];
+        }
+        if let Some(a) = vatom.get_mut(j) {
+            a[c] += 0.5 * va[c];
+        }
+    }
 }
 
 /// Add a bond's virial `del del fbond` (xx, yy, zz, xy, xz, yz) to `v`.

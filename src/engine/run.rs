@@ -224,10 +224,13 @@ pub fn setup(sim: &mut Sim) -> Result<()> {
 }
 
 /// One rebuild step of the loop: pre_exchange fixes, wrap, box reset, lost atoms,
-/// sort when due, pre_neighbor fixes, lists.
+/// sort when due, pre_neighbor fixes, lists. Sections as in LAMMPS's Verlet: the wrap
+/// and box reset in none (Other), `exchange()` (rlmp: lost atoms) and the sort in
+/// Comm, the lists in Neigh (rlmp's ghosts, LAMMPS's `borders()` in Comm, are made
+/// with them).
 fn rebuild(sim: &mut Sim) -> Result<()> {
     use super::timer::Section::{Comm, Modify, Neigh};
-    sim.timer.stamp_to(Comm);
+    sim.timer.stamp();
     call_fixes(sim, mask::PRE_EXCHANGE, |f, s| f.pre_exchange(s))?;
     sim.timer.stamp_to(Modify);
     build::pbc(sim)?;
@@ -236,6 +239,7 @@ fn rebuild(sim: &mut Sim) -> Result<()> {
         build::comm_setup(sim, false);
         super::neighbor::check_bins(sim)?;
     }
+    sim.timer.stamp();
     build::remove_lost(sim);
     if sim.atoms.sortfreq > 0 && sim.update.ntimestep >= sim.neighbor.nextsort {
         sort::sort(sim)?;
@@ -286,7 +290,7 @@ fn steps_loop(
     progress: &mut crate::output::progress::Progress,
     workers: &super::workers::Pollers,
 ) -> Result<()> {
-    use super::timer::Section::{Comm, Modify, Output};
+    use super::timer::Section::{Modify, Output};
     for _ in 0..n {
         workers.arm();
         sim.update.ntimestep += 1;
@@ -296,13 +300,13 @@ fn steps_loop(
         sim.timer.stamp_to(Modify);
         let (lo, hi) = (sim.domain.boxlo, sim.domain.boxhi);
         // LAMMPS's Neighbor::decide: a fix's next_reneighbor comes first, and a restart
-        // file is written after a rebuild
+        // file is written after a rebuild. Charged to no section (Other), as in
+        // LAMMPS's Verlet; rlmp has no forward_comm() here (the pair styles read
+        // ghosts through their owners, the bond compute forwards its ghost partners)
         let forced = sim.neighbor.force_rebuild_at == sim.update.ntimestep
             || crate::output::restart::due(sim);
         if forced || sim.neighbor.decide(&sim.atoms.x, &lo, &hi) {
             rebuild(sim)?;
-        } else {
-            sim.timer.stamp_to(Comm);
         }
         sim.atoms.force_clear();
         sim.timer.stamp();

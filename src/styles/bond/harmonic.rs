@@ -28,6 +28,17 @@ impl BondHarmonic {
     }
 }
 
+/// `(energy, fbond)` of a harmonic bond with coefficients `k`, `r0` and squared
+/// length `rsq` (LAMMPS's `BondHarmonic::compute`).
+#[inline(always)]
+fn harmonic(k: f64, r0: f64, rsq: f64) -> (f64, f64) {
+    let r = rsq.sqrt();
+    let dr = r - r0;
+    let rk = k * dr;
+    let fbond = if r > 0.0 { -2.0 * rk / r } else { 0.0 };
+    (rk * dr, fbond)
+}
+
 impl Bond for BondHarmonic {
     fn stability(&self, sim: &crate::sim::Sim, info: &mut crate::engine::stability::Info) {
         let a = &sim.atoms;
@@ -92,11 +103,13 @@ impl Bond for BondHarmonic {
     }
 
     fn single(&self, t: usize, rsq: f64) -> (f64, f64) {
-        let r = rsq.sqrt();
-        let dr = r - self.r0[t];
-        let rk = self.k[t] * dr;
-        let fbond = if r > 0.0 { -2.0 * rk / r } else { 0.0 };
-        (rk * dr, fbond)
+        harmonic(self.k[t], self.r0[t], rsq)
+    }
+
+    fn compute(&self, job: &mut crate::engine::forces::BondJob<'_>) {
+        // the coefficient tables as slices, read in the loop without reloading self
+        let (k, r0) = (self.k.as_slice(), self.r0.as_slice());
+        job.run(|t, rsq| harmonic(k[t], r0[t], rsq));
     }
 
     fn equilibrium_distance(&self, t: usize) -> f64 {

@@ -3,11 +3,14 @@
 //! A bond style gives, for one bond type and squared length, the energy and the force
 //! factor; the engine loops over the bond list (built at every reneighbour, closest
 //! periodic image) and applies `f_i += del * fbond`, `f_j -= del * fbond`,
-//! `del = x_i - x_j`, tallying energy into `sim.force.eng_bond` and the virial.
+//! `del = x_i - x_j`, tallying energy into `sim.force.eng_bond` and the virial
+//! ([`crate::engine::forces::BondJob`], run by [`Bond::compute`] with the style's
+//! kernel inlined).
 
 pub mod harmonic;
 pub mod zero;
 
+use crate::engine::forces::BondJob;
 use crate::error::Result;
 
 /// A bond style.
@@ -23,6 +26,12 @@ pub trait Bond: Send + Sync {
     /// `(energy, fbond)` of one bond of type `btype` (>= 1) with squared length `rsq`;
     /// the force on the first atom is `del * fbond`.
     fn single(&self, btype: usize, rsq: f64) -> (f64, f64);
+    /// The bond compute over a whole list: [`BondJob::run`] with this style's
+    /// [`Bond::single`] (this default is compiled for each style, so the kernel is
+    /// inlined in the loop rather than called through the trait object per bond).
+    fn compute(&self, job: &mut BondJob<'_>) {
+        job.run(|t, rsq| self.single(t, rsq));
+    }
     /// Equilibrium length of a bond type.
     fn equilibrium_distance(&self, btype: usize) -> f64;
     /// Time-step limits of the style (rlmp's stability report at run setup).
