@@ -349,4 +349,77 @@ mod tests {
         let owner = c.owner[13];
         assert_eq!(f[owner], Vec3::new(1.0, 2.0, 3.0));
     }
+
+    /// The bond ghosts' forward and reverse give the bits of the full ones.
+    #[test]
+    fn bond_ghosts_forward_and_reverse_as_the_full_ones() {
+        use crate::engine::neighbor::BondEntry;
+        let mut atoms = Atoms::new();
+        atoms.set_ntypes(1);
+        for t in 0..40 {
+            let a = t as f64;
+            atoms.push(NewAtom {
+                tag: t + 1,
+                typ: 1,
+                x: Vec3::new((0.37 * a) % 4.0, (0.71 * a) % 4.0, (0.13 * a) % 4.0),
+                ..Default::default()
+            });
+        }
+        let mut d = Domain::default();
+        d.boxlo = Vec3::zeros();
+        d.boxhi = Vec3::new(4.0, 4.0, 4.0);
+        let mut c = Comm::borders(&atoms, &d, 1.0, true);
+        let (n, ng) = (atoms.len(), c.nghost());
+        // partners: some owned atoms, some ghosts (the last ones are ghosts of ghosts)
+        let list: Vec<BondEntry> = (0..30)
+            .map(|k| BondEntry {
+                i: k % n,
+                j: if k % 3 == 0 {
+                    n + ng - 1 - k
+                } else {
+                    (k + 5) % n
+                },
+                btype: 1,
+            })
+            .collect();
+        assert!(c.bond_ghosts(&list, n).is_some());
+        // move the atoms a little: forward_bonds refreshes the partners as forward does
+        for (k, x) in atoms.x.iter_mut().enumerate() {
+            x.x += 1e-3 * k as f64;
+        }
+        let mut full = c.clone();
+        full.forward(&atoms, &d);
+        c.forward_bonds(&atoms, &d);
+        for g in c.bonds.as_ref().unwrap().need.clone() {
+            assert_eq!(c.x[g as usize], full.x[g as usize]);
+        }
+        // forces on the partner ghosts reach their owners as with the full reverse
+        let mut fg = vec![Vec3::zeros(); ng];
+        for (k, b) in list.iter().enumerate().filter(|(_, b)| b.j >= n) {
+            let v = Vec3::new(k as f64, 0.5, -1.0 / (1.0 + k as f64));
+            fg[b.j - n] += v;
+            c.bonds.as_mut().unwrap().fg[b.j - n] += v;
+        }
+        let mut want: Vec<Vec3> = (0..n)
+            .map(|k| Vec3::new(0.1 * k as f64, 1.0, 2.0))
+            .collect();
+        let mut got = want.clone();
+        full.reverse(&mut want, &mut fg);
+        c.reverse_bonds(&mut got);
+        assert_eq!(got, want);
+        assert!(c
+            .bonds
+            .as_ref()
+            .unwrap()
+            .fg
+            .iter()
+            .all(|v| *v == Vec3::zeros()));
+        // a list that does not fit the ghosts is out of date
+        let bad = [BondEntry {
+            i: 0,
+            j: n + ng,
+            btype: 1,
+        }];
+        assert!(c.bond_ghosts(&bad, n).is_none());
+    }
 }

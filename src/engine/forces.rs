@@ -8,8 +8,9 @@ use crate::sim::Sim;
 use crate::system::Vec3;
 
 /// Bonds from which the per-bond terms are computed in parallel (below, the work is
-/// smaller than the cost of sharing it).
-const PAR_BONDS: usize = 4096;
+/// smaller than the cost of sharing it: at 4,140 bonds, mini_usp2's, two threads took
+/// twice the time of one).
+const PAR_BONDS: usize = 16384;
 
 /// Pair then bond forces, energies and virial of the current configuration.
 pub fn compute(sim: &mut Sim) -> Result<()> {
@@ -174,28 +175,64 @@ impl BondJob<'_> {
     /// in parallel): the result is that of one loop for any thread count.
     #[inline(always)]
     pub fn run<K: Fn(usize, f64) -> (f64, f64) + Sync>(&mut self, kernel: K) {
+        self.run_blocks(|blk: &mut BondBlock| {
+            for n in 0..blk.len {
+                (blk.energy[n], blk.fbond[n]) = kernel(blk.typ[n], blk.rsq[n]);
+            }
+        })
+    }
+
+    /// [`BondJob::run`] with a kernel for a block of up to [`BOND_BLOCK`] bonds at a
+    /// time (`block_kernel` sets `energy[..len]` and `fbond[..len]` from `typ` and
+    /// `rsq`), so that a style can compute a block in one vectorisable loop.
+    #[inline(always)]
+    pub fn run_blocks<K: Fn(&mut BondBlock) + Sync>(&mut self, block_kernel: K) {
         let (x, gx, nlocal) = (self.x, self.gx, self.nlocal);
-        let direct = Direct {
-            x,
-            gx,
-            nlocal,
-            kernel: &kernel,
+        // a block's separations, then its kernel (its bonds are independent, so their
+        // square roots and divisions overlap), then its terms
+        let fill = |block: &[BondEntry], blk: &mut BondBlock| {
+            blk.len = block.len();
+            for (n, b) in block.iter().enumerate() {
+                let xj = if b.j < nlocal {
+                    x[b.j]
+                } else {
+                    gx[b.j - nlocal]
+                };
+                let del = x[b.i] - xj;
+                (blk.del[n], blk.rsq[n], blk.typ[n]) = (del, del.norm_squared(), b.btype);
+            }
+            block_kernel(blk);
         };
         if self.list.len() < PAR_BONDS || rayon::current_num_threads() <= 1 {
-            return self.sums(&direct);
+            let mut blk = BondBlock::default();
+            let list = self.list;
+            for block in list.chunks(BOND_BLOCK) {
+                fill(block, &mut blk);
+                self.list = block;
+                self.sums(&&blk);
+            }
+            self.list = list;
+            return;
         }
         use rayon::prelude::*;
+        let mut terms = std::mem::take(self.terms);
+        terms.clear();
+        terms.resize(self.list.len(), None);
         self.list
-            .par_iter()
-            .with_min_len(PAR_BONDS / 4)
-            .map(|b| Some(direct.term(0, b)))
-            .collect_into_vec(self.terms);
+            .par_chunks(BOND_BLOCK)
+            .zip(terms.par_chunks_mut(BOND_BLOCK))
+            .with_min_len(PAR_BONDS / 4 / BOND_BLOCK)
+            .for_each_init(BondBlock::default, |blk, (block, out)| {
+                fill(block, blk);
+                for (n, t) in out.iter_mut().enumerate() {
+                    *t = Some((blk.del[n], blk.fbond[n], blk.energy[n]));
+                }
+            });
         let ends = self.ends;
         let gather = self.vatom.is_none()
             && self.fg.is_empty()
             && ends.nbonds == self.list.len()
             && ends.nlocal == nlocal;
-        let terms = std::mem::take(self.terms);
         if gather {
             // energy and virial summed in list order, each atom's forces in list order
             for (del, fbond, e) in terms.iter().flatten() {
@@ -224,6 +261,7 @@ impl BondJob<'_> {
     #[inline(always)]
     fn sums_with<const VIRIAL: bool>(&mut self, terms: &impl Terms) {
         (self.energy, self.v) = sum_bonds::<VIRIAL>(
+            (self.energy, self.v),
             self.list,
             self.nlocal,
             self.f,
@@ -236,11 +274,12 @@ impl BondJob<'_> {
 }
 
 /// The loop of [`BondJob::sums`]: forces of the list's bonds in list order, the
-/// energy and (with `VIRIAL`) the virial summed in list order from zero; per-atom
+/// energy and (with `VIRIAL`) the virial added in list order to the sums given; per-atom
 /// virials into `vatom` when given. (The slices are arguments so that the compiler
 /// knows the forces written do not alias the list or the positions read.)
 #[inline(never)]
 fn sum_bonds<const VIRIAL: bool>(
+    (mut ebond, mut v): (f64, [f64; 6]),
     list: &[BondEntry],
     nlocal: usize,
     f: &mut [Vec3],
@@ -249,7 +288,6 @@ fn sum_bonds<const VIRIAL: bool>(
     owner: &[usize],
     terms: &impl Terms,
 ) -> (f64, [f64; 6]) {
-    let (mut ebond, mut v) = (0.0, [0.0f64; 6]);
     for (n, b) in list.iter().enumerate() {
         let (i, j) = (b.i, b.j);
         let (del, fbond, e) = terms.term(n, b);
@@ -282,26 +320,40 @@ trait Terms {
     fn term(&self, n: usize, b: &BondEntry) -> (Vec3, f64, f64);
 }
 
-/// Terms computed from the positions: `del = x_i - x_j` (a ghost partner's position
-/// from `gx`) and `kernel(btype, |del|^2) -> (energy, fbond)`.
-struct Direct<'a, K> {
-    x: &'a [Vec3],
-    gx: &'a [Vec3],
-    nlocal: usize,
-    kernel: &'a K,
+/// Bonds per block of [`BondJob::run_blocks`].
+pub const BOND_BLOCK: usize = 64;
+
+/// One block of bonds of [`BondJob::run_blocks`]: the first `len` entries are set.
+pub struct BondBlock {
+    pub len: usize,
+    /// Bond types (>= 1) and squared lengths: the kernel's input.
+    pub typ: [usize; BOND_BLOCK],
+    pub rsq: [f64; BOND_BLOCK],
+    /// Force factors and energies: the kernel's output.
+    pub fbond: [f64; BOND_BLOCK],
+    pub energy: [f64; BOND_BLOCK],
+    /// `x_i - x_j` of each bond.
+    pub del: [Vec3; BOND_BLOCK],
 }
 
-impl<K: Fn(usize, f64) -> (f64, f64)> Terms for Direct<'_, K> {
+impl Default for BondBlock {
+    fn default() -> Self {
+        BondBlock {
+            len: 0,
+            typ: [1; BOND_BLOCK],
+            rsq: [0.0; BOND_BLOCK],
+            fbond: [0.0; BOND_BLOCK],
+            energy: [0.0; BOND_BLOCK],
+            del: [Vec3::zeros(); BOND_BLOCK],
+        }
+    }
+}
+
+/// The terms of a block of the serial loop.
+impl Terms for &BondBlock {
     #[inline(always)]
-    fn term(&self, _n: usize, b: &BondEntry) -> (Vec3, f64, f64) {
-        let xj = if b.j < self.nlocal {
-            self.x[b.j]
-        } else {
-            self.gx[b.j - self.nlocal]
-        };
-        let del = self.x[b.i] - xj;
-        let (e, fbond) = (self.kernel)(b.btype, del.norm_squared());
-        (del, fbond, e)
+    fn term(&self, n: usize, _b: &BondEntry) -> (Vec3, f64, f64) {
+        (self.del[n], self.fbond[n], self.energy[n])
     }
 }
 
@@ -449,5 +501,133 @@ mod tests {
             btype: 1,
         });
         assert!(BondEnds::new(&list, n).is_none());
+    }
+}
+
+#[cfg(test)]
+mod job_tests {
+    use super::*;
+    use crate::engine::neighbor::BondEnds;
+
+    /// A bond list over `n` owned atoms and `ng` ghosts (every 7th partner a ghost
+    /// when `ng > 0`), positions and starting forces.
+    fn scene(n: usize, ng: usize, nb: usize) -> (Vec<BondEntry>, Vec<Vec3>, Vec<Vec3>, Vec<Vec3>) {
+        let mut r = 987654321u64;
+        let mut next = |m: usize| {
+            r = r
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (r >> 33) as usize % m
+        };
+        let mut list = Vec::new();
+        for k in 0..nb {
+            let i = next(n);
+            let mut j = if ng > 0 && k % 7 == 0 {
+                n + next(ng)
+            } else {
+                next(n)
+            };
+            if j == i {
+                j = (i + 1) % n;
+            }
+            list.push(BondEntry {
+                i,
+                j,
+                btype: 1 + k % 2,
+            });
+        }
+        let pos = |k: usize| {
+            let a = k as f64;
+            Vec3::new(a.sin(), (1.3 * a).cos(), 0.1 * a)
+        };
+        let x = (0..n).map(pos).collect();
+        let gx = (n..n + ng).map(pos).collect();
+        let f0 = (0..n).map(|i| Vec3::new(i as f64, 1e-3, -2.0)).collect();
+        (list, x, gx, f0)
+    }
+
+    fn kernel(t: usize, rsq: f64) -> (f64, f64) {
+        let (k, r0) = ([0.0, 2.0, 3.5][t], [0.0, 1.0, 0.7][t]);
+        let r = rsq.sqrt();
+        let dr = r - r0;
+        let rk = k * dr;
+        (rk * dr, if r > 0.0 { -2.0 * rk / r } else { 0.0 })
+    }
+
+    /// One bond compute with `threads` threads: forces, ghost forces, energy, virial
+    /// and per-atom virials.
+    #[allow(clippy::type_complexity)]
+    fn compute(
+        threads: usize,
+        list: &[BondEntry],
+        x: &[Vec3],
+        gx: &[Vec3],
+        f0: &[Vec3],
+        vatom: bool,
+    ) -> (Vec<Vec3>, Vec<Vec3>, f64, [f64; 6], Vec<[f64; 6]>) {
+        let n = x.len();
+        let ends = BondEnds::new(list, n).unwrap_or_default();
+        let owner: Vec<usize> = (0..gx.len()).map(|g| g % n).collect();
+        let mut f = f0.to_vec();
+        let mut fg = vec![Vec3::zeros(); gx.len()];
+        let mut va = vec![[0.0; 6]; n];
+        let mut terms = Vec::new();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let (e, v) = pool.install(|| {
+            let mut job = BondJob {
+                list,
+                nlocal: n,
+                x,
+                gx,
+                f: &mut f,
+                fg: &mut fg,
+                owner: &owner,
+                vatom: vatom.then_some(&mut va[..]),
+                virial: true,
+                ends: &ends,
+                terms: &mut terms,
+                energy: 0.0,
+                v: [0.0; 6],
+            };
+            job.run(kernel);
+            (job.energy, job.v)
+        });
+        (f, fg, e, v, va)
+    }
+
+    /// The blocks, the parallel terms and the gathered forces give the bits of one
+    /// plain loop over the list, for any thread count, with and without ghost
+    /// partners and per-atom virials.
+    #[test]
+    fn bond_job_matches_one_loop_for_any_thread_count() {
+        for (ng, vatom) in [(0, false), (0, true), (500, false), (500, true)] {
+            let (list, x, gx, f0) = scene(4000, ng, PAR_BONDS + 3000);
+            let (mut f, mut fg, mut e, mut v) =
+                (f0.clone(), vec![Vec3::zeros(); ng], 0.0, [0.0; 6]);
+            for b in &list {
+                let xj = if b.j < x.len() {
+                    x[b.j]
+                } else {
+                    gx[b.j - x.len()]
+                };
+                let del = x[b.i] - xj;
+                let (eb, fbond) = kernel(b.btype, del.norm_squared());
+                f[b.i] += del * fbond;
+                if b.j < x.len() {
+                    f[b.j] -= del * fbond;
+                } else {
+                    fg[b.j - x.len()] -= del * fbond;
+                }
+                e += eb;
+                add_virial(&mut v, &del, fbond);
+            }
+            let one = compute(1, &list, &x, &gx, &f0, vatom);
+            let three = compute(3, &list, &x, &gx, &f0, vatom);
+            assert_eq!((&one.0, &one.1, one.2, one.3), (&f, &fg, e, v));
+            assert_eq!(one, three);
+        }
     }
 }

@@ -107,9 +107,18 @@ impl Bond for BondHarmonic {
     }
 
     fn compute(&self, job: &mut crate::engine::forces::BondJob<'_>) {
-        // the coefficient tables as slices, read in the loop without reloading self
+        use crate::engine::forces::{BondBlock, BOND_BLOCK};
         let (k, r0) = (self.k.as_slice(), self.r0.as_slice());
-        job.run(|t, rsq| harmonic(k[t], r0[t], rsq));
+        job.run_blocks(|blk: &mut BondBlock| {
+            // each bond's coefficients, then one loop of arithmetic (vectorised)
+            let (mut kb, mut rb) = ([0.0f64; BOND_BLOCK], [0.0f64; BOND_BLOCK]);
+            for n in 0..blk.len {
+                (kb[n], rb[n]) = (k[blk.typ[n]], r0[blk.typ[n]]);
+            }
+            for n in 0..BOND_BLOCK {
+                (blk.energy[n], blk.fbond[n]) = harmonic(kb[n], rb[n], blk.rsq[n]);
+            }
+        });
     }
 
     fn equilibrium_distance(&self, t: usize) -> f64 {
