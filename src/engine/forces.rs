@@ -442,18 +442,22 @@ mod tests {
     use super::*;
     use crate::engine::neighbor::BondEnds;
 
+    /// Pseudo-random indices below `m` (a 64-bit LCG from `seed`).
+    pub(super) fn lcg(mut r: u64) -> impl FnMut(usize) -> usize {
+        move |m: usize| {
+            r = r
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (r >> 33) as usize % m
+        }
+    }
+
     /// The atom-by-atom sums give the bits of one loop over the bond list.
     #[test]
     fn gathered_bond_forces_match_the_list_loop() {
         let n = 3000;
         let mut list = Vec::new();
-        let mut r = 12345u64;
-        let mut next = |m: usize| {
-            r = r
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (r >> 33) as usize % m
-        };
+        let mut next = lcg(12345);
         for k in 0..9000 {
             let i = next(n);
             let mut j = next(n);
@@ -512,13 +516,7 @@ mod job_tests {
     /// A bond list over `n` owned atoms and `ng` ghosts (every 7th partner a ghost
     /// when `ng > 0`), positions and starting forces.
     fn scene(n: usize, ng: usize, nb: usize) -> (Vec<BondEntry>, Vec<Vec3>, Vec<Vec3>, Vec<Vec3>) {
-        let mut r = 987654321u64;
-        let mut next = |m: usize| {
-            r = r
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (r >> 33) as usize % m
-        };
+        let mut next = super::tests::lcg(987654321);
         let mut list = Vec::new();
         for k in 0..nb {
             let i = next(n);
