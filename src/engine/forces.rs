@@ -8,8 +8,9 @@ use crate::sim::Sim;
 use crate::system::Vec3;
 
 /// Bonds from which the per-bond terms are computed in parallel (below, the work is
-/// smaller than the cost of sharing it).
-const PAR_BONDS: usize = 4096;
+/// smaller than the cost of sharing it: at 4,140 bonds, mini_usp2's, two threads took
+/// twice the time of one).
+const PAR_BONDS: usize = 16384;
 
 /// Pair then bond forces, energies and virial of the current configuration.
 pub fn compute(sim: &mut Sim) -> Result<()> {
@@ -57,135 +58,78 @@ pub fn bonds(sim: &mut Sim) -> Result<()> {
 }
 
 fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()> {
-    let mut ebond = 0.0;
-    let mut v = [0.0f64; 6];
     let list = std::mem::take(&mut sim.neighbor.bondlist);
-    let nlocal = sim.atoms.len();
-    let vflag_atom = sim.force.vflag_atom;
-    let uses_ghosts = list.iter().any(|b| b.j >= nlocal);
-    if uses_ghosts {
-        // forward_comm(): ghost positions follow their sources
-        let mut comm = std::mem::take(&mut sim.neighbor.comm);
-        comm.forward(&sim.atoms, &sim.domain);
-        sim.neighbor.comm = comm;
-    }
-    let mut fg = vec![
-        Vec3::zeros();
-        if uses_ghosts {
-            sim.neighbor.comm.nghost()
-        } else {
-            0
-        }
-    ];
-    // the partner of each bond (the image the bond list picked at the last build,
-    // LAMMPS's closest_image among owned + ghost atoms; as in LAMMPS, no minimum-image
-    // correction is applied between builds), its separation and force: in parallel,
-    // each bond on its own; then the sums below run serially in list order, so the
-    // result is that of one loop for any thread count
+    let mut comm = std::mem::take(&mut sim.neighbor.comm);
     let mut terms = std::mem::take(&mut sim.neighbor.bond_terms);
-    terms.clear();
-    let (x, gx) = (&sim.atoms.x, &sim.neighbor.comm.x);
-    let term = |b: &BondEntry| -> Option<(Vec3, f64, f64)> {
-        let xj = if b.j < nlocal {
-            x[b.j]
-        } else {
-            *gx.get(b.j - nlocal)?
-        };
-        let del = x[b.i] - xj;
-        let (e, fbond) = bond.single(b.btype, del.norm_squared());
-        Some((del, fbond, e))
-    };
-    if list.len() >= PAR_BONDS && rayon::current_num_threads() > 1 {
-        use rayon::prelude::*;
-        list.par_iter()
-            .with_min_len(PAR_BONDS / 4)
-            .map(term)
-            .collect_into_vec(&mut terms);
-    } else {
-        terms.extend(list.iter().map(term));
-    }
-    let ends = &sim.neighbor.bond_ends;
-    // without per-atom virials and ghost partners: energy and virial summed in list
-    // order, each atom's forces in list order, atom by atom in parallel (the sums of
-    // the loop below)
-    let gather = !vflag_atom
-        && !uses_ghosts
-        && list.len() >= PAR_BONDS
-        && rayon::current_num_threads() > 1
-        && ends.nbonds == list.len()
-        && ends.nlocal == nlocal
-        && terms.iter().all(|t| t.is_some());
-    let mut result = Ok(());
-    if gather {
-        for (del, fbond, e) in terms.iter().flatten() {
-            ebond += e;
-            add_virial(&mut v, del, *fbond);
-        }
-        gather_bond_forces(&mut sim.atoms.f, &sim.neighbor.bond_ends, &terms);
-    }
-    // the loop over the list, unless the forces were gathered
-    let serial: &[BondEntry] = if gather { &[] } else { &list };
-    for (b, t) in serial.iter().zip(&terms) {
-        let Some((del, fbond, e)) = *t else {
-            result = Err(crate::err!(
-                "Bond list is out of date at step {}",
-                sim.update.ntimestep
-            ));
-            break;
-        };
-        let f = del * fbond;
-        sim.atoms.f[b.i] += f;
-        if b.j < nlocal {
-            sim.atoms.f[b.j] -= f;
-        } else {
-            fg[b.j - nlocal] -= f;
-        }
-        ebond += e;
-        if vflag_atom {
-            // LAMMPS's Bond::ev_tally: half to each atom, a ghost's half to its owner
-            let jo = if b.j < nlocal {
-                b.j
-            } else {
-                sim.neighbor
-                    .comm
-                    .owner
-                    .get(b.j - nlocal)
-                    .copied()
-                    .unwrap_or(usize::MAX)
-            };
-            let va = [
-                del.x * del.x * fbond,
-                del.y * del.y * fbond,
-                del.z * del.z * fbond,
-                del.x * del.y * fbond,
-                del.x * del.z * fbond,
-                del.y * del.z * fbond,
-            ];
-            let vatom = &mut sim.force.vatom_bond;
-            for c in 0..6 {
-                if let Some(a) = vatom.get_mut(b.i) {
-                    a[c] += 0.5 * va[c];
-                }
-                if let Some(a) = vatom.get_mut(jo) {
-                    a[c] += 0.5 * va[c];
-                }
-            }
-        }
-        add_virial(&mut v, &del, fbond);
-    }
-    for k in 0..6 {
-        sim.force.virial[k] += v[k];
-    }
-    if uses_ghosts && result.is_ok() {
-        // reverse_comm(): ghost forces back to their owners, LAMMPS's order
-        sim.neighbor.comm.reverse(&mut sim.atoms.f, &mut fg);
-    }
+    let r = bonds_in(sim, bond, &list, &mut comm, &mut terms);
     sim.neighbor.bondlist = list;
+    sim.neighbor.comm = comm;
     sim.neighbor.bond_terms = terms;
-    sim.force.eng_bond = ebond;
-    if result.is_err() {
-        return result;
+    r
+}
+
+/// [`bonds`] with the list, ghosts and scratch taken out of `sim`. As in LAMMPS's
+/// Verlet, the ghost partners' `forward_comm()` and the `reverse_comm()` of their
+/// forces are charged to the Comm section, the loop over the bonds to Bond.
+fn bonds_in(
+    sim: &mut Sim,
+    bond: &dyn crate::styles::bond::Bond,
+    list: &[BondEntry],
+    comm: &mut super::comm::Comm,
+    terms: &mut Vec<Option<(Vec3, f64, f64)>>,
+) -> Result<()> {
+    use crate::engine::timer::Section;
+    let nlocal = sim.atoms.len();
+    let Some(ghosts) = comm.bond_ghosts(list, nlocal) else {
+        bail!("Bond list is out of date at step {}", sim.update.ntimestep);
+    };
+    let uses_ghosts = !ghosts.need.is_empty();
+    if uses_ghosts {
+        // forward_comm(): the partners' positions follow their sources
+        sim.timer.stamp_to(Section::Bond);
+        comm.forward_bonds(&sim.atoms, &sim.domain);
+        sim.timer.stamp_to(Section::Comm);
     }
+    let super::comm::Comm {
+        x: gx,
+        owner,
+        bonds,
+        ..
+    } = &mut *comm;
+    let fg: &mut [Vec3] = match bonds {
+        Some(g) => &mut g.fg,
+        None => &mut [],
+    };
+    let vflag_atom = sim.force.vflag_atom;
+    let mut job = BondJob {
+        list,
+        nlocal,
+        x: &sim.atoms.x,
+        gx: gx.as_slice(),
+        f: &mut sim.atoms.f,
+        fg,
+        owner: owner.as_slice(),
+        vatom: vflag_atom.then_some(&mut sim.force.vatom_bond[..]),
+        virial: sim.force.evflag,
+        ends: &sim.neighbor.bond_ends,
+        terms,
+        energy: 0.0,
+        v: [0.0; 6],
+    };
+    bond.compute(&mut job);
+    let (ebond, v) = (job.energy, job.v);
+    if sim.force.evflag {
+        for k in 0..6 {
+            sim.force.virial[k] += v[k];
+        }
+    }
+    if uses_ghosts {
+        // reverse_comm(): ghost forces back to their owners, LAMMPS's order
+        sim.timer.stamp_to(Section::Bond);
+        comm.reverse_bonds(&mut sim.atoms.f);
+        sim.timer.stamp_to(Section::Comm);
+    }
+    sim.force.eng_bond = ebond;
     if !ebond.is_finite() {
         bail!(
             "Non-numeric bond energy at step {} - simulation unstable",
@@ -193,6 +137,253 @@ fn bonds_with(sim: &mut Sim, bond: &dyn crate::styles::bond::Bond) -> Result<()>
         );
     }
     Ok(())
+}
+
+/// One bond compute in progress: the list, positions and forces of owned atoms and
+/// ghosts, and the energy and virial summed so far. A bond style runs it with
+/// [`BondJob::run`] and its own per-bond kernel (see [`crate::styles::bond::Bond::compute`]).
+pub struct BondJob<'a> {
+    list: &'a [BondEntry],
+    nlocal: usize,
+    x: &'a [Vec3],
+    gx: &'a [Vec3],
+    f: &'a mut [Vec3],
+    /// Forces on ghosts (reverse-communicated after the loop).
+    fg: &'a mut [Vec3],
+    /// The owned atom each ghost is an image of (for the per-atom virial).
+    owner: &'a [usize],
+    /// Per-atom bond virials, on steps that tally them.
+    vatom: Option<&'a mut [[f64; 6]]>,
+    /// Tally the global virial (LAMMPS's vflag): on steps whose output needs it.
+    virial: bool,
+    ends: &'a super::neighbor::BondEnds,
+    /// Per-bond terms of the parallel path.
+    terms: &'a mut Vec<Option<(Vec3, f64, f64)>>,
+    energy: f64,
+    v: [f64; 6],
+}
+
+impl BondJob<'_> {
+    /// The loop over the bonds with `kernel(btype, rsq) -> (energy, fbond)`: for each
+    /// bond `del = x_i - x_j`, `f_i += del * fbond`, `f_j -= del * fbond` (a ghost's
+    /// force to the ghost), in list order; the energy summed in list order (every
+    /// step, for the finite-energy check), the virial on steps that tally it.
+    ///
+    /// With many bonds and threads the terms are computed in parallel, each bond on
+    /// its own, and then summed as the serial loop does (or, without ghost partners
+    /// and per-atom virials, each atom's forces gathered in list order, atom by atom
+    /// in parallel): the result is that of one loop for any thread count.
+    #[inline(always)]
+    pub fn run<K: Fn(usize, f64) -> (f64, f64) + Sync>(&mut self, kernel: K) {
+        self.run_blocks(|blk: &mut BondBlock| {
+            for n in 0..blk.len {
+                (blk.energy[n], blk.fbond[n]) = kernel(blk.typ[n], blk.rsq[n]);
+            }
+        })
+    }
+
+    /// [`BondJob::run`] with a kernel for a block of up to [`BOND_BLOCK`] bonds at a
+    /// time (`block_kernel` sets `energy[..len]` and `fbond[..len]` from `typ` and
+    /// `rsq`), so that a style can compute a block in one vectorisable loop.
+    #[inline(always)]
+    pub fn run_blocks<K: Fn(&mut BondBlock) + Sync>(&mut self, block_kernel: K) {
+        let (x, gx, nlocal) = (self.x, self.gx, self.nlocal);
+        // a block's separations, then its kernel (its bonds are independent, so their
+        // square roots and divisions overlap), then its terms
+        let fill = |block: &[BondEntry], blk: &mut BondBlock| {
+            blk.len = block.len();
+            for (n, b) in block.iter().enumerate() {
+                let xj = if b.j < nlocal {
+                    x[b.j]
+                } else {
+                    gx[b.j - nlocal]
+                };
+                let del = x[b.i] - xj;
+                (blk.del[n], blk.rsq[n], blk.typ[n]) = (del, del.norm_squared(), b.btype);
+            }
+            block_kernel(blk);
+        };
+        if self.list.len() < PAR_BONDS || rayon::current_num_threads() <= 1 {
+            let mut blk = BondBlock::default();
+            let list = self.list;
+            for block in list.chunks(BOND_BLOCK) {
+                fill(block, &mut blk);
+                self.list = block;
+                self.sums(&&blk);
+            }
+            self.list = list;
+            return;
+        }
+        use rayon::prelude::*;
+        let mut terms = std::mem::take(self.terms);
+        terms.clear();
+        terms.resize(self.list.len(), None);
+        self.list
+            .par_chunks(BOND_BLOCK)
+            .zip(terms.par_chunks_mut(BOND_BLOCK))
+            .with_min_len(PAR_BONDS / 4 / BOND_BLOCK)
+            .for_each_init(BondBlock::default, |blk, (block, out)| {
+                fill(block, blk);
+                for (n, t) in out.iter_mut().enumerate() {
+                    *t = Some((blk.del[n], blk.fbond[n], blk.energy[n]));
+                }
+            });
+        let ends = self.ends;
+        let gather = self.vatom.is_none()
+            && self.fg.is_empty()
+            && ends.nbonds == self.list.len()
+            && ends.nlocal == nlocal;
+        if gather {
+            // energy and virial summed in list order, each atom's forces in list order
+            for (del, fbond, e) in terms.iter().flatten() {
+                self.energy += e;
+                if self.virial {
+                    add_virial(&mut self.v, del, *fbond);
+                }
+            }
+            gather_bond_forces(self.f, ends, &terms);
+        } else {
+            self.sums(&terms.as_slice());
+        }
+        *self.terms = terms;
+    }
+
+    /// The serial sums over the list of each bond's `(del, fbond, energy)`.
+    #[inline(always)]
+    fn sums(&mut self, terms: &impl Terms) {
+        if self.virial {
+            self.sums_with::<true>(terms)
+        } else {
+            self.sums_with::<false>(terms)
+        }
+    }
+
+    #[inline(always)]
+    fn sums_with<const VIRIAL: bool>(&mut self, terms: &impl Terms) {
+        (self.energy, self.v) = sum_bonds::<VIRIAL>(
+            (self.energy, self.v),
+            self.list,
+            self.nlocal,
+            self.f,
+            self.fg,
+            self.vatom.as_deref_mut(),
+            self.owner,
+            terms,
+        );
+    }
+}
+
+/// The loop of [`BondJob::sums`]: forces of the list's bonds in list order, the
+/// energy and (with `VIRIAL`) the virial added in list order to the sums given; per-atom
+/// virials into `vatom` when given. (The slices are arguments so that the compiler
+/// knows the forces written do not alias the list or the positions read.)
+#[inline(never)]
+fn sum_bonds<const VIRIAL: bool>(
+    (mut ebond, mut v): (f64, [f64; 6]),
+    list: &[BondEntry],
+    nlocal: usize,
+    f: &mut [Vec3],
+    fg: &mut [Vec3],
+    mut vatom: Option<&mut [[f64; 6]]>,
+    owner: &[usize],
+    terms: &impl Terms,
+) -> (f64, [f64; 6]) {
+    for (n, b) in list.iter().enumerate() {
+        let (i, j) = (b.i, b.j);
+        let (del, fbond, e) = terms.term(n, b);
+        let fb = del * fbond;
+        f[i] += fb;
+        if j < nlocal {
+            f[j] -= fb;
+        } else {
+            fg[j - nlocal] -= fb;
+        }
+        ebond += e;
+        if let Some(vatom) = vatom.as_deref_mut() {
+            // LAMMPS's Bond::ev_tally: half to each atom, a ghost's half to its owner
+            let jo = if j < nlocal {
+                j
+            } else {
+                owner.get(j - nlocal).copied().unwrap_or(usize::MAX)
+            };
+            tally_vatom(vatom, i, jo, &del, fbond);
+        }
+        if VIRIAL {
+            add_virial(&mut v, &del, fbond);
+        }
+    }
+    (ebond, v)
+}
+
+/// The `(del, fbond, energy)` of bond `n` of the list, `b`.
+trait Terms {
+    fn term(&self, n: usize, b: &BondEntry) -> (Vec3, f64, f64);
+}
+
+/// Bonds per block of [`BondJob::run_blocks`].
+pub const BOND_BLOCK: usize = 64;
+
+/// One block of bonds of [`BondJob::run_blocks`]: the first `len` entries are set.
+pub struct BondBlock {
+    pub len: usize,
+    /// Bond types (>= 1) and squared lengths: the kernel's input.
+    pub typ: [usize; BOND_BLOCK],
+    pub rsq: [f64; BOND_BLOCK],
+    /// Force factors and energies: the kernel's output.
+    pub fbond: [f64; BOND_BLOCK],
+    pub energy: [f64; BOND_BLOCK],
+    /// `x_i - x_j` of each bond.
+    pub del: [Vec3; BOND_BLOCK],
+}
+
+impl Default for BondBlock {
+    fn default() -> Self {
+        BondBlock {
+            len: 0,
+            typ: [1; BOND_BLOCK],
+            rsq: [0.0; BOND_BLOCK],
+            fbond: [0.0; BOND_BLOCK],
+            energy: [0.0; BOND_BLOCK],
+            del: [Vec3::zeros(); BOND_BLOCK],
+        }
+    }
+}
+
+/// The terms of a block of the serial loop.
+impl Terms for &BondBlock {
+    #[inline(always)]
+    fn term(&self, n: usize, _b: &BondEntry) -> (Vec3, f64, f64) {
+        (self.del[n], self.fbond[n], self.energy[n])
+    }
+}
+
+/// Terms computed before (in parallel); all are `Some`.
+impl Terms for &[Option<(Vec3, f64, f64)>] {
+    #[inline(always)]
+    fn term(&self, n: usize, _b: &BondEntry) -> (Vec3, f64, f64) {
+        self[n].unwrap_or((Vec3::zeros(), 0.0, 0.0))
+    }
+}
+
+/// Half of a bond's virial to each of its atoms `i` and `j` (owned indices; one out of
+/// range gets nothing).
+fn tally_vatom(vatom: &mut [[f64; 6]], i: usize, j: usize, del: &Vec3, fbond: f64) {
+    let va = [
+        del.x * del.x * fbond,
+        del.y * del.y * fbond,
+        del.z * del.z * fbond,
+        del.x * del.y * fbond,
+        del.x * del.z * fbond,
+        del.y * del.z * fbond,
+    ];
+    for c in 0..6 {
+        if let Some(a) = vatom.get_mut(i) {
+            a[c] += 0.5 * va[c];
+        }
+        if let Some(a) = vatom.get_mut(j) {
+            a[c] += 0.5 * va[c];
+        }
+    }
 }
 
 /// Add a bond's virial `del del fbond` (xx, yy, zz, xy, xz, yz) to `v`.
@@ -251,18 +442,22 @@ mod tests {
     use super::*;
     use crate::engine::neighbor::BondEnds;
 
+    /// Pseudo-random indices below `m` (a 64-bit LCG from `seed`).
+    pub(super) fn lcg(mut r: u64) -> impl FnMut(usize) -> usize {
+        move |m: usize| {
+            r = r
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (r >> 33) as usize % m
+        }
+    }
+
     /// The atom-by-atom sums give the bits of one loop over the bond list.
     #[test]
     fn gathered_bond_forces_match_the_list_loop() {
         let n = 3000;
         let mut list = Vec::new();
-        let mut r = 12345u64;
-        let mut next = |m: usize| {
-            r = r
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (r >> 33) as usize % m
-        };
+        let mut next = lcg(12345);
         for k in 0..9000 {
             let i = next(n);
             let mut j = next(n);
@@ -310,5 +505,127 @@ mod tests {
             btype: 1,
         });
         assert!(BondEnds::new(&list, n).is_none());
+    }
+}
+
+#[cfg(test)]
+mod job_tests {
+    use super::*;
+    use crate::engine::neighbor::BondEnds;
+
+    /// A bond list over `n` owned atoms and `ng` ghosts (every 7th partner a ghost
+    /// when `ng > 0`), positions and starting forces.
+    fn scene(n: usize, ng: usize, nb: usize) -> (Vec<BondEntry>, Vec<Vec3>, Vec<Vec3>, Vec<Vec3>) {
+        let mut next = super::tests::lcg(987654321);
+        let mut list = Vec::new();
+        for k in 0..nb {
+            let i = next(n);
+            let mut j = if ng > 0 && k % 7 == 0 {
+                n + next(ng)
+            } else {
+                next(n)
+            };
+            if j == i {
+                j = (i + 1) % n;
+            }
+            list.push(BondEntry {
+                i,
+                j,
+                btype: 1 + k % 2,
+            });
+        }
+        let pos = |k: usize| {
+            let a = k as f64;
+            Vec3::new(a.sin(), (1.3 * a).cos(), 0.1 * a)
+        };
+        let x = (0..n).map(pos).collect();
+        let gx = (n..n + ng).map(pos).collect();
+        let f0 = (0..n).map(|i| Vec3::new(i as f64, 1e-3, -2.0)).collect();
+        (list, x, gx, f0)
+    }
+
+    fn kernel(t: usize, rsq: f64) -> (f64, f64) {
+        let (k, r0) = ([0.0, 2.0, 3.5][t], [0.0, 1.0, 0.7][t]);
+        let r = rsq.sqrt();
+        let dr = r - r0;
+        let rk = k * dr;
+        (rk * dr, if r > 0.0 { -2.0 * rk / r } else { 0.0 })
+    }
+
+    /// One bond compute with `threads` threads: forces, ghost forces, energy, virial
+    /// and per-atom virials.
+    #[allow(clippy::type_complexity)]
+    fn compute(
+        threads: usize,
+        list: &[BondEntry],
+        x: &[Vec3],
+        gx: &[Vec3],
+        f0: &[Vec3],
+        vatom: bool,
+    ) -> (Vec<Vec3>, Vec<Vec3>, f64, [f64; 6], Vec<[f64; 6]>) {
+        let n = x.len();
+        let ends = BondEnds::new(list, n).unwrap_or_default();
+        let owner: Vec<usize> = (0..gx.len()).map(|g| g % n).collect();
+        let mut f = f0.to_vec();
+        let mut fg = vec![Vec3::zeros(); gx.len()];
+        let mut va = vec![[0.0; 6]; n];
+        let mut terms = Vec::new();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let (e, v) = pool.install(|| {
+            let mut job = BondJob {
+                list,
+                nlocal: n,
+                x,
+                gx,
+                f: &mut f,
+                fg: &mut fg,
+                owner: &owner,
+                vatom: vatom.then_some(&mut va[..]),
+                virial: true,
+                ends: &ends,
+                terms: &mut terms,
+                energy: 0.0,
+                v: [0.0; 6],
+            };
+            job.run(kernel);
+            (job.energy, job.v)
+        });
+        (f, fg, e, v, va)
+    }
+
+    /// The blocks, the parallel terms and the gathered forces give the bits of one
+    /// plain loop over the list, for any thread count, with and without ghost
+    /// partners and per-atom virials.
+    #[test]
+    fn bond_job_matches_one_loop_for_any_thread_count() {
+        for (ng, vatom) in [(0, false), (0, true), (500, false), (500, true)] {
+            let (list, x, gx, f0) = scene(4000, ng, PAR_BONDS + 3000);
+            let (mut f, mut fg, mut e, mut v) =
+                (f0.clone(), vec![Vec3::zeros(); ng], 0.0, [0.0; 6]);
+            for b in &list {
+                let xj = if b.j < x.len() {
+                    x[b.j]
+                } else {
+                    gx[b.j - x.len()]
+                };
+                let del = x[b.i] - xj;
+                let (eb, fbond) = kernel(b.btype, del.norm_squared());
+                f[b.i] += del * fbond;
+                if b.j < x.len() {
+                    f[b.j] -= del * fbond;
+                } else {
+                    fg[b.j - x.len()] -= del * fbond;
+                }
+                e += eb;
+                add_virial(&mut v, &del, fbond);
+            }
+            let one = compute(1, &list, &x, &gx, &f0, vatom);
+            let three = compute(3, &list, &x, &gx, &f0, vatom);
+            assert_eq!((&one.0, &one.1, one.2, one.3), (&f, &fg, e, v));
+            assert_eq!(one, three);
+        }
     }
 }

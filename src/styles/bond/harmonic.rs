@@ -28,6 +28,17 @@ impl BondHarmonic {
     }
 }
 
+/// `(energy, fbond)` of a harmonic bond with coefficients `k`, `r0` and squared
+/// length `rsq` (LAMMPS's `BondHarmonic::compute`).
+#[inline(always)]
+fn harmonic(k: f64, r0: f64, rsq: f64) -> (f64, f64) {
+    let r = rsq.sqrt();
+    let dr = r - r0;
+    let rk = k * dr;
+    let fbond = if r > 0.0 { -2.0 * rk / r } else { 0.0 };
+    (rk * dr, fbond)
+}
+
 impl Bond for BondHarmonic {
     fn stability(&self, sim: &crate::sim::Sim, info: &mut crate::engine::stability::Info) {
         let a = &sim.atoms;
@@ -92,11 +103,22 @@ impl Bond for BondHarmonic {
     }
 
     fn single(&self, t: usize, rsq: f64) -> (f64, f64) {
-        let r = rsq.sqrt();
-        let dr = r - self.r0[t];
-        let rk = self.k[t] * dr;
-        let fbond = if r > 0.0 { -2.0 * rk / r } else { 0.0 };
-        (rk * dr, fbond)
+        harmonic(self.k[t], self.r0[t], rsq)
+    }
+
+    fn compute(&self, job: &mut crate::engine::forces::BondJob<'_>) {
+        use crate::engine::forces::{BondBlock, BOND_BLOCK};
+        let (k, r0) = (self.k.as_slice(), self.r0.as_slice());
+        job.run_blocks(|blk: &mut BondBlock| {
+            // each bond's coefficients, then one loop of arithmetic (vectorised)
+            let (mut kb, mut rb) = ([0.0f64; BOND_BLOCK], [0.0f64; BOND_BLOCK]);
+            for n in 0..blk.len {
+                (kb[n], rb[n]) = (k[blk.typ[n]], r0[blk.typ[n]]);
+            }
+            for n in 0..BOND_BLOCK {
+                (blk.energy[n], blk.fbond[n]) = harmonic(kb[n], rb[n], blk.rsq[n]);
+            }
+        });
     }
 
     fn equilibrium_distance(&self, t: usize) -> f64 {
