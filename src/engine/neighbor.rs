@@ -505,6 +505,7 @@ impl Neighbor {
 
     /// The skin/2 displacement test, with dangerous-build counting.
     fn check_distance(&mut self, x: &[Vec3], boxlo: &Vec3, boxhi: &Vec3) -> bool {
+        let xlen = x.len();
         let deltasq = if self.boxcheck {
             let d1 = (boxlo - self.boxlo_hold).norm();
             let d2 = (boxhi - self.boxhi_hold).norm();
@@ -513,14 +514,28 @@ impl Neighbor {
         } else {
             0.25 * self.skin_used * self.skin_used
         };
+        // per chunk a branch-free pass (it vectorises; rayon's `any` tested its stop
+        // flag atom by atom), the chunks in parallel from PAR_STREAM atoms
         use rayon::prelude::*;
-        let mut flag = x
-            .par_iter()
-            .with_min_len(crate::system::PAR_STREAM)
-            .zip(self.xhold.par_iter())
-            .any(|(xi, xh)| (xi - xh).norm_squared() > deltasq);
+        const CHUNK: usize = 4096;
+        let moved = |xs: &[Vec3], hs: &[Vec3]| {
+            xs.iter().zip(hs).fold(false, |m, (xi, xh)| {
+                m | ((xi - xh).norm_squared() > deltasq)
+            })
+        };
+        let n = x.len().min(self.xhold.len());
+        let (x, xh) = (&x[..n], &self.xhold[..n]);
+        let mut flag = if n < crate::system::PAR_STREAM {
+            x.chunks(CHUNK)
+                .zip(xh.chunks(CHUNK))
+                .any(|(a, b)| moved(a, b))
+        } else {
+            x.par_chunks(CHUNK)
+                .zip(xh.par_chunks(CHUNK))
+                .any(|(a, b)| moved(a, b))
+        };
         // atoms added since the last build (no hold position) force a rebuild
-        if x.len() != self.xhold.len() {
+        if n != self.xhold.len() || n != xlen {
             flag = true;
         }
         if flag && self.ago == self.every.max(self.delay) {
