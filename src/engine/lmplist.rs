@@ -153,11 +153,7 @@ pub fn full_list(
                 let j = own(k);
                 let xj = pos(k);
                 let tj = atoms.typ[j] as usize;
-                let cut = cutneighsq
-                    .get(ti)
-                    .and_then(|r| r.get(tj))
-                    .copied()
-                    .unwrap_or(0.0);
+                let cut = super::neighbor::type_pair_cutsq(cutneighsq, ti, tj);
                 if (xi - xj).norm_squared() > cut {
                     continue;
                 }

@@ -569,6 +569,17 @@ impl Neighbor {
     }
 }
 
+/// The list cutoff² of type pair (a, b) in a `cutneighsq` table
+/// ([`Neighbor::cutneighsq`]); 0 (no pair) outside it.
+#[inline]
+pub fn type_pair_cutsq(cutneighsq: &[Vec<f64>], a: usize, b: usize) -> f64 {
+    cutneighsq
+        .get(a)
+        .and_then(|r| r.get(b))
+        .copied()
+        .unwrap_or(0.0)
+}
+
 /// Called by thermo output (LAMMPS's `Thermo::lost_check`): reports atoms lost since
 /// the last call according to `lost_policy`: an ERROR `Lost atoms: original N current
 /// M`, a WARNING (printed once), or nothing.

@@ -260,15 +260,7 @@ pub fn build_half(
     // (rows of at most 8 are padded to 8 with zeros: one vector register each)
     let width = if ntypes < 8 { 8 } else { ntypes + 1 };
     let table: Vec<f64> = (0..=ntypes)
-        .flat_map(|a| {
-            (0..width).map(move |b| {
-                cutneighsq
-                    .get(a)
-                    .and_then(|r| r.get(b))
-                    .copied()
-                    .unwrap_or(0.0)
-            })
-        })
+        .flat_map(|a| (0..width).map(move |b| super::neighbor::type_pair_cutsq(cutneighsq, a, b)))
         .collect();
     let rows_ok = typ.iter().all(|&t| t >= 0 && (t as usize) <= ntypes);
     let kernel = if rows_ok {

@@ -207,6 +207,11 @@ pub fn setup(sim: &mut Sim) -> Result<()> {
         None
     };
     sim.force.vflag_atom = sim.modify.vflag_atom(sim.update.ntimestep);
+    // no inner list at setup: it is filtered when the evaluation before asked for it,
+    // here the end of the last run (or nothing, after read_restart), and the pair
+    // sums depend on the list walked, so a continuation from a restart file would not
+    // be the bits of one long run; the setup evaluation walks the half lists
+    sim.neighbor.inner.wanted = false;
     let r = call_fixes(sim, mask::PRE_FORCE, |f, s| f.setup_pre_force(s))
         .and_then(|_| forces::compute(sim));
     sim.neighbor.vest_ghost = None;

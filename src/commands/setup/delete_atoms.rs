@@ -167,11 +167,7 @@ fn overlap(sim: &mut Sim, args: &[String]) -> Result<Vec<bool>> {
                         let oj = owner(j);
                         let rsq = (xi - pos(j)).norm_squared();
                         let tj = a.typ[oj] as usize;
-                        let cn = cutneighsq
-                            .get(ti)
-                            .and_then(|r| r.get(tj))
-                            .copied()
-                            .unwrap_or(0.0);
+                        let cn = crate::engine::neighbor::type_pair_cutsq(cutneighsq, ti, tj);
                         if rsq > cn || rsq >= cutsq {
                             continue;
                         }

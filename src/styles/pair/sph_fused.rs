@@ -1006,11 +1006,7 @@ pub fn run(
     }
     let a = &sim.atoms;
     let nb = &sim.neighbor;
-    // At run setup the half list: whether the inner list is valid there depends on
-    // what the evaluation before it asked for (the end of the last run, or nothing
-    // after read_restart), and the lanes' sums depend on the list walked, so a
-    // continuation from a restart file would not be the bits of one long run.
-    let list = if sc.half_only || nb.vest_ghost.is_some() {
+    let list = if sc.half_only {
         &nb.list
     } else {
         nb.inner.get(&nb.list, sim.force.neval).unwrap_or(&nb.list)
